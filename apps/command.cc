@@ -1,0 +1,61 @@
+#include "command.h"
+
+#include "lotus/core/log.h"
+#include "lotus/core/progress.h"
+#include "lotus/core/run_info.h"
+#include "lotus/core/runtime.h"
+
+namespace lotus::app {
+
+std::vector<Command>& registry() {
+  static std::vector<Command> r;
+  return r;
+}
+
+namespace {
+std::vector<std::string> g_argv;
+}
+const std::vector<std::string>& process_argv() { return g_argv; }
+void set_process_argv(int argc, char** argv) { g_argv.assign(argv, argv + argc); }
+
+std::shared_ptr<CommonOptions> add_common(CLI::App& sub, const std::string& default_preset) {
+  auto c = std::make_shared<CommonOptions>();
+  c->preset = default_preset;
+  auto* g = "Common options";
+  sub.add_option("--preset", c->preset,
+                 "settings preset: tiny, demo, cpu, paper, or a JSON file" +
+                     std::string(default_preset.empty() ? "" : " (default " + default_preset + ")"))
+      ->group(g);
+  sub.add_option("--config", c->configs, "JSON config file applied over the preset (repeatable)")
+      ->group(g)->check(CLI::ExistingFile);
+  sub.add_option("--set", c->sets, "override one key: --set train.epochs=5 (repeatable)")->group(g);
+  sub.add_option("--seed", c->seed, "seed of every random choice")->group(g);
+  sub.add_option("--out", c->out, "output folder")->group(g);
+  sub.add_option("--threads", c->threads, "LibTorch threads (default: all cores)")->group(g);
+  sub.add_flag("-v,--verbose", c->verbose, "debug log lines and the runtime settings")->group(g);
+  sub.add_flag("-q,--quiet", c->quiet, "warnings and errors only; no progress bars")->group(g);
+  return c;
+}
+
+Context prepare(const CommonOptions& common) {
+  if (common.verbose) log::set_level(log::Level::debug);
+  if (common.quiet) {
+    log::set_level(log::Level::warn);
+    Progress::set_enabled(false);
+  }
+  Context ctx;
+  ConfigLayers layers{common.preset, common.configs, common.sets, common.seed};
+  ctx.cfg = resolve_config(layers, &ctx.resolved);
+  int threads = common.threads >= 0 ? common.threads : ctx.cfg.runtime.threads;
+  auto info = runtime::init(threads, ctx.cfg.runtime.tune_malloc);
+  LOTUS_LOG(debug) << runtime::describe(info);
+  ctx.argv = process_argv();
+  ctx.common = &common;
+  return ctx;
+}
+
+void Context::write_run_info(const std::string& dir) const {
+  lotus::write_run_info(dir, resolved, cfg.seed, argv);
+}
+
+}  // namespace lotus::app

@@ -1,0 +1,241 @@
+// Strict configuration (after robomimic's locked configs). A config struct derives from Section
+// and lists its fields once, in visit():
+//
+//   struct GmmConfig : config::Section {
+//     int modes = 5;                       // mixture components
+//     template <class V> void visit(V& v) { v("modes", modes, "mixture components", 1, 64); }
+//   };
+//
+// The same visit() drives loading from JSON (unknown keys are errors naming the full path and the
+// closest valid key; values are type- and range-checked), dumping the resolved config, and the
+// `lotus config --doc` listing.
+#pragma once
+
+#include <cmath>
+#include <initializer_list>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "lotus/core/error.h"
+
+namespace lotus::config {
+
+using Json = nlohmann::ordered_json;
+
+// Base of every config struct.
+struct Section {};
+
+// The allowed values of a string field.
+struct Choices {
+  std::vector<std::string> values;
+  Choices(std::initializer_list<std::string> v) : values(v) {}
+};
+
+namespace detail {
+template <class T> struct is_vector : std::false_type {};
+template <class T, class A> struct is_vector<std::vector<T, A>> : std::true_type {};
+template <class T> constexpr bool is_section = std::is_base_of_v<Section, T>;
+template <class T> constexpr bool is_int = std::is_integral_v<T> && !std::is_same_v<T, bool>;
+
+std::string join_path(const std::string& root, const std::string& key);
+std::string type_name_of(const Json& j);
+[[noreturn]] void fail_type(const std::string& path, const char* expected, const Json& got);
+[[noreturn]] void fail_range(const std::string& path, const Json& value, const Json& lo, const Json& hi);
+[[noreturn]] void fail_choice(const std::string& path, const std::string& value, const Choices& c);
+void check_unknown(const Json& j, const std::string& path, const std::vector<std::string>& known);
+}  // namespace detail
+
+class Loader;
+template <class T> void load_value(const Json& j, const std::string& path, T& out);
+
+// Reads fields from a JSON object; keys absent from the JSON keep their defaults.
+class Loader {
+ public:
+  Loader(const Json& j, std::string path) : j_(j), path_(std::move(path)) {
+    if (!j_.is_null() && !j_.is_object()) detail::fail_type(path_.empty() ? "config" : path_, "an object", j_);
+  }
+  template <class T>
+  void operator()(const char* key, T& v, const char* /*doc*/) {
+    if (const Json* e = find(key)) load_value(*e, detail::join_path(path_, key), v);
+  }
+  template <class T, class L>
+  void operator()(const char* key, T& v, const char* doc, L lo, L hi) {
+    (*this)(key, v, doc);
+    check_range(detail::join_path(path_, key), v, lo, hi);
+  }
+  template <class T>
+  void operator()(const char* key, T& v, const char* doc, const Choices& c) {
+    (*this)(key, v, doc);
+    check_choice(detail::join_path(path_, key), v, c);
+  }
+  // Unknown keys in this object are errors.
+  void finish() const { if (j_.is_object()) detail::check_unknown(j_, path_, known_); }
+
+ private:
+  const Json* find(const char* key) {
+    known_.emplace_back(key);
+    if (!j_.is_object()) return nullptr;
+    auto it = j_.find(key);
+    return it == j_.end() ? nullptr : &*it;
+  }
+  template <class T, class L>
+  static void check_range(const std::string& path, const T& v, L lo, L hi) {
+    if constexpr (detail::is_vector<T>::value) {
+      for (size_t i = 0; i < v.size(); ++i) check_range(path + "[" + std::to_string(i) + "]", v[i], lo, hi);
+    } else {
+      if (!(v >= static_cast<T>(lo) && v <= static_cast<T>(hi))) detail::fail_range(path, Json(v), Json(lo), Json(hi));
+    }
+  }
+  static void check_choice(const std::string& path, const std::string& v, const Choices& c) {
+    for (const auto& s : c.values) if (s == v) return;
+    detail::fail_choice(path, v, c);
+  }
+  static void check_choice(const std::string& path, const std::vector<std::string>& v, const Choices& c) {
+    for (size_t i = 0; i < v.size(); ++i) check_choice(path + "[" + std::to_string(i) + "]", v[i], c);
+  }
+
+  const Json& j_;
+  std::string path_;
+  std::vector<std::string> known_;
+};
+
+template <class T>
+void load_value(const Json& j, const std::string& path, T& out) {
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!j.is_boolean()) detail::fail_type(path, "true or false", j);
+    out = j.get<bool>();
+  } else if constexpr (detail::is_int<T>) {
+    if (j.is_number_integer()) {
+      if constexpr (std::is_unsigned_v<T>) {
+        if (j.is_number_unsigned() || j.get<long long>() >= 0) { out = j.get<T>(); return; }
+        detail::fail_type(path, "a non-negative integer", j);
+      } else {
+        out = j.get<T>();
+      }
+    } else if (j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()) {
+      out = static_cast<T>(j.get<double>());
+    } else {
+      detail::fail_type(path, "an integer", j);
+    }
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!j.is_number()) detail::fail_type(path, "a number", j);
+    out = j.get<T>();
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    if (!j.is_string()) detail::fail_type(path, "a string", j);
+    out = j.get<std::string>();
+  } else if constexpr (detail::is_vector<T>::value) {
+    if (!j.is_array()) detail::fail_type(path, "a list", j);
+    T v(j.size());
+    for (size_t i = 0; i < j.size(); ++i) load_value(j[i], path + "[" + std::to_string(i) + "]", v[i]);
+    out = std::move(v);
+  } else {
+    static_assert(detail::is_section<T>, "config fields must be bool, integers, floats, strings, lists or Sections");
+    if (!j.is_object()) detail::fail_type(path, "an object", j);
+    Loader sub(j, path);
+    out.visit(sub);
+    sub.finish();
+  }
+}
+
+// Writes every field (the fully resolved config).
+class Dumper {
+ public:
+  template <class T>
+  void operator()(const char* key, T& v, const char* = nullptr) { out_[key] = to_json(v); }
+  template <class T, class L>
+  void operator()(const char* key, T& v, const char*, L, L) { out_[key] = to_json(v); }
+  template <class T>
+  void operator()(const char* key, T& v, const char*, const Choices&) { out_[key] = to_json(v); }
+  Json& json() { return out_; }
+
+  template <class T>
+  static Json to_json(const T& v) {
+    if constexpr (detail::is_vector<T>::value) {
+      Json a = Json::array();
+      for (const auto& e : v) a.push_back(to_json(e));
+      return a;
+    } else if constexpr (detail::is_section<T>) {
+      Dumper d;
+      T copy = v;
+      copy.visit(d);
+      return d.out_;
+    } else {
+      return Json(v);
+    }
+  }
+
+ private:
+  Json out_ = Json::object();
+};
+
+// One documented key, for `lotus config --doc`.
+struct FieldDoc {
+  std::string path, type, value, allowed, doc;
+};
+
+class Describer {
+ public:
+  explicit Describer(std::string root = "") : root_(std::move(root)) {}
+  template <class T>
+  void operator()(const char* key, T& v, const char* doc) { add(key, v, doc, ""); }
+  template <class T, class L>
+  void operator()(const char* key, T& v, const char* doc, L lo, L hi) {
+    add(key, v, doc, "[" + Json(lo).dump() + ", " + Json(hi).dump() + "]");
+  }
+  template <class T>
+  void operator()(const char* key, T& v, const char* doc, const Choices& c) {
+    std::string a;
+    for (const auto& s : c.values) a += (a.empty() ? "" : "|") + s;
+    add(key, v, doc, a);
+  }
+  std::vector<FieldDoc>& fields() { return fields_; }
+
+ private:
+  template <class T>
+  void add(const char* key, T& v, const char* doc, std::string allowed) {
+    std::string path = detail::join_path(root_, key);
+    if constexpr (detail::is_section<T>) {
+      Describer sub(path);
+      v.visit(sub);
+      fields_.insert(fields_.end(), sub.fields_.begin(), sub.fields_.end());
+    } else {
+      Json j = Dumper::to_json(v);
+      fields_.push_back({path, detail::type_name_of(j), j.dump(), std::move(allowed), doc ? doc : ""});
+    }
+  }
+  std::string root_;
+  std::vector<FieldDoc> fields_;
+};
+
+// Strictly loads `j` into `cfg` (fields absent from `j` keep their current values).
+template <class T>
+void load(const Json& j, T& cfg, const std::string& root = "") {
+  Loader l(j, root);
+  cfg.visit(l);
+  l.finish();
+}
+
+template <class T>
+Json dump(const T& cfg) { return Dumper::to_json(cfg); }
+
+template <class T>
+std::vector<FieldDoc> describe(const T& cfg) {
+  Describer d;
+  T copy = cfg;
+  copy.visit(d);
+  return std::move(d.fields());
+}
+
+// RFC 7386-style merge: objects merge key by key, anything else replaces.
+void merge_patch(Json& base, const Json& patch);
+
+// "policy.gmm.modes=5" -> {"policy":{"gmm":{"modes":5}}}. The value is parsed as JSON when it is
+// valid JSON (numbers, true/false, lists, quoted strings) and taken as a plain string otherwise.
+Json parse_assignment(const std::string& assignment);
+
+// Parses JSON text; the error names `source` and the position.
+Json parse_text(const std::string& text, const std::string& source);
+
+}  // namespace lotus::config

@@ -1,0 +1,47 @@
+// File helpers. Every output is written atomically: to a temporary next to the final name, then
+// renamed over it, so an interrupted write never leaves a broken file under the final name.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+
+namespace lotus::files {
+
+namespace fs = std::filesystem;
+
+// A temporary path beside `final_path`; commit() renames it into place. If the object is
+// destroyed without commit() (an exception, a failed write), the temporary is removed.
+class AtomicFile {
+ public:
+  explicit AtomicFile(fs::path final_path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  const fs::path& temp_path() const { return temp_; }
+  const fs::path& final_path() const { return final_; }
+  void commit();
+
+ private:
+  fs::path final_, temp_;
+  bool committed_ = false;
+};
+
+// Writes `content` to `path` atomically (creating parent folders).
+void write_text_atomic(const fs::path& path, std::string_view content);
+// Streams into `path` atomically.
+void write_atomic(const fs::path& path, const std::function<void(std::ostream&)>& writer);
+
+// Reads a whole file; the error names the file.
+std::string read_text(const fs::path& path);
+
+// Creates a folder and its parents; the error names the folder.
+void ensure_dir(const fs::path& dir);
+
+// Removes stale temporaries (from killed runs) matching "*.lotus-tmp-*" in `dir`.
+void remove_stale_temporaries(const fs::path& dir);
+
+}  // namespace lotus::files

@@ -1,0 +1,22 @@
+// What every run writes into its output folder: the fully resolved config, the git revision and
+// the seed, so a result can always be traced back to the code and settings that produced it.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lotus/core/config.h"
+
+namespace lotus {
+
+// The revision of the source tree the binary was built from ("abc123def456[-dirty]" or "unknown").
+const char* git_revision();
+
+// Writes <dir>/config.json (the resolved config) and <dir>/run_info.json (git revision, seed,
+// command line, start time, lotus version), atomically.
+void write_run_info(const std::filesystem::path& dir, const config::Json& resolved_config, uint64_t seed,
+                    const std::vector<std::string>& command_line);
+
+}  // namespace lotus

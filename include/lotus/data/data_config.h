@@ -1,0 +1,21 @@
+// Config of dataset storage. Owned by the data room.
+#pragma once
+
+#include <string>
+
+#include "lotus/core/config.h"
+
+namespace lotus::data {
+
+struct DataConfig : config::Section {
+  int gzip_level = 4;     // deflate level for image datasets (0 = no compression)
+  std::string dir = "";   // where generated datasets are kept; empty = datasets/ under the working folder
+
+  template <class V>
+  void visit(V& v) {
+    v("gzip_level", gzip_level, "gzip level of image datasets (0 = uncompressed)", 0, 9);
+    v("dir", dir, "folder for generated datasets (empty: ./datasets)");
+  }
+};
+
+}  // namespace lotus::data

@@ -1,0 +1,32 @@
+// Config of the lifelong protocol. Owned by the lifelong room.
+#pragma once
+
+#include <string>
+
+#include "lotus/core/config.h"
+
+namespace lotus::lifelong {
+
+struct LifelongConfig : config::Section {
+  std::string suite = "tabletop-goal";
+  std::string algo = "lotus";
+  int base_tasks = 6;         // m_1
+  int tasks_per_stage = 1;
+  int base_demos = 50;        // N for base tasks
+  int new_demos = 10;         // N for each lifelong task
+  int replay_demos = 5;       // demos per task kept in the replay buffer
+
+  template <class V>
+  void visit(V& v) {
+    v("suite", suite, "task suite (registry name)");
+    v("algo", algo, "lifelong algorithm",
+      config::Choices{"sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"});
+    v("base_tasks", base_tasks, "tasks learned jointly in the base stage (m_1)", 1, 1000);
+    v("tasks_per_stage", tasks_per_stage, "tasks per lifelong stage", 1, 1000);
+    v("base_demos", base_demos, "demonstrations per base task", 1, 10000);
+    v("new_demos", new_demos, "demonstrations per lifelong task", 1, 10000);
+    v("replay_demos", replay_demos, "demonstrations per past task kept for replay", 0, 10000);
+  }
+};
+
+}  // namespace lotus::lifelong

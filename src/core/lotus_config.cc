@@ -1,0 +1,67 @@
+#include "lotus/lotus_config.h"
+
+#include <filesystem>
+#include <utility>
+
+#include "lotus/core/files.h"
+#include "lotus/core/strings.h"
+
+namespace lotus {
+
+// Generated at build time from configs/*.json (cmake/EmbedPresets.cmake).
+const std::vector<std::pair<std::string, std::string>>& embedded_presets();
+
+std::vector<std::string> preset_names() {
+  std::vector<std::string> out;
+  for (const auto& p : embedded_presets()) out.push_back(p.first);
+  return out;
+}
+
+std::string preset_text(const std::string& name) {
+  for (const auto& p : embedded_presets())
+    if (p.first == name) return p.second;
+  std::string msg = "unknown preset '" + name + "'; presets: " + strings::join(preset_names(), ", ");
+  std::string near = strings::closest(name, preset_names());
+  if (!near.empty()) msg += " (did you mean '" + near + "'?)";
+  throw ConfigError(msg);
+}
+
+namespace {
+// Applies one layer and re-validates, so an error is attributed to the layer that caused it.
+void apply_layer(config::Json& merged, const config::Json& patch, const std::string& source) {
+  config::merge_patch(merged, patch);
+  LotusConfig probe;
+  try {
+    config::load(merged, probe);
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string(e.what()) + " (from " + source + ")");
+  }
+}
+}  // namespace
+
+LotusConfig resolve_config(const ConfigLayers& layers, config::Json* resolved) {
+  config::Json merged = config::dump(LotusConfig{});
+  if (!layers.preset.empty()) {
+    bool is_file = strings::ends_with(layers.preset, ".json") || layers.preset.find('/') != std::string::npos;
+    std::string text = is_file ? files::read_text(layers.preset) : preset_text(layers.preset);
+    std::string source = is_file ? layers.preset : "preset '" + layers.preset + "'";
+    apply_layer(merged, config::parse_text(text, source), source);
+  }
+  for (const auto& f : layers.files) apply_layer(merged, config::parse_text(files::read_text(f), f), f);
+  for (const auto& s : layers.sets) apply_layer(merged, config::parse_assignment(s), "--set " + s);
+  if (layers.seed) merged["seed"] = *layers.seed;
+
+  LotusConfig cfg;
+  config::load(merged, cfg);
+  validate(cfg);
+  if (resolved) *resolved = config::dump(cfg);
+  return cfg;
+}
+
+void validate(const LotusConfig& cfg) {
+  if (cfg.clustering.k_min > cfg.clustering.k_max)
+    throw ConfigError(strings::format("config: clustering.k_min = %d is larger than clustering.k_max = %d",
+                                      cfg.clustering.k_min, cfg.clustering.k_max));
+}
+
+}  // namespace lotus

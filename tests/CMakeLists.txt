@@ -1,0 +1,8 @@
+include(GoogleTest)
+add_subdirectory(support)
+add_subdirectory(apps)
+foreach(room ${LOTUS_ROOMS})
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt")
+    add_subdirectory(${room})
+  endif()
+endforeach()

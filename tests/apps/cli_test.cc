@@ -1,0 +1,90 @@
+// Smoke tests of the `lotus` program itself: help, config resolution, error exits.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "support/test_support.h"
+
+namespace lotus {
+namespace {
+
+TEST(Cli, HelpListsSubcommands) {
+  auto r = test::run_lotus({"--help"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("config"), std::string::npos) << r.out;
+}
+
+TEST(Cli, EverySubcommandHasCommonOptions) {
+  auto r = test::run_lotus({"--help"});
+  // Each line under "Subcommands:" starts with the name.
+  auto pos = r.out.find("Subcommands:");
+  ASSERT_NE(pos, std::string::npos) << r.out;
+  std::istringstream lines(r.out.substr(pos));
+  std::string line;
+  std::getline(lines, line);
+  int n = 0;
+  while (std::getline(lines, line)) {
+    std::istringstream ls(line);
+    std::string name;
+    if (!(ls >> name)) continue;
+    auto h = test::run_lotus({name, "--help"});
+    EXPECT_EQ(h.exit_code, 0) << name << ": " << h.err;
+    for (const char* opt : {"--config", "--set", "--seed", "--out", "--preset"})
+      EXPECT_NE(h.out.find(opt), std::string::npos) << name << " lacks " << opt;
+    ++n;
+  }
+  EXPECT_GE(n, 1);
+}
+
+TEST(Cli, ConfigDumpAppliesSetAndSeed) {
+  auto r = test::run_lotus({"config", "--dump", "--set", "train.epochs=7", "--seed", "9"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"epochs\": 7"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"seed\": 9"), std::string::npos) << r.out;
+}
+
+TEST(Cli, ConfigErrorsExitNonZeroWithMessage) {
+  auto r = test::run_lotus({"config", "--set", "train.epoch=7"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("unknown key 'train.epoch'; did you mean 'train.epochs'?"), std::string::npos) << r.err;
+  r = test::run_lotus({"config", "--set", "train.epochs=-1"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("train.epochs = -1 is out of range"), std::string::npos) << r.err;
+  r = test::run_lotus({"config", "--preset", "nope"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("unknown preset 'nope'"), std::string::npos) << r.err;
+}
+
+TEST(Cli, ConfigFileLayerIsNamedInErrors) {
+  test::TempDir d;
+  auto f = d / "bad.json";
+  {
+    std::ofstream o(f);
+    o << R"({"lifelong": {"algo": "lotsu"}})";
+  }
+  auto r = test::run_lotus({"config", "--config", f.string()});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("lifelong.algo = \"lotsu\" is not allowed"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.json"), std::string::npos) << r.err;
+}
+
+TEST(Cli, ConfigOutWritesRunInfo) {
+  test::TempDir d;
+  auto r = test::run_lotus({"config", "--seed", "5", "--out", d.path().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(d / "config.json"));
+  std::ifstream in(d / "run_info.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("\"git_revision\""), std::string::npos);
+  EXPECT_NE(ss.str().find("\"seed\": 5"), std::string::npos);
+}
+
+TEST(Cli, UnknownSubcommandIsUsageError) {
+  auto r = test::run_lotus({"frobnicate"});
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+}  // namespace
+}  // namespace lotus

@@ -1,0 +1,156 @@
+#include "lotus/core/config.h"
+
+#include <gtest/gtest.h>
+
+#include "lotus/lotus_config.h"
+
+namespace lotus {
+namespace {
+
+struct Inner : config::Section {
+  int modes = 5;
+  double min_std = 1e-4;
+  template <class V>
+  void visit(V& v) {
+    v("modes", modes, "mixture components", 1, 64);
+    v("min_std", min_std, "smallest std", 0.0, 1.0);
+  }
+};
+struct Outer : config::Section {
+  std::string device = "cpu";
+  std::vector<int> sizes{1, 2};
+  bool flag = false;
+  Inner gmm;
+  template <class V>
+  void visit(V& v) {
+    v("device", device, "where", config::Choices{"cpu", "cuda"});
+    v("sizes", sizes, "layer sizes", 1, 100);
+    v("flag", flag, "a switch");
+    v("gmm", gmm, "");
+  }
+};
+
+std::string error_of(const config::Json& j) {
+  Outer o;
+  try {
+    config::load(j, o, "policy");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, LoadsKnownKeysAndKeepsDefaults) {
+  Outer o;
+  config::load(config::Json::parse(R"({"gmm": {"modes": 3}, "sizes": [4, 5, 6]})"), o);
+  EXPECT_EQ(o.gmm.modes, 3);
+  EXPECT_DOUBLE_EQ(o.gmm.min_std, 1e-4);
+  EXPECT_EQ(o.sizes, (std::vector<int>{4, 5, 6}));
+  EXPECT_EQ(o.device, "cpu");
+}
+
+TEST(Config, UnknownKeyNamesFullPathAndClosestKey) {
+  std::string e = error_of(config::Json::parse(R"({"gmm": {"mode": 3}})"));
+  EXPECT_NE(e.find("unknown key 'policy.gmm.mode'"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'policy.gmm.modes'"), std::string::npos) << e;
+}
+
+TEST(Config, UnknownKeyWithoutNearMatchListsValidKeys) {
+  std::string e = error_of(config::Json::parse(R"({"zzzzzzzzzz": 1})"));
+  EXPECT_NE(e.find("valid keys here: device, sizes, flag, gmm"), std::string::npos) << e;
+}
+
+TEST(Config, OutOfRangeNamesAllowedRange) {
+  std::string e = error_of(config::Json::parse(R"({"gmm": {"modes": 0}})"));
+  EXPECT_NE(e.find("policy.gmm.modes = 0 is out of range; allowed range is [1, 64]"), std::string::npos) << e;
+  e = error_of(config::Json::parse(R"({"sizes": [3, 300]})"));
+  EXPECT_NE(e.find("policy.sizes[1] = 300 is out of range"), std::string::npos) << e;
+}
+
+TEST(Config, WrongTypeIsAnError) {
+  std::string e = error_of(config::Json::parse(R"({"gmm": {"modes": "five"}})"));
+  EXPECT_NE(e.find("policy.gmm.modes: expected an integer, got string \"five\""), std::string::npos) << e;
+  e = error_of(config::Json::parse(R"({"gmm": {"modes": 2.5}})"));
+  EXPECT_NE(e.find("expected an integer"), std::string::npos) << e;
+  e = error_of(config::Json::parse(R"({"flag": 1})"));
+  EXPECT_NE(e.find("policy.flag: expected true or false"), std::string::npos) << e;
+  e = error_of(config::Json::parse(R"({"gmm": 3})"));
+  EXPECT_NE(e.find("policy.gmm: expected an object"), std::string::npos) << e;
+}
+
+TEST(Config, ChoiceErrorSuggests) {
+  std::string e = error_of(config::Json::parse(R"({"device": "cdua"})"));
+  EXPECT_NE(e.find("policy.device = \"cdua\" is not allowed; choose one of: cpu, cuda"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean \"cuda\""), std::string::npos) << e;
+}
+
+TEST(Config, DumpRoundTrips) {
+  Outer o;
+  o.gmm.modes = 7;
+  o.device = "cuda";
+  config::Json j = config::dump(o);
+  Outer p;
+  config::load(j, p);
+  EXPECT_EQ(config::dump(p), j);
+  EXPECT_EQ(j["gmm"]["modes"], 7);
+}
+
+TEST(Config, ParseAssignment) {
+  EXPECT_EQ(config::parse_assignment("a.b.c=5"), config::Json::parse(R"({"a":{"b":{"c":5}}})"));
+  EXPECT_EQ(config::parse_assignment("a=true")["a"], true);
+  EXPECT_EQ(config::parse_assignment("a=[1,2]")["a"], config::Json::parse("[1,2]"));
+  EXPECT_EQ(config::parse_assignment("a=cuda")["a"], "cuda");
+  EXPECT_EQ(config::parse_assignment("a=\"5\"")["a"], "5");
+  EXPECT_THROW(config::parse_assignment("novalue"), ConfigError);
+  EXPECT_THROW(config::parse_assignment("a..b=1"), ConfigError);
+}
+
+TEST(Config, MergePatchIsRecursive) {
+  auto base = config::Json::parse(R"({"a":{"b":1,"c":2},"d":[1]})");
+  config::merge_patch(base, config::Json::parse(R"({"a":{"c":3},"d":[2,3]})"));
+  EXPECT_EQ(base, config::Json::parse(R"({"a":{"b":1,"c":3},"d":[2,3]})"));
+}
+
+TEST(LotusConfig, SetOverridesAndSeed) {
+  ConfigLayers layers;
+  layers.sets = {"train.epochs=3", "lifelong.algo=er"};
+  layers.seed = 42;
+  config::Json resolved;
+  LotusConfig cfg = resolve_config(layers, &resolved);
+  EXPECT_EQ(cfg.train.epochs, 3);
+  EXPECT_EQ(cfg.lifelong.algo, "er");
+  EXPECT_EQ(cfg.seed, 42u);
+  EXPECT_EQ(resolved["train"]["epochs"], 3);
+}
+
+TEST(LotusConfig, ErrorsNameTheLayer) {
+  ConfigLayers layers;
+  layers.sets = {"train.epoch=3"};
+  try {
+    resolve_config(layers);
+    FAIL();
+  } catch (const ConfigError& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("unknown key 'train.epoch'; did you mean 'train.epochs'?"), std::string::npos) << m;
+    EXPECT_NE(m.find("(from --set train.epoch=3)"), std::string::npos) << m;
+  }
+}
+
+TEST(LotusConfig, EveryPresetResolves) {
+  for (const auto& p : preset_names()) {
+    ConfigLayers layers;
+    layers.preset = p;
+    EXPECT_NO_THROW(resolve_config(layers)) << p;
+  }
+  ConfigLayers bad;
+  bad.preset = "tinny";
+  try {
+    resolve_config(bad);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'tiny'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lotus
