@@ -29,6 +29,8 @@ struct LotusConfig : config::Section {
   skills::SegmentationConfig segmentation;
   skills::ClusteringConfig clustering;
   policy::PolicyConfig policy;
+  policy::SkillConfig skill;
+  policy::MetaConfig meta;
   policy::TrainConfig train;
   lifelong::LifelongConfig lifelong;
   eval::EvalConfig eval;
@@ -43,6 +45,8 @@ struct LotusConfig : config::Section {
     v("segmentation", segmentation, "");
     v("clustering", clustering, "");
     v("policy", policy, "");
+    v("skill", skill, "");
+    v("meta", meta, "");
     v("train", train, "");
     v("lifelong", lifelong, "");
     v("eval", eval, "");

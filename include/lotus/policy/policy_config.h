@@ -18,6 +18,26 @@ struct PolicyConfig : config::Section {
   }
 };
 
+struct SkillConfig : config::Section {
+  int subgoal_horizon = 30;  // look-ahead frames of the subgoal, capped at the segment end
+
+  template <class V>
+  void visit(V& v) {
+    v("subgoal_horizon", subgoal_horizon, "frames between an observation and its subgoal frame", 1, 10000);
+  }
+};
+
+struct MetaConfig : config::Section {
+  int k_max = 20;     // size of the masked skill head
+  int query_every = 5; // env steps between meta-controller queries at rollout
+
+  template <class V>
+  void visit(V& v) {
+    v("k_max", k_max, "size of the meta-controller's skill head (K_max)", 1, 1000);
+    v("query_every", query_every, "env steps between meta-controller queries during rollouts", 1, 1000);
+  }
+};
+
 struct TrainConfig : config::Section {
   int epochs = 50;
   int batch_size = 32;
