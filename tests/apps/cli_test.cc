@@ -38,19 +38,19 @@ TEST(Cli, EverySubcommandHasCommonOptions) {
 }
 
 TEST(Cli, ConfigDumpAppliesSetAndSeed) {
-  auto r = test::run_lotus({"config", "--dump", "--set", "train.epochs=7", "--seed", "9"});
+  auto r = test::run_lotus({"config", "--dump", "--set", "eval.episodes=7", "--seed", "9"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"epochs\": 7"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"episodes\": 7"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"seed\": 9"), std::string::npos) << r.out;
 }
 
 TEST(Cli, ConfigErrorsExitNonZeroWithMessage) {
-  auto r = test::run_lotus({"config", "--set", "train.epoch=7"});
+  auto r = test::run_lotus({"config", "--set", "eval.episode=7"});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("unknown key 'train.epoch'; did you mean 'train.epochs'?"), std::string::npos) << r.err;
-  r = test::run_lotus({"config", "--set", "train.epochs=-1"});
+  EXPECT_NE(r.err.find("unknown key 'eval.episode'; did you mean 'eval.episodes'?"), std::string::npos) << r.err;
+  r = test::run_lotus({"config", "--set", "eval.episodes=-1"});
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("train.epochs = -1 is out of range"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("eval.episodes = -1 is out of range"), std::string::npos) << r.err;
   r = test::run_lotus({"config", "--preset", "nope"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("unknown preset 'nope'"), std::string::npos) << r.err;

@@ -113,26 +113,26 @@ TEST(Config, MergePatchIsRecursive) {
 
 TEST(LotusConfig, SetOverridesAndSeed) {
   ConfigLayers layers;
-  layers.sets = {"train.epochs=3", "lifelong.algo=er"};
+  layers.sets = {"eval.episodes=3", "lifelong.algo=er"};
   layers.seed = 42;
   config::Json resolved;
   LotusConfig cfg = resolve_config(layers, &resolved);
-  EXPECT_EQ(cfg.train.epochs, 3);
+  EXPECT_EQ(cfg.eval.episodes, 3);
   EXPECT_EQ(cfg.lifelong.algo, "er");
   EXPECT_EQ(cfg.seed, 42u);
-  EXPECT_EQ(resolved["train"]["epochs"], 3);
+  EXPECT_EQ(resolved["eval"]["episodes"], 3);
 }
 
 TEST(LotusConfig, ErrorsNameTheLayer) {
   ConfigLayers layers;
-  layers.sets = {"train.epoch=3"};
+  layers.sets = {"eval.episode=3"};
   try {
     resolve_config(layers);
     FAIL();
   } catch (const ConfigError& e) {
     std::string m = e.what();
-    EXPECT_NE(m.find("unknown key 'train.epoch'; did you mean 'train.epochs'?"), std::string::npos) << m;
-    EXPECT_NE(m.find("(from --set train.epoch=3)"), std::string::npos) << m;
+    EXPECT_NE(m.find("unknown key 'eval.episode'; did you mean 'eval.episodes'?"), std::string::npos) << m;
+    EXPECT_NE(m.find("(from --set eval.episode=3)"), std::string::npos) << m;
   }
 }
 

@@ -1,6 +1,7 @@
 // A dense row-major array with a shape: what a dataset key holds in memory.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <numeric>
 #include <vector>
