@@ -1,0 +1,3 @@
+lotus_add_library(eval
+  SOURCES metrics.cc
+  DEPS lotus_core)
