@@ -1,53 +1,179 @@
 // Config of the networks, the hierarchical policy and its training. Owned by the nn/policy room.
+// Defaults are the paper's / reference's values (notes/lotus-reference.md sections 4-5,
+// notes/libero-benchmark.md section 5); presets shrink them for CPU runs.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "lotus/core/config.h"
 
 namespace lotus::policy {
 
-struct PolicyConfig : config::Section {
-  std::string modality = "rgb";  // observation modality
-  std::string device = "cpu";
+// The pre-LayerNorm temporal transformer shared by every policy.
+struct TransformerConfig : config::Section {
+  int layers = 4;
+  int heads = 6;
+  int head_dim = 64;
+  int mlp_dim = 256;
+  double dropout = 0.1;
 
   template <class V>
   void visit(V& v) {
-    v("modality", modality, "observation input of the policies", config::Choices{"rgb", "features", "state"});
+    v("layers", layers, "transformer blocks", 1, 64);
+    v("heads", heads, "attention heads per block", 1, 64);
+    v("head_dim", head_dim, "width of one attention head", 1, 1024);
+    v("mlp_dim", mlp_dim, "hidden width of each block's MLP (GELU)", 1, 65536);
+    v("dropout", dropout, "dropout of attention output and MLP", 0.0, 0.9);
+  }
+};
+
+// The Gaussian-mixture action head.
+struct GmmConfig : config::Section {
+  int modes = 5;
+  int hidden = 1024;
+  int layers = 2;            // hidden layers after the first (LIBERO: 2 -> 3 linear layers of 1024)
+  double min_std = 1e-4;
+  std::string eval = "sample";
+
+  template <class V>
+  void visit(V& v) {
+    v("modes", modes, "mixture components", 1, 64);
+    v("hidden", hidden, "width of the head's MLP trunk", 1, 65536);
+    v("layers", layers, "extra hidden layers of the trunk (LIBERO: 2)", 0, 16);
+    v("min_std", min_std, "added to softplus(scale)", 1e-8, 1.0);
+    v("eval", eval, "rollout action: sample the mixture, or the most likely mode's mean",
+      config::Choices{"sample", "mode"});
+  }
+};
+
+// Task-instruction embeddings.
+struct LanguageConfig : config::Section {
+  std::string source = "builtin";
+  std::string file = "";
+  int dim = 768;
+
+  template <class V>
+  void visit(V& v) {
+    v("source", source,
+      "builtin: deterministic hashed n-gram sentence embedding (no download); file: precomputed vectors "
+      "(e.g. BERT) from a JSON file {instruction: [floats]}",
+      config::Choices{"builtin", "file"});
+    v("file", file, "JSON file of precomputed embeddings keyed by instruction (source = file)");
+    v("dim", dim, "width of the builtin embedding (BERT: 768)", 8, 65536);
+  }
+};
+
+struct PolicyConfig : config::Section {
+  std::string modality = "rgb";  // observation modality
+  std::string device = "cpu";
+  std::string encoder = "resnet18";
+  int keypoints = 32;
+  int embed_dim = 64;
+  int lowdim_hidden = 128;
+  std::vector<std::string> proprio{"joint_states", "gripper_states"};
+  int history = 10;
+  TransformerConfig transformer;
+  GmmConfig gmm;
+  LanguageConfig language;
+
+  template <class V>
+  void visit(V& v) {
+    v("modality", modality,
+      "observation input: rgb (end-to-end image encoders), features (frozen per-frame features of "
+      "features.extractor), state (proprio + object states)",
+      config::Choices{"rgb", "features", "state"});
     v("device", device, "where networks run", config::Choices{"cpu", "cuda"});
+    v("encoder", encoder, "image encoder: resnet18 (ResNet-18 stem+layer1+layer2, 64/128 channels) or slim (16/32)",
+      config::Choices{"resnet18", "slim"});
+    v("keypoints", keypoints, "spatial-softmax keypoints of the image encoders", 1, 1024);
+    v("embed_dim", embed_dim, "token width of every policy", 8, 4096);
+    v("lowdim_hidden", lowdim_hidden, "hidden width of the MLP token encoders (object states, features)", 8, 65536);
+    v("proprio", proprio, "proprioception keys, concatenated into one token",
+      config::Choices{"joint_states", "gripper_states", "ee_pos", "ee_ori", "ee_states"});
+    v("history", history, "time steps seen by the transformers (T)", 1, 256);
+    v("transformer", transformer, "");
+    v("gmm", gmm, "");
+    v("language", language, "");
   }
 };
 
 struct SkillConfig : config::Section {
   int subgoal_horizon = 30;  // look-ahead frames of the subgoal, capped at the segment end
+  int subgoal_dim = 64;      // width of the subgoal embedding omega
 
   template <class V>
   void visit(V& v) {
     v("subgoal_horizon", subgoal_horizon, "frames between an observation and its subgoal frame", 1, 10000);
+    v("subgoal_dim", subgoal_dim, "width of the subgoal embedding predicted by the meta-controller", 1, 4096);
   }
 };
 
 struct MetaConfig : config::Section {
-  int k_max = 20;     // size of the masked skill head
+  int k_max = 20;      // size of the masked skill head
   int query_every = 5; // env steps between meta-controller queries at rollout
+  int latent_dim = 64;
+  double kl_weight = 4.0;
+  double subgoal_weight = 1.0;
+  std::vector<int> encoder_hidden{256, 256};
+  std::vector<int> head_hidden{300, 400};
+  std::string latent_eval = "sample";
 
   template <class V>
   void visit(V& v) {
     v("k_max", k_max, "size of the meta-controller's skill head (K_max)", 1, 1000);
-    v("query_every", query_every, "env steps between meta-controller queries during rollouts", 1, 1000);
+    v("query_every", query_every,
+      "env steps between meta-controller queries during rollouts; also the frame stride of its training "
+      "windows, so its history has the same rate in training and rollout",
+      1, 1000);
+    v("latent_dim", latent_dim, "cVAE latent width", 1, 4096);
+    v("kl_weight", kl_weight, "beta of the ELBO (reference: 0.01 x 400 = 4)", 0.0, 1e6);
+    v("subgoal_weight", subgoal_weight, "weight of the subgoal-embedding regression (MSE)", 0.0, 1e6);
+    v("encoder_hidden", encoder_hidden, "hidden widths of q(z | state, subgoal)", 1, 65536);
+    v("head_hidden", head_hidden, "hidden widths of the skill and subgoal heads", 1, 65536);
+    v("latent_eval", latent_eval, "z at rollout: sample the prior N(0,I), or its mean 0",
+      config::Choices{"sample", "mean"});
   }
 };
 
 struct TrainConfig : config::Section {
-  int epochs = 50;
+  int skill_epochs = 50;
+  int meta_epochs = 50;
+  int flat_epochs = 50;
+  int windows_per_epoch = 0;
   int batch_size = 32;
   double lr = 1e-4;
+  double lr_min = 1e-5;
+  double weight_decay = 1e-4;
+  double grad_clip = 100.0;
+  double val_fraction = 0.1;
+  int eval_every = 5;
+  int checkpoint_every = 1;
+  bool augment = true;
+  int shift = 4;
+  double jitter = 0.3;
+  double jitter_prob = 0.9;
 
   template <class V>
   void visit(V& v) {
-    v("epochs", epochs, "training epochs per stage", 0, 100000);
+    v("skill_epochs", skill_epochs, "epochs of each skill policy per stage", 0, 100000);
+    v("meta_epochs", meta_epochs, "epochs of the meta-controller per stage", 0, 100000);
+    v("flat_epochs", flat_epochs, "epochs of the flat (ResNet-T) policy per stage", 0, 100000);
+    v("windows_per_epoch", windows_per_epoch, "windows drawn per epoch; 0 = every window once", 0, 100000000);
     v("batch_size", batch_size, "windows per batch", 1, 65536);
-    v("lr", lr, "AdamW learning rate", 0.0, 10.0);
+    v("lr", lr, "AdamW learning rate (start of the cosine schedule)", 0.0, 10.0);
+    v("lr_min", lr_min, "learning rate at the end of the cosine schedule", 0.0, 10.0);
+    v("weight_decay", weight_decay, "AdamW weight decay", 0.0, 10.0);
+    v("grad_clip", grad_clip, "global gradient-norm clip; 0 = none", 0.0, 1e9);
+    v("val_fraction", val_fraction,
+      "fraction of each task's demos held out for model selection (never evaluation rollouts); 0 = keep the last epoch",
+      0.0, 0.9);
+    v("eval_every", eval_every, "epochs between validation losses (the best is kept)", 1, 100000);
+    v("checkpoint_every", checkpoint_every, "epochs between resumable checkpoints", 1, 100000);
+    v("augment", augment, "random shift + colour jitter of images (same for every image of a sample)");
+    v("shift", shift, "random-shift padding in pixels (replicate pad, then crop)", 0, 64);
+    v("jitter", jitter, "colour-jitter strength of brightness/contrast/saturation/hue", 0.0, 1.0);
+    v("jitter_prob", jitter_prob, "probability that a sample is colour-jittered", 0.0, 1.0);
   }
 };
 

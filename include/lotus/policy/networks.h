@@ -1,0 +1,165 @@
+// The policy networks (LibTorch modules; the lifelong driver does not need this header, it uses
+// training.h and rollout.h). Every policy reads one token set per time step from the observation
+// encoder of its modality, adds its own tokens, runs the temporal transformer and reads out slot 0:
+//   SkillPolicy     [subgoal, obs...]          -> GMM action head      (one per skill)
+//   MetaController  [obs... (FiLM), language]  -> cVAE -> masked K_max skill logits + subgoal embedding
+//   FlatPolicy      [language, obs... (FiLM)]  -> GMM action head      (ResNet-T, Sequential/ER baselines)
+// obs tokens: rgb [agentview, eye-in-hand, proprio]; features [features, proprio]; state [objects, proprio]
+// (the meta-controller sees no eye-in-hand camera, as in the reference).
+#pragma once
+
+#include <torch/torch.h>
+
+#include <string>
+
+#include "lotus/core/config.h"
+#include "lotus/nn/cvae.h"
+#include "lotus/nn/gmm_head.h"
+#include "lotus/nn/image_encoder.h"
+#include "lotus/nn/mlp.h"
+#include "lotus/nn/transformer.h"
+#include "lotus/policy/policy_config.h"
+
+namespace lotus::policy {
+
+// Everything needed to rebuild a network: the config sections and the data's widths. Stored as
+// net.json beside every checkpoint.
+struct NetSpec {
+  PolicyConfig policy;
+  SkillConfig skill;
+  MetaConfig meta;
+  int image_size = 0;    // rgb
+  int proprio_dim = 0;
+  int object_dim = 0;    // state
+  int feature_dim = 0;   // features
+  int language_dim = 0;
+  std::string language_id;
+  std::string feature_id;
+
+  config::Json to_json() const;
+  static NetSpec from_json(const config::Json& j);
+};
+
+// N steps of observations. Images float (N, 3, H, W) in [0, 1]; low-dim (N, D) raw (the encoders
+// normalise with statistics stored in their buffers).
+struct StepBatch {
+  torch::Tensor agentview, eye_in_hand, proprio, objects, features;
+  StepBatch index(const torch::Tensor& idx) const;
+  int64_t size() const;
+};
+
+struct ObservationEncoderOptions {
+  explicit ObservationEncoderOptions(NetSpec spec) : spec_(std::move(spec)) {}
+  TORCH_ARG(NetSpec, spec);
+  TORCH_ARG(bool, eye_in_hand) = true;  // rgb: also encode the wrist camera
+  TORCH_ARG(int64_t, cond_dim) = 0;     // FiLM conditioning (language) width; 0 = none
+};
+
+// One token set per step: (N, num_tokens(), E).
+class ObservationEncoderImpl : public torch::nn::Module {
+ public:
+  explicit ObservationEncoderImpl(ObservationEncoderOptions options);
+  torch::Tensor forward(const StepBatch& steps, const torch::Tensor& cond = {});
+  int64_t num_tokens() const;
+  // Standardises low-dim inputs with the stored statistics.
+  StepBatch normalize(const StepBatch& steps) const;
+  // Sets the statistics (mean, std) of proprio / objects / features from training frames.
+  void set_statistics(const StepBatch& frames);
+  ObservationEncoderOptions options;
+
+ private:
+  nn::ImageEncoder agent_{nullptr}, eye_{nullptr};
+  torch::nn::Linear proprio_{nullptr};
+  torch::nn::Linear lowdim_in_{nullptr}, lowdim_out_{nullptr};
+  nn::Film lowdim_film_{nullptr};
+  torch::Tensor proprio_mean_, proprio_std_, objects_mean_, objects_std_, features_mean_, features_std_;
+};
+TORCH_MODULE(ObservationEncoder);
+
+// The subgoal encoder of a skill: the look-ahead frame -> omega (N, subgoal_dim). rgb: an image
+// encoder on the agentview frame; state: MLP of objects + proprio; features: MLP of the features.
+class SubgoalEncoderImpl : public torch::nn::Module {
+ public:
+  explicit SubgoalEncoderImpl(const NetSpec& spec);
+  torch::Tensor forward(const StepBatch& normalized);
+
+ private:
+  std::string modality_;
+  nn::ImageEncoder image_{nullptr};
+  nn::Mlp mlp_{nullptr};
+};
+TORCH_MODULE(SubgoalEncoder);
+
+class SkillPolicyImpl : public torch::nn::Module {
+ public:
+  explicit SkillPolicyImpl(NetSpec spec);
+  // Newest-frame tokens: (N, n, E).
+  torch::Tensor encode_steps(const StepBatch& steps);
+  // omega of subgoal frames: (N, subgoal_dim).
+  torch::Tensor encode_subgoal(const StepBatch& frames);
+  // Action distribution at every step of (B, L, n, E) token histories with subgoal omega (B, subgoal_dim).
+  nn::GmmParams decode(const torch::Tensor& tokens, const torch::Tensor& omega);
+  // Training: window steps (B*L frames, window-major) and the subgoal frames (B).
+  nn::GmmParams forward(const StepBatch& window_steps, const StepBatch& subgoal_frames, int64_t history);
+  NetSpec spec;
+  ObservationEncoder obs{nullptr};
+
+ private:
+  SubgoalEncoder subgoal_{nullptr};
+  torch::nn::Linear subgoal_token_{nullptr};
+  nn::TemporalTransformer transformer_{nullptr};
+  nn::GmmHead head_{nullptr};
+};
+TORCH_MODULE(SkillPolicy);
+
+// Outputs of the meta-controller at every step.
+struct MetaOutput {
+  torch::Tensor logits;   // (..., K_max), already masked beyond num_skills
+  torch::Tensor subgoal;  // (..., subgoal_dim)
+  nn::Posterior posterior;  // training only
+};
+
+class MetaControllerImpl : public torch::nn::Module {
+ public:
+  // num_skills = K_c, the current library size: the mask is derived from it, never loaded.
+  MetaControllerImpl(NetSpec spec, int64_t num_skills);
+  torch::Tensor encode_steps(const StepBatch& steps, const torch::Tensor& language);  // (N, n, E)
+  torch::Tensor state(const torch::Tensor& tokens);  // (B, L, n, E) -> (B, L, E) readout
+  // Training: q(z | state, subgoal target) -> heads.
+  MetaOutput forward_train(const torch::Tensor& state, const torch::Tensor& subgoal_target);
+  // Rollout / evaluation: heads with a given z (e.g. from the prior).
+  MetaOutput predict(const torch::Tensor& state, const torch::Tensor& z);
+  int64_t num_skills() const { return num_skills_; }
+  void set_num_skills(int64_t k);
+  NetSpec spec;
+  ObservationEncoder obs{nullptr};
+
+ private:
+  MetaOutput heads(const torch::Tensor& state, const torch::Tensor& z);
+  int64_t num_skills_;
+  torch::nn::Linear language_token_{nullptr};
+  nn::TemporalTransformer transformer_{nullptr};
+  nn::CvaeEncoder posterior_{nullptr};
+  nn::Mlp skill_head_{nullptr}, subgoal_head_{nullptr};
+};
+TORCH_MODULE(MetaController);
+
+class FlatPolicyImpl : public torch::nn::Module {
+ public:
+  explicit FlatPolicyImpl(NetSpec spec);
+  torch::Tensor encode_steps(const StepBatch& steps, const torch::Tensor& language);  // (N, n, E)
+  nn::GmmParams decode(const torch::Tensor& tokens);                                 // (B, L) mixtures
+  NetSpec spec;
+  ObservationEncoder obs{nullptr};
+
+ private:
+  torch::nn::Linear language_token_{nullptr};
+  nn::TemporalTransformer transformer_{nullptr};
+  nn::GmmHead head_{nullptr};
+};
+TORCH_MODULE(FlatPolicy);
+
+nn::TransformerOptions transformer_options(const NetSpec& spec);
+nn::GmmHeadOptions gmm_options(const NetSpec& spec);
+
+}  // namespace lotus::policy

@@ -1,0 +1,68 @@
+// Behaviour-cloning training of the policies, one lifelong stage at a time (LibTorch-free API).
+//
+// A policy folder holds one sub-folder per trained unit:
+//   <dir>/skill_<k>/   net.json (architecture), model.pt (selected weights), done.json (report)
+//   <dir>/meta/        the same for the meta-controller
+//   <dir>/flat/        the same for the flat ResNet-T policy
+// While a unit trains, <dir>/<unit>/state.pt holds the last finished epoch (weights, AdamW state,
+// best validation loss), written atomically every train.checkpoint_every epochs. Calling the same
+// function again after a kill resumes: finished units (done.json) are skipped, an interrupted one
+// continues from state.pt with the same result as an uninterrupted run (per-epoch seeds).
+// Model selection: the lowest validation loss on held-out demos (train.val_fraction), evaluated
+// every train.eval_every epochs; with no validation demos the last epoch is kept.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lotus/lotus_config.h"
+#include "lotus/policy/training_data.h"
+#include "lotus/skills/segment.h"
+
+namespace lotus::policy {
+
+struct UnitReport {
+  std::string unit;         // "skill_3", "meta", "flat"
+  std::string action;       // "trained", "fine-tuned", "copied", "skipped (done)"
+  int epochs = 0;
+  int64_t train_windows = 0, val_windows = 0;
+  double first_loss = NAN;  // mean training loss of the first epoch run
+  double train_loss = NAN;  // of the last epoch
+  double val_loss = NAN;    // of the selected epoch (NaN without validation demos)
+  int best_epoch = -1;
+  double accuracy = NAN;    // meta: skill-id accuracy on validation (or training) windows, z = prior mean
+  double seconds = 0;
+  double samples_per_second = 0;
+  bool resumed = false;
+};
+
+struct TrainOptions {
+  uint64_t seed = 1;               // e.g. derive_seed(cfg.seed, "stage3")
+  std::filesystem::path previous;  // policy folder of the previous stage (fine-tuning); empty = none
+  std::vector<int> train_only;     // skills to train; empty = every skill that has windows
+};
+
+// Trains (or fine-tunes from options.previous) the skill policies 0..num_skills-1 on their
+// segments' windows; skills that are not trained are copied from options.previous unchanged.
+// A lotus::Error when a skill has neither data nor previous weights.
+std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<skills::Segment>& segments,
+                                     int num_skills, const std::filesystem::path& dir, const LotusConfig& cfg,
+                                     const TrainOptions& options);
+
+// Trains the meta-controller on every labelled demo of `data` with the K_c = num_skills mask. Its
+// subgoal targets come from the subgoal encoders of <dir>/skill_<k> (train the skills first).
+// Fine-tunes from options.previous/meta when present (the mask follows num_skills, never the file).
+UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>& segments, int num_skills,
+                      const std::filesystem::path& dir, const LotusConfig& cfg, const TrainOptions& options);
+
+// Trains (or fine-tunes) the flat language-conditioned policy on every demo of `data`.
+UnitReport train_flat(const DemoStore& data, const std::filesystem::path& dir, const LotusConfig& cfg,
+                      const TrainOptions& options);
+
+// The skill library of a hierarchical policy folder: number of skill_<k> folders with a model.
+int count_skills(const std::filesystem::path& dir);
+
+}  // namespace lotus::policy

@@ -1,0 +1,96 @@
+// Training data of the policies, held in memory in the form the networks eat (LibTorch-free):
+// the selected demos of some datasets as flat per-frame arrays, plus the window index sets the
+// training loops sample from. Windows never cross a segment (skill policies) or a demo (meta
+// controller, flat policy); the end of a window is padded by repeating its last frame.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "lotus/lotus_config.h"
+#include "lotus/skills/segment.h"
+
+namespace lotus::policy {
+
+namespace fs = std::filesystem;
+
+// Which demos of which dataset file to load.
+struct DemoSource {
+  fs::path dataset;
+  std::vector<int> demos;  // indices i of data/demo_i; empty = every demo of the file
+};
+
+struct StoredDemo {
+  std::string task;      // problem_info.problem_name (the name segments use)
+  std::string language;  // problem_info.language_instruction
+  int demo = 0;          // index i of data/demo_i
+  int length = 0;        // frames
+  int64_t offset = 0;    // first frame in the store's flat arrays
+};
+
+class DemoStore {
+ public:
+  // Loads what cfg.policy.modality needs (images only for rgb, features only for features, object
+  // states only for state). A lotus::Error names the file for a missing key or mismatched widths.
+  static DemoStore load(const std::vector<DemoSource>& sources, const LotusConfig& cfg);
+
+  std::string modality;
+  int image_size = 0;    // rgb
+  int proprio_dim = 0;   // concatenation of cfg.policy.proprio keys
+  int object_dim = 0;    // state
+  int feature_dim = 0;   // features
+  std::string feature_id;// extractor id of the features (features)
+  int64_t frames = 0;
+  std::vector<StoredDemo> demos;
+  std::vector<float> actions;         // frames x 7
+  std::vector<float> proprio;         // frames x proprio_dim
+  std::vector<float> objects;         // frames x object_dim
+  std::vector<float> features;        // frames x feature_dim
+  std::vector<uint8_t> agentview;     // frames x H x W x 3 (stored OpenGL order)
+  std::vector<uint8_t> eye_in_hand;   // frames x H x W x 3
+
+  // The stored demo of (task, demo index), or -1.
+  int find(const std::string& task, int demo) const;
+  // Distinct tasks in load order, with their instruction.
+  std::vector<std::pair<std::string, std::string>> tasks() const;
+};
+
+// The subgoal frame of frame t in a segment ending at `segment_end` (exclusive): min(end - 1, t + horizon).
+int subgoal_index(int t, int segment_end, int horizon);
+
+// Windows of `history` frames (global frame indices into a DemoStore), one starting at every frame.
+struct WindowSet {
+  int history = 0;
+  std::vector<int64_t> frames;   // size() x history
+  std::vector<int64_t> subgoal;  // size(): global subgoal frame of the window's last real frame (skill windows)
+  std::vector<int> demo;         // size(): stored demo of each window
+  int64_t size() const { return static_cast<int64_t>(demo.size()); }
+  const int64_t* window(int64_t i) const { return frames.data() + i * history; }
+};
+
+// Which stored demos are held out for validation: per task, floor(n * val_fraction) demos chosen
+// by a seeded shuffle (at least one demo of a task always stays in training).
+std::vector<bool> split_validation(const DemoStore& store, double val_fraction, uint64_t seed);
+
+// Skill windows of one skill: every frame of every segment with segment.skill == skill whose demo
+// is in the store (and whose stored demo has use[demo] when `use` is given).
+WindowSet skill_windows(const DemoStore& store, const std::vector<skills::Segment>& segments, int skill, int history,
+                        int horizon, const std::vector<bool>* use = nullptr);
+
+// Demo windows (flat policy: stride 1; meta-controller: stride query_every): frames t, t+s, ...,
+// t+(history-1)s clamped to the demo's last frame, for every start frame t.
+WindowSet demo_windows(const DemoStore& store, int history, int stride, const std::vector<bool>* use = nullptr);
+
+// Per-frame skill labels of the stored demos from their segments: skill id and subgoal frame
+// (global) of every frame; -1 for demos that have no segment. A lotus::Error when a demo's
+// segments overlap or leave frames uncovered.
+struct FrameLabels {
+  std::vector<int> skill;         // frames
+  std::vector<int64_t> subgoal;   // frames
+  std::vector<bool> labelled;     // stored demos
+};
+FrameLabels frame_labels(const DemoStore& store, const std::vector<skills::Segment>& segments, int horizon);
+
+}  // namespace lotus::policy

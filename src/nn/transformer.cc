@@ -1,0 +1,67 @@
+#include "lotus/nn/transformer.h"
+
+#include <cmath>
+#include <limits>
+
+#include "lotus/core/error.h"
+
+namespace lotus::nn {
+
+torch::Tensor sinusoidal_time_encoding(int64_t steps, int64_t dim, double base, const torch::TensorOptions& opts) {
+  auto f32 = opts.dtype(torch::kFloat32);
+  auto i = torch::arange(0, dim, 2, f32);
+  auto inv_freq = torch::pow(torch::tensor(base, f32), -i / double(dim));
+  auto t = torch::arange(steps, f32).unsqueeze(1);
+  auto ang = t * inv_freq.unsqueeze(0);  // (L, dim/2)
+  return torch::cat({torch::sin(ang), torch::cos(ang)}, 1).to(opts.dtype());
+}
+
+torch::Tensor block_causal_mask(int64_t steps, int64_t tokens_per_step, const torch::TensorOptions& opts) {
+  auto step = torch::arange(steps * tokens_per_step, opts.dtype(torch::kLong)).div(tokens_per_step, "floor");
+  auto allowed = step.unsqueeze(0) <= step.unsqueeze(1);  // [i][j]: step(j) <= step(i)
+  auto mask = torch::zeros({steps * tokens_per_step, steps * tokens_per_step}, opts);
+  return mask.masked_fill(allowed.logical_not(), -std::numeric_limits<float>::infinity());
+}
+
+TransformerBlockImpl::TransformerBlockImpl(const TransformerOptions& o)
+    : heads_(o.heads()), head_dim_(o.head_dim()), dropout_(o.dropout()) {
+  const auto e = o.embed_dim(), inner = o.heads() * o.head_dim();
+  ln1_ = register_module("ln1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({e})));
+  ln2_ = register_module("ln2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({e})));
+  qkv_ = register_module("qkv", torch::nn::Linear(torch::nn::LinearOptions(e, 3 * inner).bias(false)));
+  out_ = register_module("out", torch::nn::Linear(inner, e));
+  fc1_ = register_module("fc1", torch::nn::Linear(e, o.mlp_dim()));
+  fc2_ = register_module("fc2", torch::nn::Linear(o.mlp_dim(), e));
+}
+
+torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& mask) {
+  const auto b = x.size(0), s = x.size(1);
+  auto qkv = qkv_->forward(ln1_->forward(x)).reshape({b, s, 3, heads_, head_dim_}).permute({2, 0, 3, 1, 4});
+  auto q = qkv[0], k = qkv[1], v = qkv[2];  // (B, H, S, D)
+  auto scores = torch::matmul(q, k.transpose(-2, -1)) * (1.0 / std::sqrt(double(head_dim_))) + mask;
+  auto attn = torch::matmul(torch::softmax(scores, -1), v);  // (B, H, S, D)
+  attn = attn.permute({0, 2, 1, 3}).reshape({b, s, heads_ * head_dim_});
+  auto h = x + torch::dropout(out_->forward(attn), dropout_, is_training());
+  auto m = fc2_->forward(torch::gelu(fc1_->forward(ln2_->forward(h))));
+  return h + torch::dropout(m, dropout_, is_training());
+}
+
+TemporalTransformerImpl::TemporalTransformerImpl(TransformerOptions o) : options(o) {
+  if (options.embed_dim() % 2 != 0) throw Error("TemporalTransformer: embed_dim must be even (sinusoidal encoding)");
+  for (int64_t i = 0; i < options.layers(); ++i)
+    blocks_.push_back(register_module("block" + std::to_string(i), TransformerBlock(options)));
+  final_ln_ = register_module("final_ln", torch::nn::LayerNorm(torch::nn::LayerNormOptions({options.embed_dim()})));
+}
+
+torch::Tensor TemporalTransformerImpl::forward(const torch::Tensor& tokens) {
+  if (tokens.dim() != 4 || tokens.size(3) != options.embed_dim())
+    throw Error("TemporalTransformer: expected (B, L, n, " + std::to_string(options.embed_dim()) + ") tokens");
+  const auto b = tokens.size(0), l = tokens.size(1), n = tokens.size(2), e = tokens.size(3);
+  auto pe = sinusoidal_time_encoding(l, e, options.time_base(), tokens.options());
+  auto x = (tokens + pe.view({1, l, 1, e})).reshape({b, l * n, e});
+  auto mask = block_causal_mask(l, n, tokens.options());
+  for (auto& blk : blocks_) x = blk->forward(x, mask);
+  return final_ln_->forward(x).reshape({b, l, n, e});
+}
+
+}  // namespace lotus::nn

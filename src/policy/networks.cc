@@ -1,0 +1,268 @@
+#include "lotus/policy/networks.h"
+
+#include "lotus/core/error.h"
+
+namespace lotus::policy {
+
+config::Json NetSpec::to_json() const {
+  config::Json j;
+  j["policy"] = config::dump(policy);
+  j["skill"] = config::dump(skill);
+  j["meta"] = config::dump(meta);
+  j["image_size"] = image_size;
+  j["proprio_dim"] = proprio_dim;
+  j["object_dim"] = object_dim;
+  j["feature_dim"] = feature_dim;
+  j["language_dim"] = language_dim;
+  j["language_id"] = language_id;
+  j["feature_id"] = feature_id;
+  return j;
+}
+
+NetSpec NetSpec::from_json(const config::Json& j) {
+  NetSpec s;
+  config::load(j.at("policy"), s.policy, "policy");
+  config::load(j.at("skill"), s.skill, "skill");
+  config::load(j.at("meta"), s.meta, "meta");
+  s.image_size = j.at("image_size").get<int>();
+  s.proprio_dim = j.at("proprio_dim").get<int>();
+  s.object_dim = j.at("object_dim").get<int>();
+  s.feature_dim = j.at("feature_dim").get<int>();
+  s.language_dim = j.at("language_dim").get<int>();
+  s.language_id = j.at("language_id").get<std::string>();
+  s.feature_id = j.at("feature_id").get<std::string>();
+  return s;
+}
+
+StepBatch StepBatch::index(const torch::Tensor& idx) const {
+  auto pick = [&](const torch::Tensor& t) { return t.defined() ? t.index_select(0, idx) : t; };
+  return {pick(agentview), pick(eye_in_hand), pick(proprio), pick(objects), pick(features)};
+}
+
+int64_t StepBatch::size() const {
+  for (const auto* t : {&proprio, &agentview, &objects, &features})
+    if (t->defined()) return t->size(0);
+  return 0;
+}
+
+nn::TransformerOptions transformer_options(const NetSpec& s) {
+  const auto& t = s.policy.transformer;
+  return nn::TransformerOptions(s.policy.embed_dim)
+      .layers(t.layers).heads(t.heads).head_dim(t.head_dim).mlp_dim(t.mlp_dim).dropout(t.dropout);
+}
+
+nn::GmmHeadOptions gmm_options(const NetSpec& s) {
+  const auto& g = s.policy.gmm;
+  return nn::GmmHeadOptions(s.policy.embed_dim, 7).modes(g.modes).hidden(g.hidden).layers(g.layers).min_std(g.min_std);
+}
+
+namespace {
+
+nn::ImageEncoderOptions image_options(const NetSpec& s, int64_t out_dim, int64_t cond_dim) {
+  const bool slim = s.policy.encoder == "slim";
+  return nn::ImageEncoderOptions(out_dim)
+      .width1(slim ? 16 : 64).width2(slim ? 32 : 128).keypoints(s.policy.keypoints).cond_dim(cond_dim);
+}
+
+void require(const torch::Tensor& t, const char* what, const std::string& modality) {
+  if (!t.defined()) throw Error(std::string("policy input: modality ") + modality + " needs " + what);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : options(std::move(o)) {
+  const NetSpec& s = options.spec();
+  const int64_t e = s.policy.embed_dim, cond = options.cond_dim();
+  const auto& m = s.policy.modality;
+  if (s.proprio_dim <= 0) throw Error("ObservationEncoder: proprio_dim must be positive");
+  proprio_ = register_module("proprio", torch::nn::Linear(s.proprio_dim, e));
+  proprio_mean_ = register_buffer("proprio_mean", torch::zeros({s.proprio_dim}));
+  proprio_std_ = register_buffer("proprio_std", torch::ones({s.proprio_dim}));
+  if (m == "rgb") {
+    if (s.image_size <= 0) throw Error("ObservationEncoder: rgb needs image_size");
+    agent_ = register_module("agentview", nn::ImageEncoder(image_options(s, e, cond)));
+    if (options.eye_in_hand()) eye_ = register_module("eye_in_hand", nn::ImageEncoder(image_options(s, e, cond)));
+  } else {
+    const int64_t in = m == "state" ? s.object_dim : s.feature_dim;
+    if (in <= 0) throw Error("ObservationEncoder: modality " + m + " needs a positive input width");
+    lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(in, s.policy.lowdim_hidden));
+    lowdim_out_ = register_module("lowdim_out", torch::nn::Linear(s.policy.lowdim_hidden, e));
+    if (cond > 0) lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
+    if (m == "state") {
+      objects_mean_ = register_buffer("objects_mean", torch::zeros({in}));
+      objects_std_ = register_buffer("objects_std", torch::ones({in}));
+    } else {
+      features_mean_ = register_buffer("features_mean", torch::zeros({in}));
+      features_std_ = register_buffer("features_std", torch::ones({in}));
+    }
+  }
+}
+
+int64_t ObservationEncoderImpl::num_tokens() const { return (agent_ ? 1 : 0) + (eye_ ? 1 : 0) + (lowdim_in_ ? 1 : 0) + 1; }
+
+StepBatch ObservationEncoderImpl::normalize(const StepBatch& x) const {
+  StepBatch out = x;
+  const auto& m = options.spec().policy.modality;
+  require(x.proprio, "proprio", m);
+  out.proprio = (x.proprio - proprio_mean_) / proprio_std_;
+  if (m == "state") {
+    require(x.objects, "object states", m);
+    out.objects = (x.objects - objects_mean_) / objects_std_;
+  } else if (m == "features") {
+    require(x.features, "features", m);
+    out.features = (x.features - features_mean_) / features_std_;
+  } else {
+    require(x.agentview, "agentview images", m);
+  }
+  return out;
+}
+
+void ObservationEncoderImpl::set_statistics(const StepBatch& f) {
+  torch::NoGradGuard ng;
+  auto set = [](torch::Tensor& mean, torch::Tensor& std, const torch::Tensor& x) {
+    if (!mean.defined() || !x.defined()) return;
+    mean.copy_(x.mean(0));
+    // Constant dimensions (a fixed object) get std 1 so they stay finite.
+    auto sd = x.std(0, /*unbiased=*/false);
+    std.copy_(torch::where(sd < 1e-6, torch::ones_like(sd), sd));
+  };
+  set(proprio_mean_, proprio_std_, f.proprio);
+  set(objects_mean_, objects_std_, f.objects);
+  set(features_mean_, features_std_, f.features);
+}
+
+torch::Tensor ObservationEncoderImpl::forward(const StepBatch& raw, const torch::Tensor& cond) {
+  const StepBatch x = normalize(raw);
+  std::vector<torch::Tensor> tokens;
+  if (agent_) tokens.push_back(agent_->forward(x.agentview, cond));
+  if (eye_) {
+    require(x.eye_in_hand, "eye-in-hand images", "rgb");
+    tokens.push_back(eye_->forward(x.eye_in_hand, cond));
+  }
+  if (lowdim_in_) {
+    auto h = torch::relu(lowdim_in_->forward(x.objects.defined() ? x.objects : x.features));
+    if (lowdim_film_) h = lowdim_film_->forward(h, cond);
+    tokens.push_back(lowdim_out_->forward(h));
+  }
+  tokens.push_back(proprio_->forward(x.proprio));
+  return torch::stack(tokens, 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+SubgoalEncoderImpl::SubgoalEncoderImpl(const NetSpec& s) : modality_(s.policy.modality) {
+  const int64_t out = s.skill.subgoal_dim, hid = s.policy.lowdim_hidden;
+  if (modality_ == "rgb") {
+    image_ = register_module("image", nn::ImageEncoder(image_options(s, out, 0)));
+  } else {
+    const int64_t in = modality_ == "state" ? s.object_dim + s.proprio_dim : s.feature_dim;
+    mlp_ = register_module("mlp", nn::Mlp(nn::MlpOptions(in, {hid, hid}, out)));
+  }
+}
+
+torch::Tensor SubgoalEncoderImpl::forward(const StepBatch& x) {
+  if (image_) return image_->forward(x.agentview);
+  if (modality_ == "state") return mlp_->forward(torch::cat({x.objects, x.proprio}, 1));
+  return mlp_->forward(x.features);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+SkillPolicyImpl::SkillPolicyImpl(NetSpec s) : spec(std::move(s)) {
+  obs = register_module("obs", ObservationEncoder(ObservationEncoderOptions(spec)));
+  subgoal_ = register_module("subgoal_encoder", SubgoalEncoder(spec));
+  subgoal_token_ = register_module("subgoal_token", torch::nn::Linear(spec.skill.subgoal_dim, spec.policy.embed_dim));
+  transformer_ = register_module("transformer", nn::TemporalTransformer(transformer_options(spec)));
+  head_ = register_module("head", nn::GmmHead(gmm_options(spec)));
+}
+
+torch::Tensor SkillPolicyImpl::encode_steps(const StepBatch& steps) { return obs->forward(steps); }
+
+torch::Tensor SkillPolicyImpl::encode_subgoal(const StepBatch& frames) { return subgoal_->forward(obs->normalize(frames)); }
+
+nn::GmmParams SkillPolicyImpl::decode(const torch::Tensor& tokens, const torch::Tensor& omega) {
+  const auto b = tokens.size(0), l = tokens.size(1), e = tokens.size(3);
+  auto g = subgoal_token_->forward(omega).view({b, 1, 1, e}).expand({b, l, 1, e});
+  auto out = transformer_->forward(torch::cat({g, tokens}, 2));
+  return head_->forward(out.select(2, 0));
+}
+
+nn::GmmParams SkillPolicyImpl::forward(const StepBatch& window_steps, const StepBatch& subgoal_frames, int64_t history) {
+  auto tokens = encode_steps(window_steps);
+  const auto n = tokens.size(1), e = tokens.size(2);
+  tokens = tokens.view({-1, history, n, e});
+  return decode(tokens, encode_subgoal(subgoal_frames));
+}
+
+// ---------------------------------------------------------------------------------------------
+
+MetaControllerImpl::MetaControllerImpl(NetSpec s, int64_t num_skills) : spec(std::move(s)), num_skills_(0) {
+  const int64_t e = spec.policy.embed_dim, ld = spec.language_dim, lat = spec.meta.latent_dim, sd = spec.skill.subgoal_dim;
+  if (ld <= 0) throw Error("MetaController: language_dim must be positive");
+  obs = register_module("obs", ObservationEncoder(ObservationEncoderOptions(spec).eye_in_hand(false).cond_dim(ld)));
+  language_token_ = register_module("language_token", torch::nn::Linear(ld, e));
+  transformer_ = register_module("transformer", nn::TemporalTransformer(transformer_options(spec)));
+  std::vector<int64_t> enc(spec.meta.encoder_hidden.begin(), spec.meta.encoder_hidden.end());
+  std::vector<int64_t> hh(spec.meta.head_hidden.begin(), spec.meta.head_hidden.end());
+  posterior_ = register_module("posterior", nn::CvaeEncoder(nn::CvaeEncoderOptions(e, sd, lat).hidden(enc)));
+  skill_head_ = register_module(
+      "skill_head", nn::Mlp(nn::MlpOptions(e + lat, hh, spec.meta.k_max).activation(nn::Activation::leaky_relu)));
+  subgoal_head_ = register_module(
+      "subgoal_head", nn::Mlp(nn::MlpOptions(e + lat, hh, sd).activation(nn::Activation::leaky_relu)));
+  set_num_skills(num_skills);
+}
+
+void MetaControllerImpl::set_num_skills(int64_t k) {
+  if (k < 1 || k > spec.meta.k_max)
+    throw Error("MetaController: " + std::to_string(k) + " skills do not fit the head's K_max = " +
+                std::to_string(spec.meta.k_max) + " (meta.k_max)");
+  num_skills_ = k;
+}
+
+torch::Tensor MetaControllerImpl::encode_steps(const StepBatch& steps, const torch::Tensor& language) {
+  auto obs_tokens = obs->forward(steps, language);
+  return torch::cat({obs_tokens, language_token_->forward(language).unsqueeze(1)}, 1);
+}
+
+torch::Tensor MetaControllerImpl::state(const torch::Tensor& tokens) { return transformer_->forward(tokens).select(2, 0); }
+
+MetaOutput MetaControllerImpl::heads(const torch::Tensor& state, const torch::Tensor& z) {
+  auto h = torch::cat({state, z}, -1);
+  MetaOutput out;
+  out.logits = nn::mask_logits(skill_head_->forward(h), num_skills_);
+  out.subgoal = subgoal_head_->forward(h);
+  return out;
+}
+
+MetaOutput MetaControllerImpl::forward_train(const torch::Tensor& state, const torch::Tensor& subgoal_target) {
+  auto post = posterior_->forward(state, subgoal_target);
+  MetaOutput out = heads(state, post.rsample());
+  out.posterior = post;
+  return out;
+}
+
+MetaOutput MetaControllerImpl::predict(const torch::Tensor& state, const torch::Tensor& z) { return heads(state, z); }
+
+// ---------------------------------------------------------------------------------------------
+
+FlatPolicyImpl::FlatPolicyImpl(NetSpec s) : spec(std::move(s)) {
+  const int64_t e = spec.policy.embed_dim, ld = spec.language_dim;
+  if (ld <= 0) throw Error("FlatPolicy: language_dim must be positive");
+  obs = register_module("obs", ObservationEncoder(ObservationEncoderOptions(spec).cond_dim(ld)));
+  language_token_ = register_module("language_token", torch::nn::Linear(ld, e));
+  transformer_ = register_module("transformer", nn::TemporalTransformer(transformer_options(spec)));
+  head_ = register_module("head", nn::GmmHead(gmm_options(spec)));
+}
+
+torch::Tensor FlatPolicyImpl::encode_steps(const StepBatch& steps, const torch::Tensor& language) {
+  auto obs_tokens = obs->forward(steps, language);
+  return torch::cat({language_token_->forward(language).unsqueeze(1), obs_tokens}, 1);
+}
+
+nn::GmmParams FlatPolicyImpl::decode(const torch::Tensor& tokens) {
+  return head_->forward(transformer_->forward(tokens).select(2, 0));
+}
+
+}  // namespace lotus::policy

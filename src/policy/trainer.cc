@@ -1,0 +1,417 @@
+#include "trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "lotus/core/log.h"
+#include "lotus/core/progress.h"
+#include "lotus/core/strings.h"
+
+namespace lotus::policy {
+
+namespace fs = std::filesystem;
+
+torch::Device device_of(const PolicyConfig& cfg) {
+  if (cfg.device == "cuda") {
+    if (!torch::cuda::is_available())
+      throw Error("policy.device = cuda, but this LibTorch build or machine has no CUDA device");
+    return torch::Device(torch::kCUDA);
+  }
+  return torch::Device(torch::kCPU);
+}
+
+// ---------------------------------------------------------------------------------------------
+
+FrameTensors::FrameTensors(const DemoStore& s, torch::Device dev) : device(dev) {
+  const int64_t n = s.frames;
+  auto f32 = [&](const std::vector<float>& v, int64_t d) {
+    if (v.empty() || d == 0) return torch::Tensor();
+    auto t = torch::from_blob(const_cast<float*>(v.data()), {n, d}, torch::kFloat32);
+    return dev.is_cpu() ? t : t.to(dev);
+  };
+  auto u8 = [&](const std::vector<uint8_t>& v) {
+    if (v.empty()) return torch::Tensor();
+    auto t = torch::from_blob(const_cast<uint8_t*>(v.data()), {n, s.image_size, s.image_size, 3}, torch::kUInt8);
+    return dev.is_cpu() ? t : t.to(dev);
+  };
+  actions = f32(s.actions, 7);
+  proprio = f32(s.proprio, s.proprio_dim);
+  objects = f32(s.objects, s.object_dim);
+  features = f32(s.features, s.feature_dim);
+  agentview = u8(s.agentview);
+  eye_in_hand = u8(s.eye_in_hand);
+}
+
+StepBatch FrameTensors::gather(const torch::Tensor& idx_in, bool agentview_only) const {
+  auto idx = idx_in.to(device);
+  auto img = [&](const torch::Tensor& t) {
+    if (!t.defined()) return t;
+    return t.index_select(0, idx).permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0);
+  };
+  auto low = [&](const torch::Tensor& t) { return t.defined() ? t.index_select(0, idx) : t; };
+  StepBatch b;
+  b.agentview = img(agentview);
+  if (!agentview_only) b.eye_in_hand = img(eye_in_hand);
+  b.proprio = low(proprio);
+  b.objects = low(objects);
+  b.features = low(features);
+  return b;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+torch::Tensor augment_images(const torch::Tensor& images, int shift, double strength, double prob, Rng& rng) {
+  const auto b = images.size(0), m = images.size(1), h = images.size(3), w = images.size(4);
+  const auto opts = images.options();
+  torch::Tensor x = images;
+  if (shift > 0) {
+    namespace F = torch::nn::functional;
+    auto padded = F::pad(images.reshape({b * m, 3, h, w}), F::PadFuncOptions({shift, shift, shift, shift}).mode(torch::kReplicate))
+                      .view({b, m, 3, h + 2 * shift, w + 2 * shift});
+    std::vector<torch::Tensor> crops;
+    crops.reserve(static_cast<size_t>(b));
+    for (int64_t i = 0; i < b; ++i) {
+      const int64_t oy = rng.randint(0, 2 * shift + 1), ox = rng.randint(0, 2 * shift + 1);
+      crops.push_back(padded[i].narrow(2, oy, h).narrow(3, ox, w));
+    }
+    x = torch::stack(crops, 0);
+  }
+  if (strength > 0 && prob > 0) {
+    std::vector<float> br(b), co(b), sa(b), hue_m(static_cast<size_t>(b) * 9);
+    for (int64_t i = 0; i < b; ++i) {
+      const bool on = rng.bernoulli(prob);
+      br[i] = on ? float(rng.uniform(1 - strength, 1 + strength)) : 1.f;
+      co[i] = on ? float(rng.uniform(1 - strength, 1 + strength)) : 1.f;
+      sa[i] = on ? float(rng.uniform(1 - strength, 1 + strength)) : 1.f;
+      const double th = on ? rng.uniform(-strength, strength) * 2 * M_PI : 0.0;
+      // Hue as a rotation of the chroma plane in YIQ space: M = T^-1 R(th) T.
+      const double c = std::cos(th), s = std::sin(th);
+      const double T[3][3] = {{0.299, 0.587, 0.114}, {0.596, -0.274, -0.322}, {0.211, -0.523, 0.312}};
+      const double Ti[3][3] = {{1.0, 0.956, 0.621}, {1.0, -0.272, -0.647}, {1.0, -1.106, 1.703}};
+      const double R[3][3] = {{1, 0, 0}, {0, c, -s}, {0, s, c}};
+      double RT[3][3];
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) RT[r][q] = R[r][0] * T[0][q] + R[r][1] * T[1][q] + R[r][2] * T[2][q];
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q)
+          hue_m[static_cast<size_t>(i) * 9 + r * 3 + q] = float(Ti[r][0] * RT[0][q] + Ti[r][1] * RT[1][q] + Ti[r][2] * RT[2][q]);
+    }
+    auto dev = [&](std::vector<float>& v, std::vector<int64_t> shape) {
+      return torch::from_blob(v.data(), shape, torch::kFloat32).to(opts.device()).clone();
+    };
+    auto bt = dev(br, {b, 1, 1, 1, 1}), ct = dev(co, {b, 1, 1, 1, 1}), st = dev(sa, {b, 1, 1, 1, 1});
+    auto ht = dev(hue_m, {b, 3, 3});
+    auto gray = [](const torch::Tensor& t) {
+      return (0.299 * t.select(2, 0) + 0.587 * t.select(2, 1) + 0.114 * t.select(2, 2)).unsqueeze(2);
+    };
+    x = (x * bt).clamp(0, 1);
+    auto mean = gray(x).mean({2, 3, 4}, /*keepdim=*/true);
+    x = ((x - mean) * ct + mean).clamp(0, 1);
+    auto g = gray(x);
+    x = (g + (x - g) * st).clamp(0, 1);
+    x = torch::einsum("bij,bmjhw->bmihw", {ht, x}).clamp(0, 1);
+  }
+  return x;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const NetSpec& spec,
+                                const std::vector<std::string>& keys, torch::Device device,
+                                const std::vector<int>* subset) {
+  std::vector<int> ids;
+  if (subset) {
+    ids = *subset;
+  } else {
+    for (size_t i = 0; i < obs.size(); ++i) ids.push_back(static_cast<int>(i));
+  }
+  const int64_t n = static_cast<int64_t>(ids.size());
+  const auto& m = spec.policy.modality;
+  StepBatch b;
+  std::vector<float> prop;
+  prop.reserve(static_cast<size_t>(n * spec.proprio_dim));
+  for (int i : ids) {
+    const auto& o = obs[static_cast<size_t>(i)];
+    const size_t before = prop.size();
+    for (const auto& k : keys) {
+      if (k == "joint_states") prop.insert(prop.end(), o.joint_states.begin(), o.joint_states.end());
+      else if (k == "gripper_states") prop.insert(prop.end(), o.gripper_states.begin(), o.gripper_states.end());
+      else if (k == "ee_pos") prop.insert(prop.end(), o.ee_pos.begin(), o.ee_pos.end());
+      else if (k == "ee_ori") prop.insert(prop.end(), o.ee_ori.begin(), o.ee_ori.end());
+      else if (k == "ee_states") prop.insert(prop.end(), o.ee_states.begin(), o.ee_states.end());
+    }
+    if (static_cast<int>(prop.size() - before) != spec.proprio_dim)
+      throw Error(strings::format("observation %d: proprioception has %zu values, the policy was trained on %d", i,
+                                  prop.size() - before, spec.proprio_dim));
+  }
+  b.proprio = torch::from_blob(prop.data(), {n, spec.proprio_dim}, torch::kFloat32).to(device).clone();
+  if (m == "state") {
+    std::vector<float> ob;
+    for (int i : ids) {
+      const auto& o = obs[static_cast<size_t>(i)];
+      if (static_cast<int>(o.object_states.size()) != spec.object_dim)
+        throw Error(strings::format("observation %d: %zu object states, the policy was trained on %d", i,
+                                    o.object_states.size(), spec.object_dim));
+      ob.insert(ob.end(), o.object_states.begin(), o.object_states.end());
+    }
+    b.objects = torch::from_blob(ob.data(), {n, spec.object_dim}, torch::kFloat32).to(device).clone();
+  }
+  if (m == "rgb") {
+    const int64_t hw = spec.image_size;
+    std::vector<uint8_t> ag(static_cast<size_t>(n * hw * hw * 3)), eh(ag.size());
+    for (int64_t j = 0; j < n; ++j) {
+      const auto& o = obs[static_cast<size_t>(ids[static_cast<size_t>(j)])];
+      if (o.image_size != hw || o.agentview.size() != static_cast<size_t>(hw * hw * 3) ||
+          o.eye_in_hand.size() != static_cast<size_t>(hw * hw * 3))
+        throw Error(strings::format("observation %d: images are %dx%d, the policy was trained on %lldx%lld",
+                                    ids[static_cast<size_t>(j)], o.image_size, o.image_size, (long long)hw, (long long)hw));
+      std::copy(o.agentview.begin(), o.agentview.end(), ag.begin() + j * hw * hw * 3);
+      std::copy(o.eye_in_hand.begin(), o.eye_in_hand.end(), eh.begin() + j * hw * hw * 3);
+    }
+    auto conv = [&](std::vector<uint8_t>& v) {
+      return torch::from_blob(v.data(), {n, hw, hw, 3}, torch::kUInt8).to(device).permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0);
+    };
+    b.agentview = conv(ag);
+    b.eye_in_hand = conv(eh);
+  }
+  return b;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void save_weights(torch::nn::Module& module, const fs::path& path) {
+  files::ensure_dir(path.parent_path());
+  torch::serialize::OutputArchive a;
+  module.save(a);
+  files::AtomicFile f(path);
+  a.save_to(f.temp_path().string());
+  f.commit();
+}
+
+void load_weights(torch::nn::Module& module, const fs::path& path, torch::Device device) {
+  if (!fs::exists(path)) throw Error(path.string() + ": no such checkpoint");
+  torch::serialize::InputArchive a;
+  try {
+    a.load_from(path.string(), device);
+    module.load(a);
+  } catch (const c10::Error& e) {
+    throw Error(path.string() + ": cannot load into this network (" + std::string(e.what_without_backtrace()) + ")");
+  }
+}
+
+void write_net_json(const NetSpec& spec, const fs::path& dir, const config::Json& extra) {
+  config::Json j = spec.to_json();
+  if (!extra.is_null()) j["extra"] = extra;
+  files::write_text_atomic(dir / "net.json", j.dump(2) + "\n");
+}
+
+NetSpec read_net_json(const fs::path& dir, config::Json* extra) {
+  const auto path = dir / "net.json";
+  auto j = config::parse_text(files::read_text(path), path.string());
+  try {
+    if (extra) *extra = j.contains("extra") ? j["extra"] : config::Json();
+    return NetSpec::from_json(j);
+  } catch (const std::exception& e) {
+    throw Error(path.string() + ": not a network description (" + e.what() + ")");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+config::Json report_json(const UnitReport& r) {
+  auto num = [](double x) { return std::isfinite(x) ? config::Json(x) : config::Json(); };
+  return {{"unit", r.unit},         {"action", r.action},          {"epochs", r.epochs},
+          {"train_windows", r.train_windows}, {"val_windows", r.val_windows}, {"first_loss", num(r.first_loss)},
+          {"train_loss", num(r.train_loss)},  {"val_loss", num(r.val_loss)},  {"best_epoch", r.best_epoch},
+          {"accuracy", num(r.accuracy)},      {"seconds", r.seconds},        {"samples_per_second", r.samples_per_second},
+          {"resumed", r.resumed}};
+}
+
+UnitReport report_from_json(const config::Json& j) {
+  auto num = [](const config::Json& x) { return x.is_number() ? x.get<double>() : NAN; };
+  UnitReport r;
+  r.unit = j.value("unit", "");
+  r.action = j.value("action", "");
+  r.epochs = j.value("epochs", 0);
+  r.train_windows = j.value("train_windows", int64_t{0});
+  r.val_windows = j.value("val_windows", int64_t{0});
+  r.first_loss = num(j["first_loss"]);
+  r.train_loss = num(j["train_loss"]);
+  r.val_loss = num(j["val_loss"]);
+  r.best_epoch = j.value("best_epoch", -1);
+  r.accuracy = num(j["accuracy"]);
+  r.seconds = j.value("seconds", 0.0);
+  r.samples_per_second = j.value("samples_per_second", 0.0);
+  r.resumed = j.value("resumed", false);
+  return r;
+}
+
+double scalar(torch::serialize::InputArchive& a, const char* key) {
+  torch::Tensor t;
+  a.read(key, t);
+  return t.item<double>();
+}
+
+}  // namespace
+
+UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::string& action) {
+  const fs::path done = u.dir / "done.json", state = u.dir / "state.pt", model = u.dir / "model.pt";
+  if (fs::exists(done) && fs::exists(model)) {
+    auto r = report_from_json(config::parse_text(files::read_text(done), done.string()));
+    r.action = "skipped (done)";
+    return r;
+  }
+  files::ensure_dir(u.dir);
+  files::remove_stale_temporaries(u.dir);
+  auto& module = *u.module;
+  const auto params = module.parameters();
+  torch::optim::AdamW opt(params, torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
+
+  UnitReport r;
+  r.unit = u.name;
+  r.action = action;
+  r.epochs = u.epochs;
+  r.train_windows = u.train_windows;
+  r.val_windows = u.val_windows;
+  int start = 0;
+  double best = std::numeric_limits<double>::infinity();
+  double seconds_before = 0;
+  int64_t samples_before = 0;
+  if (fs::exists(state)) {
+    torch::serialize::InputArchive a, am, ao;
+    const auto dev = params.empty() ? torch::Device(torch::kCPU) : params.front().device();
+    a.load_from(state.string(), dev);
+    a.read("model", am);
+    module.load(am);
+    a.read("optimizer", ao);
+    opt.load(ao);
+    start = static_cast<int>(scalar(a, "epoch"));
+    best = scalar(a, "best");
+    r.best_epoch = static_cast<int>(scalar(a, "best_epoch"));
+    r.first_loss = scalar(a, "first_loss");
+    r.train_loss = scalar(a, "train_loss");
+    seconds_before = scalar(a, "seconds");
+    samples_before = static_cast<int64_t>(scalar(a, "samples"));
+    r.resumed = true;
+    LOTUS_LOG(info) << u.name << ": resuming after epoch " << start << " of " << u.epochs;
+  }
+  if (u.train_windows == 0 && u.epochs > 0) throw Error(u.name + ": no training windows");
+
+  const int64_t per_epoch = cfg.windows_per_epoch > 0 ? cfg.windows_per_epoch : u.train_windows;
+  const int64_t batches = (per_epoch + cfg.batch_size - 1) / cfg.batch_size;
+  const auto t0 = std::chrono::steady_clock::now();
+  int64_t samples = 0;
+  Progress bar("train " + u.name, std::max<int64_t>(0, (u.epochs - start) * batches), "batch");
+
+  auto evaluate = [&](int64_t n_windows) {
+    // Validation loss over (at most 4096 evenly spaced) held-out windows, no augmentation.
+    torch::NoGradGuard ng;
+    module.eval();
+    Rng rng(derive_seed(u.seed, "validation"));
+    torch::manual_seed(derive_seed(u.seed, "torch/validation"));
+    const int64_t step = std::max<int64_t>(1, n_windows / 4096);
+    std::vector<int64_t> ids;
+    for (int64_t i = 0; i < n_windows; i += step) ids.push_back(i);
+    double sum = 0;
+    int64_t count = 0;
+    for (size_t s = 0; s < ids.size(); s += static_cast<size_t>(cfg.batch_size)) {
+      const size_t e = std::min(ids.size(), s + static_cast<size_t>(cfg.batch_size));
+      auto t = torch::tensor(std::vector<int64_t>(ids.begin() + s, ids.begin() + e), torch::kLong);
+      sum += u.loss(t, false, rng).item<double>() * double(e - s);
+      count += int64_t(e - s);
+    }
+    module.train();
+    return sum / double(std::max<int64_t>(1, count));
+  };
+
+  for (int epoch = start; epoch < u.epochs; ++epoch) {
+    const double lr = cfg.lr_min + (cfg.lr - cfg.lr_min) * 0.5 * (1 + std::cos(M_PI * epoch / u.epochs));
+    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    torch::manual_seed(derive_seed(u.seed, "torch/epoch" + std::to_string(epoch)));
+    Rng rng(derive_seed(u.seed, "epoch" + std::to_string(epoch)));
+    std::vector<int64_t> order;
+    order.reserve(static_cast<size_t>(per_epoch));
+    while (static_cast<int64_t>(order.size()) < per_epoch) {
+      std::vector<int64_t> perm(static_cast<size_t>(u.train_windows));
+      for (int64_t i = 0; i < u.train_windows; ++i) perm[static_cast<size_t>(i)] = i;
+      rng.shuffle(perm);
+      const auto need = static_cast<size_t>(per_epoch) - order.size();
+      order.insert(order.end(), perm.begin(), perm.begin() + static_cast<int64_t>(std::min(need, perm.size())));
+    }
+    module.train();
+    double sum = 0;
+    for (int64_t bi = 0; bi < batches; ++bi) {
+      const size_t s = static_cast<size_t>(bi * cfg.batch_size);
+      const size_t e = std::min(order.size(), s + static_cast<size_t>(cfg.batch_size));
+      auto ids = torch::tensor(std::vector<int64_t>(order.begin() + s, order.begin() + e), torch::kLong);
+      auto loss = u.loss(ids, true, rng);
+      opt.zero_grad();
+      loss.backward();
+      if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params, cfg.grad_clip);
+      opt.step();
+      const double l = loss.item<double>();
+      if (!std::isfinite(l)) throw Error(u.name + ": the training loss became " + std::to_string(l));
+      sum += l * double(e - s);
+      samples += int64_t(e - s);
+      bar.tick();
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      bar.set_status(strings::format("epoch %d loss %.4f  %.0f samples/s", epoch + 1, l, samples / std::max(el, 1e-9)));
+    }
+    r.train_loss = sum / double(order.size());
+    if (epoch == 0 || !std::isfinite(r.first_loss)) r.first_loss = r.train_loss;
+    if (u.val_windows > 0 && ((epoch + 1) % cfg.eval_every == 0 || epoch + 1 == u.epochs)) {
+      const double v = evaluate(u.val_windows);
+      LOTUS_LOG(debug) << u.name << " epoch " << epoch + 1 << ": train " << r.train_loss << " val " << v;
+      if (v < best) {
+        best = v;
+        r.best_epoch = epoch + 1;
+        save_weights(module, model);
+      }
+    }
+    if ((epoch + 1) % cfg.checkpoint_every == 0 || epoch + 1 == u.epochs) {
+      torch::serialize::OutputArchive a, am, ao;
+      module.save(am);
+      opt.save(ao);
+      a.write("model", am);
+      a.write("optimizer", ao);
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      a.write("epoch", torch::tensor(double(epoch + 1), torch::kFloat64));
+      a.write("best", torch::tensor(best, torch::kFloat64));
+      a.write("best_epoch", torch::tensor(double(r.best_epoch), torch::kFloat64));
+      a.write("first_loss", torch::tensor(r.first_loss, torch::kFloat64));
+      a.write("train_loss", torch::tensor(r.train_loss, torch::kFloat64));
+      a.write("seconds", torch::tensor(seconds_before + el, torch::kFloat64));
+      a.write("samples", torch::tensor(double(samples_before + samples), torch::kFloat64));
+      files::AtomicFile f(state);
+      a.save_to(f.temp_path().string());
+      f.commit();
+    }
+  }
+  bar.finish();
+  if (u.val_windows == 0 || r.best_epoch < 0) {
+    save_weights(module, model);
+    r.best_epoch = u.epochs;
+  } else {
+    r.val_loss = best;
+    load_weights(module, model, params.empty() ? torch::Device(torch::kCPU) : params.front().device());
+  }
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.seconds = seconds_before + el;
+  r.samples_per_second = r.seconds > 0 ? double(samples_before + samples) / r.seconds : 0;
+  if (u.final_metric) {
+    torch::NoGradGuard ng;
+    module.eval();
+    r.accuracy = u.final_metric();
+  }
+  files::write_text_atomic(done, report_json(r).dump(2) + "\n");
+  fs::remove(state);
+  return r;
+}
+
+}  // namespace lotus::policy

@@ -1,0 +1,65 @@
+// Internal pieces of the policy room shared by training, rollout and the benchmark: the frames
+// of a DemoStore as (device) tensors, batched augmentation, checkpoint files and the generic
+// training loop.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "lotus/core/rng.h"
+#include "lotus/policy/networks.h"
+#include "lotus/policy/training.h"
+#include "lotus/policy/training_data.h"
+#include "lotus/sim/observation.h"
+
+namespace lotus::policy {
+
+torch::Device device_of(const PolicyConfig& cfg);
+
+// The frames of a DemoStore as tensors on the device (on the CPU they alias the store's memory).
+struct FrameTensors {
+  FrameTensors(const DemoStore& store, torch::Device device);
+  torch::Tensor agentview, eye_in_hand;   // (N, H, W, 3) uint8
+  torch::Tensor proprio, objects, features, actions;  // (N, D) float
+  torch::Device device;
+  // The steps of global frame indices idx (M,) (images converted to float CHW in [0, 1]).
+  StepBatch gather(const torch::Tensor& idx, bool agentview_only = false) const;
+};
+
+// Random shift (replicate-pad `shift`, random crop back) and colour jitter (brightness, contrast,
+// saturation, hue as a YIQ rotation, each within +-strength, applied with probability `prob`)
+// on images (B, M, 3, H, W): parameters drawn once per sample b, shared by all its M images.
+torch::Tensor augment_images(const torch::Tensor& images, int shift, double strength, double prob, Rng& rng);
+
+// The StepBatch of sim observations (rollout): images (N, 3, H, W) in [0, 1] on the device.
+StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const NetSpec& spec,
+                                const std::vector<std::string>& proprio_keys, torch::Device device,
+                                const std::vector<int>* subset = nullptr);
+
+// Checkpoint files: weights only (model.pt) with atomic writes.
+void save_weights(torch::nn::Module& module, const std::filesystem::path& path);
+void load_weights(torch::nn::Module& module, const std::filesystem::path& path, torch::Device device);
+void write_net_json(const NetSpec& spec, const std::filesystem::path& dir, const config::Json& extra = {});
+NetSpec read_net_json(const std::filesystem::path& dir, config::Json* extra = nullptr);
+
+// One training unit for the generic loop.
+struct TrainUnit {
+  std::string name;
+  std::filesystem::path dir;
+  torch::nn::Module* module = nullptr;
+  int epochs = 0;
+  int64_t train_windows = 0, val_windows = 0;
+  uint64_t seed = 1;
+  // Mean loss of a batch of window ids; `train` selects augmentation and train mode.
+  std::function<torch::Tensor(const torch::Tensor& ids, bool train, Rng& rng)> loss;
+  // Optional metric over all validation (or training) windows after training (meta accuracy).
+  std::function<double()> final_metric;
+};
+
+// Runs (or resumes) the unit; writes model.pt and done.json; returns the report.
+UnitReport run_unit(const TrainUnit& unit, const TrainConfig& cfg, const std::string& action);
+
+}  // namespace lotus::policy

@@ -1,0 +1,389 @@
+#include "lotus/policy/training.h"
+
+#include <algorithm>
+#include <set>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "lotus/core/log.h"
+#include "lotus/core/strings.h"
+#include "lotus/policy/language.h"
+#include "trainer.h"
+
+namespace lotus::policy {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbedding* lang) {
+  NetSpec spec;
+  spec.policy = cfg.policy;
+  spec.skill = cfg.skill;
+  spec.meta = cfg.meta;
+  spec.image_size = s.image_size;
+  spec.proprio_dim = s.proprio_dim;
+  spec.object_dim = s.object_dim;
+  spec.feature_dim = s.feature_dim;
+  spec.feature_id = s.feature_id;
+  if (lang) {
+    spec.language_dim = lang->dim();
+    spec.language_id = lang->id();
+  }
+  return spec;
+}
+
+void check_compatible(const NetSpec& prev, const DemoStore& s, const fs::path& where) {
+  auto fail = [&](const std::string& what) {
+    throw Error(where.string() + ": cannot fine-tune on this data: " + what);
+  };
+  if (prev.policy.modality != s.modality) fail("modality " + prev.policy.modality + " vs " + s.modality);
+  if (prev.proprio_dim != s.proprio_dim) fail("proprioception width differs");
+  if (s.modality == "rgb" && prev.image_size != s.image_size) fail("image size differs");
+  if (s.modality == "state" && prev.object_dim != s.object_dim) fail("object-state width differs");
+  if (s.modality == "features" && (prev.feature_dim != s.feature_dim || prev.feature_id != s.feature_id))
+    fail("feature extractor differs");
+}
+
+bool has_model(const fs::path& dir) { return fs::exists(dir / "model.pt") && fs::exists(dir / "net.json"); }
+
+torch::Tensor long_tensor(const std::vector<int64_t>& v, std::vector<int64_t> shape, torch::Device dev) {
+  return torch::tensor(v, torch::kLong).view(shape).to(dev);
+}
+
+// Standardisation statistics from the low-dim inputs of the given frames.
+void set_statistics(ObservationEncoder& obs, const FrameTensors& frames, const std::vector<int64_t>& frame_ids) {
+  std::set<int64_t> uniq(frame_ids.begin(), frame_ids.end());
+  auto idx = torch::tensor(std::vector<int64_t>(uniq.begin(), uniq.end()), torch::kLong).to(frames.device);
+  StepBatch b;
+  b.proprio = frames.proprio.index_select(0, idx);
+  if (frames.objects.defined()) b.objects = frames.objects.index_select(0, idx);
+  if (frames.features.defined()) b.features = frames.features.index_select(0, idx);
+  obs->set_statistics(b);
+}
+
+// Augments the images of B samples consistently: every image tensor (B*M_i, 3, H, W) of one sample.
+void augment_batch(std::vector<torch::Tensor*> images, const std::vector<int64_t>& per_sample, int64_t b,
+                   const TrainConfig& cfg, Rng& rng) {
+  std::vector<torch::Tensor> parts;
+  for (size_t i = 0; i < images.size(); ++i) {
+    const auto& t = *images[i];
+    parts.push_back(t.view({b, per_sample[i], 3, t.size(2), t.size(3)}));
+  }
+  auto all = augment_images(torch::cat(parts, 1), cfg.shift, cfg.jitter, cfg.jitter_prob, rng);
+  int64_t off = 0;
+  for (size_t i = 0; i < images.size(); ++i) {
+    auto& t = *images[i];
+    t = all.narrow(1, off, per_sample[i]).reshape({b * per_sample[i], 3, t.size(2), t.size(3)});
+    off += per_sample[i];
+  }
+}
+
+void copy_unit(const fs::path& from, const fs::path& to) {
+  files::ensure_dir(to);
+  for (const char* f : {"net.json", "model.pt"}) {
+    files::AtomicFile out(to / f);
+    fs::copy_file(from / f, out.temp_path(), fs::copy_options::overwrite_existing);
+    out.commit();
+  }
+}
+
+// Language embedding of every frame's task: (frames, dim) index into a (tasks, dim) table.
+struct LanguageTable {
+  torch::Tensor table;       // (tasks, dim) on the device
+  torch::Tensor frame_task;  // (frames,) long on the device
+};
+
+LanguageTable language_table(const DemoStore& s, const LanguageEmbedding& lang, torch::Device dev) {
+  const auto tasks = s.tasks();
+  std::vector<float> tab;
+  for (const auto& t : tasks) {
+    auto e = lang.embed(t.second);
+    tab.insert(tab.end(), e.begin(), e.end());
+  }
+  std::vector<int64_t> ft(static_cast<size_t>(s.frames));
+  for (const auto& d : s.demos) {
+    int64_t ti = 0;
+    for (size_t i = 0; i < tasks.size(); ++i)
+      if (tasks[i].first == d.task) ti = static_cast<int64_t>(i);
+    std::fill(ft.begin() + d.offset, ft.begin() + d.offset + d.length, ti);
+  }
+  LanguageTable lt;
+  lt.table = torch::tensor(tab).view({static_cast<int64_t>(tasks.size()), lang.dim()}).to(dev);
+  lt.frame_task = torch::tensor(ft, torch::kLong).to(dev);
+  return lt;
+}
+
+std::vector<bool> invert(const std::vector<bool>& v) {
+  std::vector<bool> o(v.size());
+  for (size_t i = 0; i < v.size(); ++i) o[i] = !v[i];
+  return o;
+}
+
+}  // namespace
+
+int count_skills(const fs::path& dir) {
+  int k = 0;
+  while (has_model(dir / ("skill_" + std::to_string(k)))) ++k;
+  return k;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<skills::Segment>& segments,
+                                     int num_skills, const fs::path& dir, const LotusConfig& cfg,
+                                     const TrainOptions& options) {
+  const auto dev = device_of(cfg.policy);
+  const FrameTensors frames(data, dev);
+  const auto val = split_validation(data, cfg.train.val_fraction, options.seed);
+  const auto train = invert(val);
+  const int T = cfg.policy.history, H = cfg.skill.subgoal_horizon;
+  std::vector<UnitReport> reports;
+  for (int k = 0; k < num_skills; ++k) {
+    const std::string name = "skill_" + std::to_string(k);
+    const fs::path out = dir / name, prev = options.previous.empty() ? fs::path() : options.previous / name;
+    const bool have_prev = !prev.empty() && has_model(prev);
+    const WindowSet tw = skill_windows(data, segments, k, T, H, &train);
+    const WindowSet vw = skill_windows(data, segments, k, T, H, &val);
+    const bool selected = options.train_only.empty() ||
+                          std::find(options.train_only.begin(), options.train_only.end(), k) != options.train_only.end();
+    if (tw.size() == 0 || !selected) {
+      UnitReport r;
+      r.unit = name;
+      if (fs::exists(out / "done.json") && has_model(out)) {
+        r.action = "skipped (done)";
+      } else if (have_prev) {
+        copy_unit(prev, out);
+        r.action = "copied";
+        files::write_text_atomic(out / "done.json", config::Json{{"unit", name}, {"action", "copied"}}.dump(2) + "\n");
+      } else {
+        throw Error(strings::format("skill %d has no training windows in this data and no previous weights%s", k,
+                                    options.previous.empty() ? "" : (" in " + options.previous.string()).c_str()));
+      }
+      reports.push_back(r);
+      continue;
+    }
+    NetSpec spec = make_spec(cfg, data, nullptr);
+    if (have_prev) {
+      spec = read_net_json(prev);
+      check_compatible(spec, data, prev);
+    }
+    SkillPolicy net(spec);
+    net->to(dev);
+    if (have_prev) {
+      load_weights(*net, prev / "model.pt", dev);
+    } else {
+      set_statistics(net->obs, frames, tw.frames);
+    }
+    if (!fs::exists(out / "done.json")) write_net_json(spec, out);
+
+    auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev), tw_sub = long_tensor(tw.subgoal, {tw.size()}, dev);
+    auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
+    auto vw_sub = vw.size() ? long_tensor(vw.subgoal, {vw.size()}, dev) : torch::Tensor();
+    const bool rgb = data.modality == "rgb";
+    TrainUnit u;
+    u.name = name;
+    u.dir = out;
+    u.module = net.ptr().get();
+    u.epochs = cfg.train.skill_epochs;
+    u.train_windows = tw.size();
+    u.val_windows = vw.size();
+    u.seed = derive_seed(options.seed, name);
+    u.loss = [&, net](const torch::Tensor& ids_cpu, bool is_train, Rng& rng) mutable {
+      auto ids = ids_cpu.to(dev);
+      const auto& wf = is_train ? tw_frames : vw_frames;
+      const auto& ws = is_train ? tw_sub : vw_sub;
+      const int64_t b = ids.size(0);
+      auto flat = wf.index_select(0, ids).reshape({-1});
+      StepBatch steps = frames.gather(flat);
+      StepBatch sub = frames.gather(ws.index_select(0, ids), /*agentview_only=*/true);
+      if (is_train && rgb && cfg.train.augment)
+        augment_batch({&steps.agentview, &steps.eye_in_hand, &sub.agentview}, {T, T, 1}, b, cfg.train, rng);
+      auto params = net->forward(steps, sub, T);
+      auto actions = frames.actions.index_select(0, flat).view({b, T, 7});
+      return -params.log_prob(actions).mean();
+    };
+    reports.push_back(run_unit(u, cfg.train, have_prev ? "fine-tuned" : "trained"));
+  }
+  return reports;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>& segments, int num_skills,
+                      const fs::path& dir, const LotusConfig& cfg, const TrainOptions& options) {
+  const auto dev = device_of(cfg.policy);
+  const FrameTensors frames(data, dev);
+  const int T = cfg.policy.history, H = cfg.skill.subgoal_horizon;
+  const FrameLabels labels = frame_labels(data, segments, H);
+  for (size_t f = 0; f < labels.skill.size(); ++f)
+    if (labels.skill[f] >= num_skills)
+      throw Error(strings::format("a segment has skill %d but the library has %d skills", labels.skill[f], num_skills));
+
+  // Subgoal-embedding targets from the (frozen) skills' subgoal encoders.
+  torch::Tensor omega;
+  {
+    torch::NoGradGuard ng;
+    omega = torch::zeros({data.frames, cfg.skill.subgoal_dim}, torch::TensorOptions().device(dev));
+    for (int k = 0; k < num_skills; ++k) {
+      std::vector<int64_t> fr, sg;
+      for (size_t f = 0; f < labels.skill.size(); ++f)
+        if (labels.skill[f] == k) {
+          fr.push_back(static_cast<int64_t>(f));
+          sg.push_back(labels.subgoal[f]);
+        }
+      if (fr.empty()) continue;
+      const fs::path sd = dir / ("skill_" + std::to_string(k));
+      if (!has_model(sd)) throw Error(sd.string() + ": skill " + std::to_string(k) + " is not trained yet (train-skills first)");
+      SkillPolicy skill(read_net_json(sd));
+      skill->to(dev);
+      load_weights(*skill, sd / "model.pt", dev);
+      skill->eval();
+      if (skill->spec.skill.subgoal_dim != cfg.skill.subgoal_dim)
+        throw Error(sd.string() + ": subgoal_dim differs from skill.subgoal_dim");
+      for (size_t s = 0; s < fr.size(); s += 256) {
+        const size_t e = std::min(fr.size(), s + 256);
+        auto fi = torch::tensor(std::vector<int64_t>(fr.begin() + s, fr.begin() + e), torch::kLong).to(dev);
+        auto si = torch::tensor(std::vector<int64_t>(sg.begin() + s, sg.begin() + e), torch::kLong).to(dev);
+        omega.index_copy_(0, fi, skill->encode_subgoal(frames.gather(si, true)));
+      }
+    }
+  }
+  std::vector<int64_t> skill_ids(labels.skill.begin(), labels.skill.end());
+  auto frame_skill = torch::tensor(skill_ids, torch::kLong).to(dev);
+
+  const auto lang = make_language_embedding(cfg.policy.language);
+  const auto lt = language_table(data, *lang, dev);
+  const auto val = split_validation(data, cfg.train.val_fraction, options.seed);
+  std::vector<bool> use_train(val.size()), use_val(val.size());
+  for (size_t i = 0; i < val.size(); ++i) {
+    use_train[i] = labels.labelled[i] && !val[i];
+    use_val[i] = labels.labelled[i] && val[i];
+  }
+  const int stride = cfg.meta.query_every;
+  const WindowSet tw = demo_windows(data, T, stride, &use_train), vw = demo_windows(data, T, stride, &use_val);
+
+  const fs::path out = dir / "meta", prev = options.previous.empty() ? fs::path() : options.previous / "meta";
+  const bool have_prev = !prev.empty() && has_model(prev);
+  NetSpec spec = make_spec(cfg, data, lang.get());
+  if (have_prev) {
+    spec = read_net_json(prev);
+    check_compatible(spec, data, prev);
+    if (spec.language_id != lang->id()) throw Error(prev.string() + ": trained with language embedding " + spec.language_id);
+  }
+  MetaController net(spec, num_skills);
+  net->to(dev);
+  if (have_prev) {
+    load_weights(*net, prev / "model.pt", dev);
+  } else {
+    set_statistics(net->obs, frames, tw.frames);
+  }
+  if (!fs::exists(out / "done.json")) write_net_json(spec, out);
+
+  auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
+  auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
+  const bool rgb = data.modality == "rgb";
+  const double kl_w = spec.meta.kl_weight, sg_w = spec.meta.subgoal_weight;
+  auto encode = [&, net](const torch::Tensor& flat, int64_t b, bool is_train, Rng& rng) mutable {
+    StepBatch steps = frames.gather(flat, /*agentview_only=*/true);
+    if (is_train && rgb && cfg.train.augment) augment_batch({&steps.agentview}, {T}, b, cfg.train, rng);
+    auto language = lt.table.index_select(0, lt.frame_task.index_select(0, flat));
+    auto tokens = net->encode_steps(steps, language);
+    return net->state(tokens.view({b, T, tokens.size(1), tokens.size(2)}));
+  };
+  TrainUnit u;
+  u.name = "meta";
+  u.dir = out;
+  u.module = net.ptr().get();
+  u.epochs = cfg.train.meta_epochs;
+  u.train_windows = tw.size();
+  u.val_windows = vw.size();
+  u.seed = derive_seed(options.seed, "meta");
+  u.loss = [&, net](const torch::Tensor& ids_cpu, bool is_train, Rng& rng) mutable {
+    auto ids = ids_cpu.to(dev);
+    const int64_t b = ids.size(0);
+    auto flat = (is_train ? tw_frames : vw_frames).index_select(0, ids).reshape({-1});
+    auto st = encode(flat, b, is_train, rng);
+    auto target = omega.index_select(0, flat).view({b, T, -1});
+    auto o = net->forward_train(st, target);
+    auto ce = nn::masked_cross_entropy(o.logits, frame_skill.index_select(0, flat).view({b, T}), net->num_skills());
+    auto mse = torch::mse_loss(o.subgoal, target);
+    return ce + sg_w * mse + kl_w * o.posterior.kl().mean();
+  };
+  u.final_metric = [&, net]() mutable {
+    // Skill-id accuracy with z at the prior mean, over every step of the validation windows
+    // (the training windows when there is no validation demo).
+    const bool use_v = vw.size() > 0;
+    const auto& wf = use_v ? vw_frames : tw_frames;
+    const int64_t n = use_v ? vw.size() : tw.size();
+    Rng rng(0);
+    int64_t right = 0, total = 0;
+    for (int64_t s = 0; s < n; s += 256) {
+      const int64_t b = std::min<int64_t>(256, n - s);
+      auto flat = wf.narrow(0, s, b).reshape({-1});
+      auto st = encode(flat, b, false, rng);
+      auto o = net->predict(st, torch::zeros({b, T, spec.meta.latent_dim}, st.options()));
+      right += (o.logits.argmax(-1).reshape({-1}) == frame_skill.index_select(0, flat)).sum().item<int64_t>();
+      total += b * T;
+    }
+    return total ? double(right) / double(total) : NAN;
+  };
+  return run_unit(u, cfg.train, have_prev ? "fine-tuned" : "trained");
+}
+
+// ---------------------------------------------------------------------------------------------
+
+UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusConfig& cfg, const TrainOptions& options) {
+  const auto dev = device_of(cfg.policy);
+  const FrameTensors frames(data, dev);
+  const int T = cfg.policy.history;
+  const auto lang = make_language_embedding(cfg.policy.language);
+  const auto lt = language_table(data, *lang, dev);
+  const auto val = split_validation(data, cfg.train.val_fraction, options.seed);
+  const auto train = invert(val);
+  const WindowSet tw = demo_windows(data, T, 1, &train), vw = demo_windows(data, T, 1, &val);
+
+  const fs::path out = dir / "flat", prev = options.previous.empty() ? fs::path() : options.previous / "flat";
+  const bool have_prev = !prev.empty() && has_model(prev);
+  NetSpec spec = make_spec(cfg, data, lang.get());
+  if (have_prev) {
+    spec = read_net_json(prev);
+    check_compatible(spec, data, prev);
+    if (spec.language_id != lang->id()) throw Error(prev.string() + ": trained with language embedding " + spec.language_id);
+  }
+  FlatPolicy net(spec);
+  net->to(dev);
+  if (have_prev) {
+    load_weights(*net, prev / "model.pt", dev);
+  } else {
+    set_statistics(net->obs, frames, tw.frames);
+  }
+  if (!fs::exists(out / "done.json")) write_net_json(spec, out);
+
+  auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
+  auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
+  const bool rgb = data.modality == "rgb";
+  TrainUnit u;
+  u.name = "flat";
+  u.dir = out;
+  u.module = net.ptr().get();
+  u.epochs = cfg.train.flat_epochs;
+  u.train_windows = tw.size();
+  u.val_windows = vw.size();
+  u.seed = derive_seed(options.seed, "flat");
+  u.loss = [&, net](const torch::Tensor& ids_cpu, bool is_train, Rng& rng) mutable {
+    auto ids = ids_cpu.to(dev);
+    const int64_t b = ids.size(0);
+    auto flat = (is_train ? tw_frames : vw_frames).index_select(0, ids).reshape({-1});
+    StepBatch steps = frames.gather(flat);
+    if (is_train && rgb && cfg.train.augment)
+      augment_batch({&steps.agentview, &steps.eye_in_hand}, {T, T}, b, cfg.train, rng);
+    auto language = lt.table.index_select(0, lt.frame_task.index_select(0, flat));
+    auto tokens = net->encode_steps(steps, language);
+    auto params = net->decode(tokens.view({b, T, tokens.size(1), tokens.size(2)}));
+    return -params.log_prob(frames.actions.index_select(0, flat).view({b, T, 7})).mean();
+  };
+  return run_unit(u, cfg.train, have_prev ? "fine-tuned" : "trained");
+}
+
+}  // namespace lotus::policy

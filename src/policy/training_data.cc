@@ -1,0 +1,227 @@
+#include "lotus/policy/training_data.h"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+
+#include "lotus/core/error.h"
+#include "lotus/core/log.h"
+#include "lotus/core/rng.h"
+#include "lotus/core/strings.h"
+#include "lotus/data/dataset.h"
+#if LOTUS_HAVE_FEATURES
+#include "lotus/features/feature_extractor.h"
+#endif
+
+namespace lotus::policy {
+
+namespace {
+
+void append_rows(std::vector<float>& out, const data::ArrayF64& a, int64_t rows, const std::string& what) {
+  if (a.rows() != rows) throw Error(strings::format("%s has %lld rows, the demo %lld frames", what.c_str(),
+                                                    (long long)a.rows(), (long long)rows));
+  for (double x : a.data) out.push_back(static_cast<float>(x));
+}
+
+}  // namespace
+
+DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusConfig& cfg) {
+  DemoStore s;
+  s.modality = cfg.policy.modality;
+  const bool rgb = s.modality == "rgb", state = s.modality == "state", feats = s.modality == "features";
+#if LOTUS_HAVE_FEATURES
+  std::unique_ptr<features::FeatureExtractor> extractor;
+  if (feats) {
+    extractor = features::make_extractor(cfg.features);
+    s.feature_id = extractor->id();
+    s.feature_dim = extractor->dim();
+  }
+#else
+  if (feats) throw Error("policy.modality = features needs the features library, which this build lacks");
+#endif
+  for (const auto& src : sources) {
+    data::DatasetReader reader(src.dataset);
+    const std::string file = src.dataset.string();
+    std::map<int, int> by_index;  // data/demo_i -> k
+    for (int k = 0; k < reader.num_demos(); ++k) by_index[reader.demo_index(k)] = k;
+    std::vector<int> ks;
+    if (src.demos.empty()) {
+      for (int k = 0; k < reader.num_demos(); ++k) ks.push_back(k);
+    } else {
+      for (int i : src.demos) {
+        auto it = by_index.find(i);
+        if (it == by_index.end()) throw Error(file + ": has no data/demo_" + std::to_string(i));
+        ks.push_back(it->second);
+      }
+    }
+    std::vector<data::ArrayF32> feature_arrays;
+#if LOTUS_HAVE_FEATURES
+    if (feats) feature_arrays = features::dataset_features(src.dataset, *extractor, cfg.features);
+#endif
+    for (int k : ks) {
+      StoredDemo d;
+      d.task = reader.info().problem_name;
+      d.language = reader.info().language_instruction;
+      d.demo = reader.demo_index(k);
+      const int64_t t = reader.demo_length(k);
+      d.length = static_cast<int>(t);
+      d.offset = s.frames;
+      const std::string where = file + ": data/demo_" + std::to_string(d.demo);
+      if (t < 1) throw Error(where + " has no frames");
+      if (s.find(d.task, d.demo) >= 0) throw Error(where + " is loaded twice");
+
+      append_rows(s.actions, reader.read_actions(k), t, where + "/actions");
+      // Proprioception: the configured keys side by side, frame-major.
+      int pdim = 0;
+      std::vector<data::ArrayF64> parts;
+      for (const auto& key : cfg.policy.proprio) {
+        parts.push_back(reader.read_lowdim(k, key));
+        if (parts.back().rows() != t) throw Error(where + "/obs/" + key + " has a different frame count");
+        pdim += static_cast<int>(parts.back().row_size());
+      }
+      for (int64_t f = 0; f < t; ++f)
+        for (const auto& p : parts)
+          for (int64_t c = 0; c < p.row_size(); ++c) s.proprio.push_back(static_cast<float>(p.row(f)[c]));
+      if (s.proprio_dim == 0) s.proprio_dim = pdim;
+      if (pdim != s.proprio_dim)
+        throw Error(strings::format("%s: proprioception has %d values per frame, earlier demos %d", where.c_str(), pdim,
+                                    s.proprio_dim));
+      if (state) {
+        auto a = reader.read_lowdim(k, data::kObjectStates);
+        const int od = static_cast<int>(a.row_size());
+        if (s.object_dim == 0) s.object_dim = od;
+        if (od != s.object_dim)
+          throw Error(strings::format("%s: %s has %d values per frame, earlier demos %d", where.c_str(),
+                                      data::kObjectStates, od, s.object_dim));
+        append_rows(s.objects, a, t, where + "/obs/" + data::kObjectStates);
+      }
+      if (rgb) {
+        for (const char* key : {data::kAgentview, data::kEyeInHand}) {
+          auto img = reader.read_images(k, key, 0, t, data::ImageOrder::stored);
+          const int size = static_cast<int>(img.dim(1));
+          if (img.dim(2) != size || img.dim(3) != 3) throw Error(where + "/obs/" + key + " is not (T, H, H, 3)");
+          if (s.image_size == 0) s.image_size = size;
+          if (size != s.image_size)
+            throw Error(strings::format("%s/obs/%s is %dx%d, earlier demos %dx%d", where.c_str(), key, size, size,
+                                        s.image_size, s.image_size));
+          auto& out = std::string(key) == data::kAgentview ? s.agentview : s.eye_in_hand;
+          out.insert(out.end(), img.data.begin(), img.data.end());
+        }
+      }
+      if (feats) {
+        const auto& fa = feature_arrays.at(static_cast<size_t>(k));
+        if (fa.rows() != t) throw Error(where + ": cached features have a different frame count");
+        s.features.insert(s.features.end(), fa.data.begin(), fa.data.end());
+      }
+      s.frames += t;
+      s.demos.push_back(d);
+    }
+  }
+  if (s.demos.empty()) throw Error("policy training data: no demonstrations selected");
+  LOTUS_LOG(debug) << "loaded " << s.demos.size() << " demos, " << s.frames << " frames (" << s.modality << ")";
+  return s;
+}
+
+int DemoStore::find(const std::string& task, int demo) const {
+  for (size_t i = 0; i < demos.size(); ++i)
+    if (demos[i].demo == demo && demos[i].task == task) return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<std::pair<std::string, std::string>> DemoStore::tasks() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& d : demos) {
+    bool seen = false;
+    for (const auto& t : out) seen = seen || t.first == d.task;
+    if (!seen) out.emplace_back(d.task, d.language);
+  }
+  return out;
+}
+
+int subgoal_index(int t, int segment_end, int horizon) { return std::min(segment_end - 1, t + horizon); }
+
+std::vector<bool> split_validation(const DemoStore& store, double val_fraction, uint64_t seed) {
+  std::vector<bool> val(store.demos.size(), false);
+  std::map<std::string, std::vector<int>> by_task;
+  for (size_t i = 0; i < store.demos.size(); ++i) by_task[store.demos[i].task].push_back(static_cast<int>(i));
+  for (auto& [task, ids] : by_task) {
+    // Sort by demo index first, so the split depends on which demos are loaded, not their order.
+    std::sort(ids.begin(), ids.end(), [&](int a, int b) { return store.demos[a].demo < store.demos[b].demo; });
+    Rng rng(derive_seed(seed, "validation/" + task));
+    rng.shuffle(ids);
+    int n_val = static_cast<int>(ids.size() * val_fraction);
+    n_val = std::min(n_val, static_cast<int>(ids.size()) - 1);
+    for (int j = 0; j < n_val; ++j) val[static_cast<size_t>(ids[static_cast<size_t>(j)])] = true;
+  }
+  return val;
+}
+
+WindowSet skill_windows(const DemoStore& store, const std::vector<skills::Segment>& segments, int skill, int history,
+                        int horizon, const std::vector<bool>* use) {
+  WindowSet w;
+  w.history = history;
+  for (const auto& seg : segments) {
+    if (seg.skill != skill) continue;
+    const int d = store.find(seg.task, seg.demo);
+    if (d < 0 || (use && !(*use)[static_cast<size_t>(d)])) continue;
+    const auto& demo = store.demos[static_cast<size_t>(d)];
+    if (seg.start < 0 || seg.end > demo.length || seg.start >= seg.end)
+      throw Error(strings::format("segment [%d, %d) of %s demo %d lies outside its %d frames", seg.start, seg.end,
+                                  seg.task.c_str(), seg.demo, demo.length));
+    for (int t = seg.start; t < seg.end; ++t) {
+      for (int j = 0; j < history; ++j) w.frames.push_back(demo.offset + std::min(t + j, seg.end - 1));
+      const int last = std::min(t + history - 1, seg.end - 1);
+      w.subgoal.push_back(demo.offset + subgoal_index(last, seg.end, horizon));
+      w.demo.push_back(d);
+    }
+  }
+  return w;
+}
+
+WindowSet demo_windows(const DemoStore& store, int history, int stride, const std::vector<bool>* use) {
+  WindowSet w;
+  w.history = history;
+  for (size_t d = 0; d < store.demos.size(); ++d) {
+    if (use && !(*use)[d]) continue;
+    const auto& demo = store.demos[d];
+    for (int t = 0; t < demo.length; ++t) {
+      for (int j = 0; j < history; ++j) w.frames.push_back(demo.offset + std::min(t + j * stride, demo.length - 1));
+      w.subgoal.push_back(-1);
+      w.demo.push_back(static_cast<int>(d));
+    }
+  }
+  return w;
+}
+
+FrameLabels frame_labels(const DemoStore& store, const std::vector<skills::Segment>& segments, int horizon) {
+  FrameLabels l;
+  l.skill.assign(static_cast<size_t>(store.frames), -1);
+  l.subgoal.assign(static_cast<size_t>(store.frames), -1);
+  l.labelled.assign(store.demos.size(), false);
+  for (const auto& seg : segments) {
+    const int d = store.find(seg.task, seg.demo);
+    if (d < 0) continue;
+    const auto& demo = store.demos[static_cast<size_t>(d)];
+    if (seg.start < 0 || seg.end > demo.length || seg.start >= seg.end || seg.skill < 0)
+      throw Error(strings::format("segment [%d, %d) skill %d of %s demo %d is invalid for its %d frames", seg.start,
+                                  seg.end, seg.skill, seg.task.c_str(), seg.demo, demo.length));
+    l.labelled[static_cast<size_t>(d)] = true;
+    for (int t = seg.start; t < seg.end; ++t) {
+      const size_t f = static_cast<size_t>(demo.offset + t);
+      if (l.skill[f] >= 0)
+        throw Error(strings::format("segments of %s demo %d overlap at frame %d", seg.task.c_str(), seg.demo, t));
+      l.skill[f] = seg.skill;
+      l.subgoal[f] = demo.offset + subgoal_index(t, seg.end, horizon);
+    }
+  }
+  for (size_t d = 0; d < store.demos.size(); ++d) {
+    if (!l.labelled[d]) continue;
+    const auto& demo = store.demos[d];
+    for (int t = 0; t < demo.length; ++t)
+      if (l.skill[static_cast<size_t>(demo.offset + t)] < 0)
+        throw Error(strings::format("segments of %s demo %d leave frame %d uncovered", demo.task.c_str(), demo.demo, t));
+  }
+  return l;
+}
+
+}  // namespace lotus::policy
