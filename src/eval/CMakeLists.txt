@@ -1,3 +1,3 @@
 lotus_add_library(eval
-  SOURCES metrics.cc
+  SOURCES compare.cc metrics.cc
   DEPS lotus_core)

@@ -10,6 +10,7 @@ namespace lotus::lifelong {
 struct LifelongConfig : config::Section {
   std::string suite = "tabletop-goal";
   std::string algo = "lotus";
+  int num_tasks = 0;          // M: the first M tasks of the suite; 0 = all
   int base_tasks = 6;         // m_1
   int tasks_per_stage = 1;
   int base_demos = 50;        // N for base tasks
@@ -21,6 +22,7 @@ struct LifelongConfig : config::Section {
     v("suite", suite, "task suite (registry name)");
     v("algo", algo, "lifelong algorithm",
       config::Choices{"sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"});
+    v("num_tasks", num_tasks, "tasks of the run: the first M of the suite (0 = all)", 0, 100000);
     v("base_tasks", base_tasks, "tasks learned jointly in the base stage (m_1)", 1, 1000);
     v("tasks_per_stage", tasks_per_stage, "tasks per lifelong stage", 1, 1000);
     v("base_demos", base_demos, "demonstrations per base task", 1, 10000);

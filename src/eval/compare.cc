@@ -1,0 +1,161 @@
+#include "lotus/eval/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "lotus/core/strings.h"
+
+namespace lotus::eval {
+
+namespace {
+const std::vector<std::string> kPaperOrder = {"sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"};
+
+config::Json read_json(const std::filesystem::path& p) {
+  config::Json j = config::Json::parse(files::read_text(p), nullptr, false);
+  if (j.is_discarded()) throw Error(p.string() + ": not valid JSON");
+  return j;
+}
+
+void mean_se(const std::vector<double>& v, double& mean, double& se) {
+  double s = 0;
+  for (double x : v) s += x;
+  mean = v.empty() ? 0 : s / static_cast<double>(v.size());
+  if (v.size() < 2) {
+    se = 0;
+    return;
+  }
+  double ss = 0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  se = std::sqrt(ss / static_cast<double>(v.size() - 1)) / std::sqrt(static_cast<double>(v.size()));
+}
+
+int algo_rank(const std::string& a) {
+  auto it = std::find(kPaperOrder.begin(), kPaperOrder.end(), a);
+  return it == kPaperOrder.end() ? static_cast<int>(kPaperOrder.size()) : static_cast<int>(it - kPaperOrder.begin());
+}
+}  // namespace
+
+RunResult read_run(const std::filesystem::path& dir) {
+  RunResult r;
+  r.dir = dir;
+  config::Json res = read_json(dir / "results.json");
+  config::Json cfg = read_json(dir / "config.json");
+  try {
+    r.suite = cfg.at("lifelong").at("suite").get<std::string>();
+    r.algo = cfg.at("lifelong").at("algo").get<std::string>();
+    r.seed = cfg.at("seed").get<uint64_t>();
+  } catch (const config::Json::exception&) {
+    throw Error((dir / "config.json").string() + ": lacks lifelong.suite, lifelong.algo or seed");
+  }
+  try {
+    r.fwt = res.at("fwt").get<double>();
+    r.nbt = res.at("nbt").get<double>();
+    r.auc = res.at("auc").get<double>();
+  } catch (const config::Json::exception&) {
+    throw Error((dir / "results.json").string() + ": lacks fwt, nbt or auc");
+  }
+  return r;
+}
+
+std::vector<RunResult> read_runs(const std::vector<std::filesystem::path>& dirs, std::vector<std::string>* skipped) {
+  std::vector<RunResult> out;
+  for (const auto& d : dirs) {
+    if (!std::filesystem::is_directory(d)) {
+      if (skipped) skipped->push_back(d.string() + ": not a folder");
+      continue;
+    }
+    if (!std::filesystem::exists(d / "results.json")) {
+      if (skipped) skipped->push_back(d.string() + ": no results.json (unfinished run?)");
+      continue;
+    }
+    out.push_back(read_run(d));
+  }
+  return out;
+}
+
+std::vector<Aggregate> aggregate(const std::vector<RunResult>& runs) {
+  std::map<std::pair<std::string, std::string>, std::vector<const RunResult*>> groups;
+  for (const auto& r : runs) groups[{r.suite, r.algo}].push_back(&r);
+  std::vector<Aggregate> out;
+  for (const auto& [key, rs] : groups) {
+    Aggregate a;
+    a.suite = key.first;
+    a.algo = key.second;
+    a.runs = static_cast<int>(rs.size());
+    std::vector<double> f, n, u;
+    for (const auto* r : rs) {
+      a.seeds.push_back(r->seed);
+      f.push_back(r->fwt);
+      n.push_back(r->nbt);
+      u.push_back(r->auc);
+    }
+    std::sort(a.seeds.begin(), a.seeds.end());
+    mean_se(f, a.fwt_mean, a.fwt_se);
+    mean_se(n, a.nbt_mean, a.nbt_se);
+    mean_se(u, a.auc_mean, a.auc_se);
+    out.push_back(a);
+  }
+  std::sort(out.begin(), out.end(), [](const Aggregate& x, const Aggregate& y) {
+    if (x.suite != y.suite) return x.suite < y.suite;
+    int rx = algo_rank(x.algo), ry = algo_rank(y.algo);
+    return rx != ry ? rx < ry : x.algo < y.algo;
+  });
+  return out;
+}
+
+std::string format_table(const std::vector<Aggregate>& rows) {
+  std::vector<std::string> algos;
+  for (const auto& a : rows)
+    if (std::find(algos.begin(), algos.end(), a.algo) == algos.end()) algos.push_back(a.algo);
+  std::sort(algos.begin(), algos.end(), [](const std::string& x, const std::string& y) {
+    int rx = algo_rank(x), ry = algo_rank(y);
+    return rx != ry ? rx < ry : x < y;
+  });
+  std::vector<std::string> header{"suite", "metric"};
+  for (const auto& a : algos) header.push_back(a);
+  strings::Table t(header);
+  std::vector<std::string> suites;
+  for (const auto& a : rows)
+    if (std::find(suites.begin(), suites.end(), a.suite) == suites.end()) suites.push_back(a.suite);
+  for (const auto& s : suites) {
+    for (const char* metric : {"FWT (up)", "NBT (down)", "AUC (up)"}) {
+      std::vector<std::string> row{metric[0] == 'F' ? s : "", metric};
+      for (const auto& algo : algos) {
+        const Aggregate* a = nullptr;
+        for (const auto& r : rows)
+          if (r.suite == s && r.algo == algo) a = &r;
+        if (!a) {
+          row.push_back("-");
+          continue;
+        }
+        double m = metric[0] == 'F' ? a->fwt_mean : metric[0] == 'N' ? a->nbt_mean : a->auc_mean;
+        double e = metric[0] == 'F' ? a->fwt_se : metric[0] == 'N' ? a->nbt_se : a->auc_se;
+        row.push_back(strings::format("%.1f +- %.1f (n=%d)", 100 * m, 100 * e, a->runs));
+      }
+      t.add_row(row);
+    }
+  }
+  return t.str() + "Success rates in percent; mean +- standard error over seeds (n runs).\n";
+}
+
+config::Json to_json(const std::vector<Aggregate>& rows, const std::vector<RunResult>& runs) {
+  config::Json j;
+  config::Json agg = config::Json::array();
+  for (const auto& a : rows)
+    agg.push_back({{"suite", a.suite}, {"algo", a.algo}, {"runs", a.runs}, {"seeds", a.seeds},
+                   {"fwt", {{"mean", a.fwt_mean}, {"se", a.fwt_se}}},
+                   {"nbt", {{"mean", a.nbt_mean}, {"se", a.nbt_se}}},
+                   {"auc", {{"mean", a.auc_mean}, {"se", a.auc_se}}}});
+  j["aggregates"] = agg;
+  config::Json rs = config::Json::array();
+  for (const auto& r : runs)
+    rs.push_back({{"dir", r.dir.string()}, {"suite", r.suite}, {"algo", r.algo}, {"seed", r.seed},
+                  {"fwt", r.fwt}, {"nbt", r.nbt}, {"auc", r.auc}});
+  j["runs"] = rs;
+  return j;
+}
+
+}  // namespace lotus::eval

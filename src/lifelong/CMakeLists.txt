@@ -1,0 +1,3 @@
+lotus_add_library(lifelong
+  SOURCES plan.cc run_state.cc
+  DEPS lotus_core lotus_eval)

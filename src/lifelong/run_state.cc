@@ -1,0 +1,43 @@
+#include "lotus/lifelong/run_state.h"
+
+#include <ctime>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+
+namespace lotus::lifelong {
+
+RunState::RunState(std::filesystem::path dir) : dir_(std::move(dir)) {
+  auto path = dir_ / "state.json";
+  if (!std::filesystem::exists(path)) return;
+  config::Json j = config::Json::parse(files::read_text(path), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("units") || !j["units"].is_object())
+    throw Error(path.string() + ": corrupted run state (not the JSON lotus writes); remove the run folder or use another --out");
+  units_ = j["units"];
+}
+
+bool RunState::done(const std::string& unit) const { return units_.contains(unit); }
+
+config::Json RunState::info(const std::string& unit) const {
+  auto it = units_.find(unit);
+  return it == units_.end() ? config::Json(nullptr) : it->value("info", config::Json(nullptr));
+}
+
+void RunState::mark_done(const std::string& unit, double seconds, const std::string& phase, config::Json info) {
+  std::time_t t = std::time(nullptr);
+  char ts[32];
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  units_[unit] = {{"finished_utc", ts}, {"seconds", seconds}, {"phase", phase}, {"info", std::move(info)}};
+  config::Json j = {{"units", units_}};
+  files::write_text_atomic(dir_ / "state.json", j.dump(2) + "\n");
+}
+
+std::map<std::string, double> RunState::seconds_per_phase() const {
+  std::map<std::string, double> out;
+  for (auto it = units_.begin(); it != units_.end(); ++it) out[it->value("phase", "other")] += it->value("seconds", 0.0);
+  return out;
+}
+
+}  // namespace lotus::lifelong

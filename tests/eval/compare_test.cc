@@ -1,0 +1,71 @@
+#include "lotus/eval/compare.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "support/test_support.h"
+
+namespace lotus::eval {
+namespace {
+
+void write_run(const std::filesystem::path& dir, const std::string& suite, const std::string& algo, int seed,
+               double fwt, double nbt, double auc) {
+  files::write_text_atomic(dir / "config.json",
+                           config::Json({{"seed", seed}, {"lifelong", {{"suite", suite}, {"algo", algo}}}}).dump());
+  files::write_text_atomic(dir / "results.json", config::Json({{"fwt", fwt}, {"nbt", nbt}, {"auc", auc}}).dump());
+}
+
+TEST(Compare, MeanAndStandardErrorOverSeeds) {
+  test::TempDir d;
+  write_run(d / "a1", "tabletop-goal", "lotus", 1, 0.5, 0.2, 0.4);
+  write_run(d / "a2", "tabletop-goal", "lotus", 2, 0.7, 0.4, 0.6);
+  write_run(d / "a3", "tabletop-goal", "lotus", 3, 0.6, 0.3, 0.5);
+  write_run(d / "b1", "tabletop-goal", "er", 1, 0.4, 0.1, 0.3);
+  files::ensure_dir(d / "unfinished");
+  std::vector<std::string> skipped;
+  auto runs = read_runs({d / "a1", d / "a2", d / "a3", d / "b1", d / "unfinished"}, &skipped);
+  ASSERT_EQ(runs.size(), 4u);
+  ASSERT_EQ(skipped.size(), 1u);
+  auto rows = aggregate(runs);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].algo, "er");  // paper column order: er before lotus
+  const Aggregate& l = rows[1];
+  EXPECT_EQ(l.runs, 3);
+  EXPECT_NEAR(l.fwt_mean, 0.6, 1e-12);
+  EXPECT_NEAR(l.fwt_se, 0.1 / std::sqrt(3.0), 1e-12);  // sample std 0.1
+  EXPECT_NEAR(l.nbt_mean, 0.3, 1e-12);
+  EXPECT_NEAR(l.auc_se, 0.1 / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(rows[0].fwt_se, 0.0);
+  std::string t = format_table(rows);
+  EXPECT_NE(t.find("60.0 +- 5.8 (n=3)"), std::string::npos) << t;
+  EXPECT_NE(t.find("tabletop-goal"), std::string::npos) << t;
+}
+
+TEST(Compare, MalformedRunIsAnErrorNamingTheFile) {
+  test::TempDir d;
+  files::write_text_atomic(d / "r/results.json", "{\"fwt\": 1}");
+  files::write_text_atomic(d / "r/config.json", "{}");
+  try {
+    read_run(d / "r");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("config.json: lacks lifelong.suite"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Compare, CommandPrintsTable) {
+  test::TempDir d;
+  write_run(d / "x", "tabletop-object", "lotus", 4, 0.8, 0.1, 0.7);
+  auto r = test::run_lotus({"compare", (d / "x").string(), "--out", (d / "cmp").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("80.0 +- 0.0 (n=1)"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(d / "cmp/compare.json"));
+  auto bad = test::run_lotus({"compare", (d / "nothing").string()});
+  EXPECT_EQ(bad.exit_code, 1);
+}
+
+}  // namespace
+}  // namespace lotus::eval
