@@ -1,0 +1,141 @@
+// Shapes of every policy in every modality, save -> load identity, and the meta-controller's mask
+// following the library size after a checkpoint reload.
+#include "lotus/policy/networks.h"
+
+#include <gtest/gtest.h>
+
+#include "policy_test_util.h"
+#include "support/test_support.h"
+#include "policy/trainer.h"
+
+namespace lotus::policy {
+namespace {
+
+NetSpec spec_for(const std::string& modality) {
+  auto cfg = test::tiny_config();
+  cfg.policy.modality = modality;
+  cfg.policy.encoder = "slim";
+  cfg.policy.keypoints = 4;
+  NetSpec s;
+  s.policy = cfg.policy;
+  s.skill = cfg.skill;
+  s.meta = cfg.meta;
+  s.proprio_dim = 3;
+  s.image_size = modality == "rgb" ? 32 : 0;
+  s.object_dim = modality == "state" ? 4 : 0;
+  s.feature_dim = modality == "features" ? 10 : 0;
+  s.language_dim = 12;
+  s.language_id = "test";
+  return s;
+}
+
+StepBatch random_steps(const NetSpec& s, int64_t n) {
+  StepBatch b;
+  b.proprio = torch::randn({n, s.proprio_dim});
+  if (s.policy.modality == "rgb") {
+    b.agentview = torch::rand({n, 3, s.image_size, s.image_size});
+    b.eye_in_hand = torch::rand({n, 3, s.image_size, s.image_size});
+  }
+  if (s.policy.modality == "state") b.objects = torch::randn({n, s.object_dim});
+  if (s.policy.modality == "features") b.features = torch::randn({n, s.feature_dim});
+  return b;
+}
+
+class PerModality : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PerModality, SkillPolicyShapes) {
+  torch::manual_seed(0);
+  auto s = spec_for(GetParam());
+  SkillPolicy net(s);
+  const int64_t b = 3, t = 4;
+  auto tokens = net->encode_steps(random_steps(s, b * t));
+  EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, s.policy.modality == "rgb" ? 3 : 2, 32}));
+  auto omega = net->encode_subgoal(random_steps(s, b));
+  EXPECT_EQ(omega.sizes(), (std::vector<int64_t>{b, 16}));
+  auto p = net->forward(random_steps(s, b * t), random_steps(s, b), t);
+  EXPECT_EQ(p.means.sizes(), (std::vector<int64_t>{b, t, 5, 7}));
+  EXPECT_EQ(p.logits.sizes(), (std::vector<int64_t>{b, t, 5}));
+}
+
+TEST_P(PerModality, MetaControllerShapes) {
+  torch::manual_seed(0);
+  auto s = spec_for(GetParam());
+  MetaController net(s, 3);
+  const int64_t b = 2, t = 4;
+  auto tokens = net->encode_steps(random_steps(s, b * t), torch::randn({b * t, 12}));
+  const int64_t n = s.policy.modality == "rgb" ? 3 : 3;  // [agentview | lowdim, proprio, language]
+  EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, n, 32}));
+  auto st = net->state(tokens.view({b, t, n, 32}));
+  EXPECT_EQ(st.sizes(), (std::vector<int64_t>{b, t, 32}));
+  auto o = net->forward_train(st, torch::randn({b, t, 16}));
+  EXPECT_EQ(o.logits.sizes(), (std::vector<int64_t>{b, t, 6}));
+  EXPECT_EQ(o.subgoal.sizes(), (std::vector<int64_t>{b, t, 16}));
+  EXPECT_EQ(o.posterior.kl().sizes(), (std::vector<int64_t>{b, t}));
+  EXPECT_TRUE(std::isinf(o.logits[0][0][3].item<float>()));
+  auto pr = net->predict(st, torch::zeros({b, t, 8}));
+  EXPECT_EQ(pr.logits.sizes(), (std::vector<int64_t>{b, t, 6}));
+}
+
+TEST_P(PerModality, FlatPolicyShapes) {
+  torch::manual_seed(0);
+  auto s = spec_for(GetParam());
+  FlatPolicy net(s);
+  const int64_t b = 2, t = 4;
+  auto tokens = net->encode_steps(random_steps(s, b * t), torch::randn({b * t, 12}));
+  const int64_t n = s.policy.modality == "rgb" ? 4 : 3;
+  EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, n, 32}));
+  auto p = net->decode(tokens.view({b, t, n, 32}));
+  EXPECT_EQ(p.means.sizes(), (std::vector<int64_t>{b, t, 5, 7}));
+}
+
+INSTANTIATE_TEST_SUITE_P(Modalities, PerModality, ::testing::Values("rgb", "features", "state"));
+
+TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
+  torch::manual_seed(1);
+  lotus::test::TempDir dir;
+  for (const std::string m : {"rgb", "state"}) {
+    auto s = spec_for(m);
+    SkillPolicy a(s);
+    // Non-default statistics must travel with the weights.
+    auto stats = random_steps(s, 20);
+    a->obs->set_statistics(stats);
+    save_weights(*a, dir / (m + ".pt"));
+    write_net_json(s, dir.path());
+    SkillPolicy b(read_net_json(dir.path()));
+    load_weights(*b, dir / (m + ".pt"), torch::kCPU);
+    a->eval();
+    b->eval();
+    auto steps = random_steps(s, 8), sub = random_steps(s, 2);
+    auto pa = a->forward(steps, sub, 4), pb = b->forward(steps, sub, 4);
+    EXPECT_TRUE(torch::equal(pa.means, pb.means));
+    EXPECT_TRUE(torch::equal(pa.stds, pb.stds));
+    EXPECT_TRUE(torch::equal(pa.logits, pb.logits));
+  }
+}
+
+TEST(Checkpoint, MetaMaskFollowsTheLibrarySizeAfterReload) {
+  torch::manual_seed(2);
+  lotus::test::TempDir dir;
+  auto s = spec_for("state");
+  MetaController old_net(s, 2);
+  save_weights(*old_net, dir / "meta.pt");
+  MetaController grown(s, 3);  // a skill was added at this stage
+  load_weights(*grown, dir / "meta.pt", torch::kCPU);
+  EXPECT_EQ(grown->num_skills(), 3);
+  grown->eval();
+  auto tokens = grown->encode_steps(random_steps(s, 4), torch::randn({4, 12}));
+  auto st = grown->state(tokens.view({1, 4, 3, 32}));
+  auto prob = torch::softmax(grown->predict(st, torch::zeros({1, 4, 8})).logits, -1);
+  EXPECT_GT(prob.select(-1, 2).min().item<float>(), 0.0f);       // the new skill is selectable
+  EXPECT_EQ(prob.narrow(-1, 3, 3).max().item<float>(), 0.0f);     // beyond K_c still masked
+  // The same weights under the old size give zero probability to skill 2.
+  MetaController same(s, 2);
+  load_weights(*same, dir / "meta.pt", torch::kCPU);
+  same->eval();
+  auto p2 = torch::softmax(same->predict(st, torch::zeros({1, 4, 8})).logits, -1);
+  EXPECT_EQ(p2.select(-1, 2).max().item<float>(), 0.0f);
+  EXPECT_THROW(MetaController(s, 7), lotus::Error);  // beyond K_max
+}
+
+}  // namespace
+}  // namespace lotus::policy

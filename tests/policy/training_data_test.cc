@@ -1,0 +1,96 @@
+// Windows, subgoal indices, validation split and frame labels.
+#include "lotus/policy/training_data.h"
+
+#include <gtest/gtest.h>
+
+#include "lotus/core/error.h"
+#include "policy_test_util.h"
+
+namespace lotus::policy {
+namespace {
+
+TEST(SubgoalIndex, LooksAheadAndIsCappedAtTheSegmentEnd) {
+  EXPECT_EQ(subgoal_index(10, 100, 30), 40);
+  EXPECT_EQ(subgoal_index(80, 100, 30), 99);  // capped at the last frame of [start, 100)
+  EXPECT_EQ(subgoal_index(99, 100, 30), 99);
+  EXPECT_EQ(subgoal_index(5, 6, 1), 5);
+}
+
+TEST(SkillWindows, NeverCrossSegmentBoundaries) {
+  std::vector<skills::Segment> segs;
+  DemoStore s = test::synthetic_store(2, 3, 23, 1, &segs);
+  for (int skill = 0; skill < 3; ++skill) {
+    WindowSet w = skill_windows(s, segs, skill, 6, 5);
+    ASSERT_GT(w.size(), 0);
+    int64_t expected = 0;
+    for (const auto& seg : segs) expected += seg.skill == skill ? seg.length() : 0;
+    EXPECT_EQ(w.size(), expected) << "one window per frame of the skill's segments";
+    for (int64_t i = 0; i < w.size(); ++i) {
+      const auto& demo = s.demos[size_t(w.demo[size_t(i)])];
+      const int first = static_cast<int>(w.window(i)[0] - demo.offset);
+      // The segment holding the first frame:
+      const skills::Segment* seg = nullptr;
+      for (const auto& g : segs)
+        if (g.task == demo.task && g.demo == demo.demo && first >= g.start && first < g.end) seg = &g;
+      ASSERT_NE(seg, nullptr);
+      EXPECT_EQ(seg->skill, skill);
+      for (int j = 0; j < 6; ++j) {
+        const int f = static_cast<int>(w.window(i)[j] - demo.offset);
+        EXPECT_GE(f, seg->start);
+        EXPECT_LT(f, seg->end);
+        EXPECT_EQ(f, std::min(first + j, seg->end - 1));  // end padded with the last frame
+      }
+      const int last = std::min(first + 5, seg->end - 1);
+      EXPECT_EQ(w.subgoal[size_t(i)] - demo.offset, std::min(seg->end - 1, last + 5));
+    }
+  }
+}
+
+TEST(DemoWindows, StrideAndDemoBoundaries) {
+  DemoStore s = test::synthetic_store(1, 2, 12, 2);
+  WindowSet w = demo_windows(s, 4, 3, nullptr);
+  ASSERT_EQ(w.size(), 24);
+  // Window starting at frame 5 of demo 1: 5, 8, 11, 11.
+  const int64_t i = 12 + 5;
+  EXPECT_EQ(w.window(i)[0], 12 + 5);
+  EXPECT_EQ(w.window(i)[1], 12 + 8);
+  EXPECT_EQ(w.window(i)[2], 12 + 11);
+  EXPECT_EQ(w.window(i)[3], 12 + 11);
+  std::vector<bool> use = {false, true};
+  EXPECT_EQ(demo_windows(s, 4, 1, &use).size(), 12);
+}
+
+TEST(SplitValidation, HoldsOutPerTaskAndIsSeeded) {
+  DemoStore s = test::synthetic_store(2, 10, 5, 3);
+  auto a = split_validation(s, 0.2, 7), b = split_validation(s, 0.2, 7), c = split_validation(s, 0.2, 8);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  int t0 = 0, t1 = 0;
+  for (size_t i = 0; i < a.size(); ++i) (s.demos[i].task == "task0" ? t0 : t1) += a[i] ? 1 : 0;
+  EXPECT_EQ(t0, 2);
+  EXPECT_EQ(t1, 2);
+  DemoStore one = test::synthetic_store(1, 1, 5, 3);
+  EXPECT_EQ(split_validation(one, 0.9, 1), std::vector<bool>{false});  // a task keeps a training demo
+}
+
+TEST(FrameLabels, LabelsEveryFrameAndRejectsGapsAndOverlaps) {
+  std::vector<skills::Segment> segs;
+  DemoStore s = test::synthetic_store(1, 2, 10, 4, &segs);
+  auto l = frame_labels(s, segs, 3);
+  EXPECT_TRUE(l.labelled[0]);
+  for (const auto& g : segs)
+    for (int t = g.start; t < g.end; ++t) {
+      const size_t f = size_t(s.demos[size_t(g.demo)].offset + t);
+      EXPECT_EQ(l.skill[f], g.skill);
+      EXPECT_EQ(l.subgoal[f] - s.demos[size_t(g.demo)].offset, std::min(g.end - 1, t + 3));
+    }
+  auto gap = segs;
+  gap[1].start += 1;
+  EXPECT_THROW(frame_labels(s, gap, 3), Error);
+  auto overlap = segs;
+  overlap[1].start -= 1;
+  EXPECT_THROW(frame_labels(s, overlap, 3), Error);
+}
+
+}  // namespace
+}  // namespace lotus::policy

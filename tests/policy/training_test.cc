@@ -1,0 +1,186 @@
+// Training loops on small in-memory data: the skill NLL falls well below its start, the
+// meta-controller reaches near-perfect skill-id accuracy, an interrupted unit resumes to the
+// same weights, fine-tuning copies untouched skills, and the trained policy runs batched.
+#include "lotus/policy/training.h"
+
+#include <gtest/gtest.h>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "lotus/policy/rollout.h"
+#include "policy_test_util.h"
+#include "support/test_support.h"
+#include "policy/trainer.h"
+
+namespace lotus::policy {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Augment, OneDrawPerSampleSharedByAllItsImages) {
+  torch::manual_seed(0);
+  auto base = torch::rand({2, 1, 3, 16, 16});
+  auto imgs = base.expand({2, 5, 3, 16, 16}).contiguous();
+  Rng rng(4);
+  auto out = augment_images(imgs, 2, 0.3, 1.0, rng);
+  ASSERT_EQ(out.sizes(), imgs.sizes());
+  for (int m = 1; m < 5; ++m) EXPECT_TRUE(torch::equal(out[0][m], out[0][0])) << m;
+  EXPECT_FALSE(torch::allclose(out[0][0], imgs[0][0]));
+  EXPECT_GE(out.min().item<float>(), 0.0f);
+  EXPECT_LE(out.max().item<float>(), 1.0f);
+  // Shift only: the output is a translated crop of the replicate-padded input.
+  Rng r2(5);
+  auto sh = augment_images(imgs, 2, 0.0, 0.0, r2);
+  namespace F = torch::nn::functional;
+  auto padded = F::pad(imgs[0], F::PadFuncOptions({2, 2, 2, 2}).mode(torch::kReplicate));
+  bool found = false;
+  for (int oy = 0; oy <= 4 && !found; ++oy)
+    for (int ox = 0; ox <= 4 && !found; ++ox)
+      found = torch::equal(sh[0], padded.narrow(2, oy, 16).narrow(3, ox, 16));
+  EXPECT_TRUE(found);
+}
+
+struct Trained {
+  lotus::test::TempDir dir;
+  DemoStore store;
+  std::vector<skills::Segment> segments;
+  std::vector<UnitReport> skills;
+  UnitReport meta;
+};
+
+// Trains skills and meta-controller once for the tests below.
+Trained& trained() {
+  static Trained* t = [] {
+    auto* t = new Trained;
+    t->store = test::synthetic_store(2, 4, 24, 11, &t->segments);
+    auto cfg = test::tiny_config();
+    cfg.train.skill_epochs = 25;
+    cfg.train.meta_epochs = 30;
+    TrainOptions o;
+    o.seed = 5;
+    t->skills = train_skills(t->store, t->segments, 3, t->dir.path(), cfg, o);
+    t->meta = train_meta(t->store, t->segments, 3, t->dir.path(), cfg, o);
+    return t;
+  }();
+  return *t;
+}
+
+TEST(TrainSkills, NegativeLogLikelihoodFallsWellBelowItsStart) {
+  auto& t = trained();
+  ASSERT_EQ(t.skills.size(), 3u);
+  for (const auto& r : t.skills) {
+    EXPECT_EQ(r.action, "trained");
+    EXPECT_GT(r.train_windows, 0);
+    EXPECT_LT(r.train_loss, r.first_loss - 4.0) << r.unit << ": first " << r.first_loss << " last " << r.train_loss;
+    EXPECT_TRUE(fs::exists(t.dir / r.unit / "model.pt"));
+    EXPECT_TRUE(fs::exists(t.dir / r.unit / "done.json"));
+    EXPECT_FALSE(fs::exists(t.dir / r.unit / "state.pt"));
+  }
+  EXPECT_EQ(count_skills(t.dir.path()), 3);
+}
+
+TEST(TrainMeta, SkillIdAccuracyNearPerfectOnTrainingWindows) {
+  auto& t = trained();
+  EXPECT_GE(t.meta.accuracy, 0.95) << "loss " << t.meta.first_loss << " -> " << t.meta.train_loss;
+  EXPECT_LT(t.meta.train_loss, t.meta.first_loss);
+}
+
+TEST(TrainSkills, FinishedUnitsAreSkippedAndUntouchedSkillsCopied) {
+  auto& t = trained();
+  auto cfg = test::tiny_config();
+  cfg.train.skill_epochs = 2;
+  TrainOptions o;
+  o.seed = 6;
+  o.previous = t.dir.path();
+  o.train_only = {1};
+  lotus::test::TempDir next;
+  auto r = train_skills(t.store, t.segments, 3, next.path(), cfg, o);
+  EXPECT_EQ(r[0].action, "copied");
+  EXPECT_EQ(r[1].action, "fine-tuned");
+  EXPECT_EQ(r[2].action, "copied");
+  EXPECT_EQ(files::read_text(t.dir / "skill_0" / "model.pt"), files::read_text(next / "skill_0" / "model.pt"));
+  auto again = train_skills(t.store, t.segments, 3, next.path(), cfg, o);
+  EXPECT_EQ(again[1].action, "skipped (done)");
+  // A skill with neither data nor previous weights cannot be built.
+  lotus::test::TempDir fresh;
+  TrainOptions none;
+  EXPECT_THROW(train_skills(t.store, t.segments, 4, fresh.path(), cfg, none), Error);
+}
+
+TEST(RunUnit, InterruptedTrainingResumesToTheSameWeights) {
+  torch::manual_seed(0);
+  auto data = torch::randn({64, 5});
+  auto target = data.matmul(torch::randn({5, 1}));
+  TrainConfig cfg;
+  cfg.batch_size = 8;
+  cfg.lr = 1e-2;
+  cfg.lr_min = 1e-3;
+  cfg.val_fraction = 0;
+  auto make_unit = [&](torch::nn::Linear& lin, const fs::path& dir, int* fail_after) {
+    TrainUnit u;
+    u.name = "unit";
+    u.dir = dir;
+    u.module = lin.ptr().get();
+    u.epochs = 5;
+    u.train_windows = 64;
+    u.seed = 9;
+    u.loss = [&, fail_after](const torch::Tensor& ids, bool, Rng& rng) {
+      if (fail_after && (*fail_after)-- == 0) throw Error("killed");
+      auto noise = torch::randn({ids.size(0), 1}) * 0.01 + rng.uniform() * 1e-3;  // both generators in play
+      return torch::mse_loss(lin->forward(data.index_select(0, ids)), target.index_select(0, ids) + noise);
+    };
+    return u;
+  };
+  lotus::test::TempDir a, b;
+  torch::manual_seed(3);
+  torch::nn::Linear la(5, 1);
+  run_unit(make_unit(la, a.path(), nullptr), cfg, "trained");
+  torch::manual_seed(3);
+  torch::nn::Linear lb(5, 1);  // the same initial weights
+  int fail_after = 8 * 2 + 3;  // dies inside epoch 3, after epochs 1-2 were checkpointed
+  EXPECT_THROW(run_unit(make_unit(lb, b.path(), &fail_after), cfg, "trained"), Error);
+  EXPECT_TRUE(fs::exists(b / "state.pt"));
+  EXPECT_FALSE(fs::exists(b / "done.json"));
+  torch::nn::Linear lc(5, 1);  // a fresh process: weights come from state.pt
+  auto r = run_unit(make_unit(lc, b.path(), nullptr), cfg, "trained");
+  EXPECT_TRUE(r.resumed);
+  EXPECT_TRUE(torch::equal(la->weight, lc->weight));
+  EXPECT_TRUE(torch::equal(la->bias, lc->bias));
+}
+
+TEST(Rollout, HierarchicalPolicyActsPerEnvironment) {
+  auto& t = trained();
+  auto cfg = test::tiny_config();
+  auto pi = load_hierarchical_policy(t.dir.path(), cfg, 3, 1);
+  const int envs = 5;
+  pi->reset(envs);
+  EXPECT_EQ(pi->current_skills(), std::vector<int>(envs, -1));
+  std::vector<sim::Observation> obs(envs);
+  for (int step = 0; step < 12; ++step) {
+    for (int e = 0; e < envs; ++e) {
+      // Env e replays demo e of the store (task 0 demos 0-3, then task 1 demo 0).
+      const auto& d = t.store.demos[size_t(e)];
+      const int64_t f = d.offset + std::min(step * 2, d.length - 1);
+      auto& o = obs[size_t(e)];
+      o.joint_states.assign(t.store.proprio.begin() + f * 3, t.store.proprio.begin() + f * 3 + 1);
+      o.gripper_states = {t.store.proprio[size_t(f * 3 + 1)], t.store.proprio[size_t(f * 3 + 2)]};
+      o.object_states.assign(t.store.objects.begin() + f * 4, t.store.objects.begin() + f * 4 + 4);
+    }
+    auto a = pi->act(obs, step % 2 ? "open the drawer" : "open the drawer");
+    ASSERT_EQ(a.size(), size_t(envs));
+    for (const auto& act : a)
+      for (double x : act) {
+        EXPECT_GE(x, -1.0);
+        EXPECT_LE(x, 1.0);
+      }
+    for (int k : pi->current_skills()) {
+      EXPECT_GE(k, 0);
+      EXPECT_LT(k, 3);
+    }
+  }
+  std::vector<sim::Observation> wrong(envs + 1, obs[0]);
+  EXPECT_THROW(pi->act(wrong, "open the drawer"), Error);
+}
+
+}  // namespace
+}  // namespace lotus::policy
