@@ -1,0 +1,5 @@
+lotus_add_library(skills
+  SOURCES base_clustering.cc discovery_metrics.cc incremental_clustering.cc kmeans.cc silhouette.cc
+          skill_discovery.cc skill_library.cc spectral_clustering.cc temporal_segmentation.cc
+  DEPS lotus_core Eigen3::Eigen lotus_spectra
+  PRIVATE_DEPS hdf5::hdf5_cpp hdf5::hdf5)

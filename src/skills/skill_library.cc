@@ -1,0 +1,300 @@
+#include "lotus/skills/skill_library.h"
+
+#include <H5Cpp.h>
+
+#include <algorithm>
+#include <cstring>
+#include <set>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "lotus/core/strings.h"
+
+namespace lotus::skills {
+
+namespace {
+
+constexpr const char* kFormat = "lotus-skill-library";
+constexpr int kVersion = 1;
+
+uint64_t fnv1a(const void* data, size_t n, uint64_t h = 1469598103934665603ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string checksum(const std::string& meta, const RowMatrixF& f) {
+  uint64_t h = fnv1a(meta.data(), meta.size());
+  h = fnv1a(f.data(), sizeof(float) * static_cast<size_t>(f.size()), h);
+  return strings::format("%016llx", static_cast<unsigned long long>(h));
+}
+
+void write_string_attr(H5::H5Object& obj, const char* name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  a.write(type, value);
+}
+
+std::string read_string_attr(const H5::H5Object& obj, const char* name) {
+  if (!obj.attrExists(name)) return "";
+  H5::Attribute a = obj.openAttribute(name);
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  std::string v;
+  a.read(type, v);
+  return v;
+}
+
+config::Json to_json(const LibraryProvenance& p) {
+  return {{"suite", p.suite}, {"extractor", p.extractor}, {"frame_dim", p.frame_dim},
+          {"segment_feature", p.segment_feature}};
+}
+
+}  // namespace
+
+const TaskRecord* SkillLibrary::find_task(const std::string& name) const {
+  for (const auto& t : tasks_)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+int SkillLibrary::num_stages() const {
+  int n = 0;
+  for (const auto& t : tasks_) n = std::max(n, t.stage + 1);
+  for (const auto& s : skills_) n = std::max(n, s.stage + 1);
+  return n;
+}
+
+std::vector<int> SkillLibrary::skills_of_stage(int stage) const {
+  std::vector<int> out;
+  for (const auto& s : skills_)
+    if (s.stage == stage) out.push_back(s.id);
+  return out;
+}
+
+std::map<int, std::vector<Segment>> SkillLibrary::partitions() const {
+  std::map<int, std::vector<Segment>> p;
+  for (const auto& s : skills_) p[s.id];
+  for (const auto& s : segments_) p[s.skill].push_back(s);
+  return p;
+}
+
+std::vector<Segment> SkillLibrary::partition(int skill) const {
+  std::vector<Segment> out;
+  for (const auto& s : segments_)
+    if (s.skill == skill) out.push_back(s);
+  return out;
+}
+
+std::vector<Segment> SkillLibrary::segments_of_task(const std::string& task) const {
+  std::vector<Segment> out;
+  for (const auto& s : segments_)
+    if (s.task == task) out.push_back(s);
+  return out;
+}
+
+std::vector<Segment> SkillLibrary::segments_of_demo(const std::string& task, int demo) const {
+  std::vector<Segment> out;
+  for (const auto& s : segments_)
+    if (s.task == task && s.demo == demo) out.push_back(s);
+  return out;
+}
+
+std::vector<int> SkillLibrary::skill_sequence(const std::string& task, int demo) const {
+  std::vector<int> out;
+  for (const auto& s : segments_of_demo(task, demo)) out.push_back(s.skill);
+  return out;
+}
+
+std::vector<int> SkillLibrary::frame_skills(const std::string& task, int demo) const {
+  std::vector<int> out;
+  for (const auto& s : segments_of_demo(task, demo)) out.insert(out.end(), static_cast<size_t>(s.length()), s.skill);
+  return out;
+}
+
+std::vector<int> SkillLibrary::skills_of_task(const std::string& task) const {
+  std::set<int> ids;
+  for (const auto& s : segments_)
+    if (s.task == task) ids.insert(s.skill);
+  return {ids.begin(), ids.end()};
+}
+
+void SkillLibrary::check_compatible(const std::string& suite, const std::string& extractor,
+                                    const std::string& where) const {
+  if (!suite.empty() && suite != provenance_.suite)
+    throw Error(where + ": the skill library was built from suite '" + provenance_.suite +
+                "', not '" + suite + "'; run the base stage on this suite to make a new library");
+  if (!extractor.empty() && extractor != provenance_.extractor)
+    throw Error(where + ": the skill library was built with features '" + provenance_.extractor +
+                "', not '" + extractor + "'; use the same features.* settings as its base stage");
+}
+
+int SkillLibrary::add_skill(int stage, const std::string& first_task) {
+  SkillInfo s;
+  s.id = num_skills();
+  s.stage = stage;
+  s.first_task = first_task;
+  skills_.push_back(s);
+  return s.id;
+}
+
+void SkillLibrary::add_task(TaskRecord task, const std::vector<Segment>& segments, const RowMatrixF& features) {
+  if (find_task(task.name)) throw Error("skill library: task '" + task.name + "' is already in the library");
+  if (features.rows() != static_cast<Eigen::Index>(segments.size()))
+    throw Error(strings::format("skill library: %zu segments but %lld feature rows for task '%s'", segments.size(),
+                                (long long)features.rows(), task.name.c_str()));
+  if (features_.rows() > 0 && features.cols() != features_.cols())
+    throw Error(strings::format("skill library: segment vectors of task '%s' are %lld-d, the library's are %lld-d",
+                                task.name.c_str(), (long long)features.cols(), (long long)features_.cols()));
+  for (const auto& s : segments)
+    if (s.skill < 0 || s.skill >= num_skills())
+      throw Error(strings::format("skill library: segment of task '%s' demo %d has unknown skill %d", task.name.c_str(),
+                                  s.demo, s.skill));
+  tasks_.push_back(std::move(task));
+  segments_.insert(segments_.end(), segments.begin(), segments.end());
+  RowMatrixF all(features_.rows() + features.rows(), features.cols());
+  if (features_.rows() > 0) all.topRows(features_.rows()) = features_;
+  all.bottomRows(features.rows()) = features;
+  features_ = std::move(all);
+}
+
+void SkillLibrary::validate(const std::string& where) const {
+  auto fail = [&](const std::string& m) { throw Error(where + ": inconsistent skill library: " + m); };
+  for (size_t i = 0; i < skills_.size(); ++i)
+    if (skills_[i].id != static_cast<int>(i)) fail(strings::format("skill %zu has id %d", i, skills_[i].id));
+  if (features_.rows() != static_cast<Eigen::Index>(segments_.size()))
+    fail(strings::format("%zu segments but %lld feature rows", segments_.size(), (long long)features_.rows()));
+  if (!features_.allFinite()) fail("segment features contain NaN or infinite values");
+  std::set<std::string> names;
+  for (const auto& t : tasks_) {
+    if (!names.insert(t.name).second) fail("task '" + t.name + "' appears twice");
+    if (t.demos.size() != t.lengths.size()) fail("task '" + t.name + "': demos and lengths differ in count");
+    for (size_t d = 0; d < t.demos.size(); ++d) {
+      auto segs = segments_of_demo(t.name, t.demos[d]);
+      int at = 0;
+      for (const auto& s : segs) {
+        if (s.start != at || s.end <= s.start)
+          fail(strings::format("task '%s' demo %d: segment [%d, %d) does not continue at frame %d", t.name.c_str(),
+                               t.demos[d], s.start, s.end, at));
+        if (s.skill < 0 || s.skill >= num_skills())
+          fail(strings::format("task '%s' demo %d: unknown skill %d", t.name.c_str(), t.demos[d], s.skill));
+        at = s.end;
+      }
+      if (at != t.lengths[d])
+        fail(strings::format("task '%s' demo %d: segments cover %d of %d frames", t.name.c_str(), t.demos[d], at,
+                             t.lengths[d]));
+    }
+  }
+  for (const auto& s : segments_)
+    if (!names.count(s.task)) fail("a segment names unknown task '" + s.task + "'");
+}
+
+void SkillLibrary::save(const fs::path& path) const {
+  validate(path.string());
+  config::Json meta = to_json(provenance_);
+  config::Json skills = config::Json::array();
+  for (const auto& s : skills_) skills.push_back({{"id", s.id}, {"stage", s.stage}, {"first_task", s.first_task}});
+  config::Json tasks = config::Json::array();
+  std::map<std::string, int> task_index;
+  for (const auto& t : tasks_) {
+    task_index[t.name] = static_cast<int>(tasks.size());
+    tasks.push_back({{"name", t.name}, {"stage", t.stage}, {"demos", t.demos}, {"lengths", t.lengths}});
+  }
+  config::Json segs = config::Json::array();
+  for (const auto& s : segments_) segs.push_back({task_index[s.task], s.demo, s.start, s.end, s.skill});
+  meta["skills"] = std::move(skills);
+  meta["tasks"] = std::move(tasks);
+  meta["segments"] = std::move(segs);
+  meta["stages"] = stages_;
+  const std::string text = meta.dump();
+
+  if (path.has_parent_path()) files::ensure_dir(path.parent_path());
+  files::AtomicFile out(path);
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File f(out.temp_path().string(), H5F_ACC_TRUNC);
+    write_string_attr(f, "format", kFormat);
+    H5::Attribute v = f.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
+    v.write(H5::PredType::NATIVE_INT, &kVersion);
+    write_string_attr(f, "checksum", checksum(text, features_));
+    hsize_t mdims[1] = {text.size()};
+    H5::DataSet m = f.createDataSet("metadata", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, mdims));
+    m.write(text.data(), H5::PredType::NATIVE_UINT8);
+    hsize_t fdims[2] = {static_cast<hsize_t>(features_.rows()), static_cast<hsize_t>(features_.cols())};
+    H5::DataSet d = f.createDataSet("segment_features", H5::PredType::NATIVE_FLOAT, H5::DataSpace(2, fdims));
+    if (features_.size() > 0) d.write(features_.data(), H5::PredType::NATIVE_FLOAT);
+    f.close();
+  } catch (const H5::Exception& e) {
+    throw Error(path.string() + ": cannot write the skill library: " + e.getDetailMsg());
+  }
+  out.commit();
+}
+
+SkillLibrary SkillLibrary::load(const fs::path& path) {
+  const std::string where = path.string();
+  if (!fs::exists(path)) throw Error(where + ": no such skill library file");
+  std::string text, stored_sum;
+  RowMatrixF features;
+  try {
+    H5::Exception::dontPrint();
+    if (!H5::H5File::isHdf5(where)) throw Error(where + ": not a skill library (not an HDF5 file, or corrupted)");
+    H5::H5File f(where, H5F_ACC_RDONLY);
+    if (read_string_attr(f, "format") != kFormat) throw Error(where + ": not a lotus skill library (no format tag)");
+    int version = 0;
+    f.openAttribute("version").read(H5::PredType::NATIVE_INT, &version);
+    if (version != kVersion)
+      throw Error(strings::format("%s: skill library version %d; this build reads version %d", where.c_str(), version,
+                                  kVersion));
+    stored_sum = read_string_attr(f, "checksum");
+    H5::DataSet m = f.openDataSet("metadata");
+    hsize_t mdims[1];
+    m.getSpace().getSimpleExtentDims(mdims);
+    text.resize(mdims[0]);
+    if (mdims[0] > 0) m.read(text.data(), H5::PredType::NATIVE_UINT8);
+    H5::DataSet d = f.openDataSet("segment_features");
+    H5::DataSpace space = d.getSpace();
+    if (space.getSimpleExtentNdims() != 2) throw Error(where + ": segment_features is not 2-D");
+    hsize_t fdims[2];
+    space.getSimpleExtentDims(fdims);
+    features.resize(static_cast<Eigen::Index>(fdims[0]), static_cast<Eigen::Index>(fdims[1]));
+    if (features.size() > 0) d.read(features.data(), H5::PredType::NATIVE_FLOAT);
+  } catch (const H5::Exception& e) {
+    throw Error(where + ": corrupted skill library (" + e.getDetailMsg() + ")");
+  }
+  if (checksum(text, features) != stored_sum)
+    throw Error(where + ": corrupted skill library (checksum mismatch: the file was changed or damaged)");
+
+  SkillLibrary lib;
+  try {
+    config::Json meta = config::Json::parse(text);
+    lib.provenance_.suite = meta.at("suite").get<std::string>();
+    lib.provenance_.extractor = meta.at("extractor").get<std::string>();
+    lib.provenance_.frame_dim = meta.at("frame_dim").get<int>();
+    lib.provenance_.segment_feature = meta.at("segment_feature").get<std::string>();
+    for (const auto& s : meta.at("skills"))
+      lib.skills_.push_back({s.at("id").get<int>(), s.at("stage").get<int>(), s.at("first_task").get<std::string>()});
+    for (const auto& t : meta.at("tasks")) {
+      TaskRecord r;
+      r.name = t.at("name").get<std::string>();
+      r.stage = t.at("stage").get<int>();
+      r.demos = t.at("demos").get<std::vector<int>>();
+      r.lengths = t.at("lengths").get<std::vector<int>>();
+      lib.tasks_.push_back(std::move(r));
+    }
+    for (const auto& s : meta.at("segments")) {
+      size_t ti = s.at(0).get<size_t>();
+      if (ti >= lib.tasks_.size()) throw Error(where + ": corrupted skill library (segment names task " + std::to_string(ti) + ")");
+      lib.segments_.push_back({lib.tasks_[ti].name, s.at(1).get<int>(), s.at(2).get<int>(), s.at(3).get<int>(), s.at(4).get<int>()});
+    }
+    lib.stages_ = meta.at("stages");
+  } catch (const config::Json::exception& e) {
+    throw Error(where + ": corrupted skill library (metadata: " + e.what() + ")");
+  }
+  lib.features_ = std::move(features);
+  lib.validate(where);
+  return lib;
+}
+
+}  // namespace lotus::skills

@@ -1,0 +1,209 @@
+#include "lotus/skills/temporal_segmentation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "lotus/core/error.h"
+#include "lotus/core/strings.h"
+
+namespace lotus::skills {
+
+std::vector<std::pair<int, int>> initial_windows(int frames, int window) {
+  if (window < 1) throw Error(strings::format("segmentation.window = %d must be at least 1", window));
+  if (frames < window)
+    throw Error(strings::format("a demonstration of %d frames is shorter than one window (segmentation.window = %d)",
+                                frames, window));
+  const int leaves = frames / window;
+  std::vector<std::pair<int, int>> w;
+  w.reserve(static_cast<size_t>(leaves));
+  for (int j = 0; j < leaves; ++j) w.emplace_back(j * window, j + 1 == leaves ? frames : (j + 1) * window);
+  return w;
+}
+
+double footprint_distance(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b,
+                          bool cosine) {
+  if (!cosine) return (a - b).norm();
+  double den = a.norm() * b.norm();
+  if (den <= 0) return 1.0;  // a zero footprint has similarity 0 with everything
+  return std::clamp(1.0 - a.dot(b) / den, 0.0, 2.0);
+}
+
+Eigen::VectorXd footprint(const Eigen::Ref<const RowMatrixF>& frames, int start, int end, bool global_pooling) {
+  if (global_pooling) {
+    Eigen::VectorXd s = frames.middleRows(start, end - start).cast<double>().colwise().sum().transpose();
+    return s / double(end - start);
+  }
+  // Reference "mean": first, middle and last frame (the reference's inclusive end is end - 1).
+  int last = end - 1, mid = (start + last) / 2;
+  Eigen::VectorXd s = frames.row(start).cast<double>().transpose() + frames.row(mid).cast<double>().transpose() +
+                      frames.row(last).cast<double>().transpose();
+  return s / 3.0;
+}
+
+SegmentationTree build_segmentation_tree(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg) {
+  const int t = static_cast<int>(frames.rows());
+  if (!frames.allFinite()) {
+    for (int i = 0; i < t; ++i)
+      for (Eigen::Index j = 0; j < frames.cols(); ++j)
+        if (!std::isfinite(frames(i, j)))
+          throw Error(strings::format("frame %d, feature %lld is %s", i, (long long)j, std::isnan(frames(i, j)) ? "NaN" : "infinite"));
+  }
+  const bool global = cfg.footprint == "global_pooling";
+  const bool cosine = cfg.distance == "cosine";
+
+  SegmentationTree tree;
+  for (auto [s, e] : initial_windows(t, cfg.window)) {
+    SegmentNode n;
+    n.start = s;
+    n.end = e;
+    tree.nodes_.push_back(n);
+  }
+  tree.num_leaves_ = static_cast<int>(tree.nodes_.size());
+
+  // Active nodes in time order with their footprints. With global pooling the footprint of a merge
+  // is the length-weighted mean of the children's, so sums are carried instead of re-reading frames.
+  std::vector<int> active(static_cast<size_t>(tree.num_leaves_));
+  std::vector<Eigen::VectorXd> fp(static_cast<size_t>(tree.num_leaves_));
+  for (int i = 0; i < tree.num_leaves_; ++i) {
+    active[i] = i;
+    fp[i] = footprint(frames, tree.nodes_[i].start, tree.nodes_[i].end, global);
+  }
+  auto pair_distance = [&](size_t i) { return footprint_distance(fp[i], fp[i + 1], cosine); };
+  std::vector<double> dist(active.size() > 1 ? active.size() - 1 : 0);
+  for (size_t i = 0; i + 1 < active.size(); ++i) dist[i] = pair_distance(i);
+
+  while (active.size() > 1) {
+    const double n = static_cast<double>(active.size());
+    size_t best = 0;
+    double best_score = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i + 1 < active.size(); ++i) {
+      const auto& a = tree.nodes_[active[i]];
+      const auto& b = tree.nodes_[active[i + 1]];
+      double score = dist[i] + cfg.length_penalty * double(a.length() + b.length()) / n;
+      if (score < best_score) {  // first minimum wins, as the reference's list.index(min)
+        best_score = score;
+        best = i;
+      }
+    }
+    const SegmentNode& a = tree.nodes_[active[best]];
+    const SegmentNode& b = tree.nodes_[active[best + 1]];
+    SegmentNode m;
+    m.start = a.start;
+    m.end = b.end;
+    m.left = active[best];
+    m.right = active[best + 1];
+    m.level = std::max(a.level, b.level) + 1;
+    m.distance = dist[best];
+    m.score = best_score;
+    Eigen::VectorXd merged = global ? Eigen::VectorXd((fp[best] * a.length() + fp[best + 1] * b.length()) / double(m.length()))
+                                    : footprint(frames, m.start, m.end, false);
+    tree.nodes_.push_back(m);
+    active[best] = static_cast<int>(tree.nodes_.size()) - 1;
+    fp[best] = std::move(merged);
+    active.erase(active.begin() + static_cast<long>(best) + 1);
+    fp.erase(fp.begin() + static_cast<long>(best) + 1);
+    dist.erase(dist.begin() + static_cast<long>(best));
+    if (best > 0) dist[best - 1] = pair_distance(best - 1);
+    if (best + 1 < active.size()) dist[best] = pair_distance(best);
+  }
+  return tree;
+}
+
+std::vector<int> SegmentationTree::active_after(int merges) const {
+  // Replays the first `merges` merges over the leaves.
+  std::vector<int> active;
+  for (int i = 0; i < num_leaves_; ++i) active.push_back(i);
+  for (int m = 0; m < merges; ++m) {
+    const SegmentNode& n = nodes_[static_cast<size_t>(num_leaves_ + m)];
+    auto it = std::find(active.begin(), active.end(), n.left);
+    *it = num_leaves_ + m;
+    active.erase(it + 1);
+  }
+  return active;
+}
+
+std::vector<int> SegmentationTree::cut_depth(int segment_scale) const {
+  std::vector<int> frontier{root()};
+  if (nodes_[root()].leaf()) return frontier;
+  do {
+    std::vector<int> next;
+    for (int i : frontier) {
+      const SegmentNode& n = nodes_[i];
+      if (n.leaf()) {
+        next.push_back(i);
+      } else {
+        next.push_back(n.left);
+        next.push_back(n.right);
+      }
+    }
+    bool grew = next.size() > frontier.size();
+    frontier = std::move(next);
+    if (!grew) break;
+  } while (static_cast<int>(frontier.size()) < segment_scale);
+  return frontier;
+}
+
+std::vector<int> SegmentationTree::cut_count(int segments) const {
+  int merges = std::max(0, num_leaves_ - std::max(1, segments));
+  return active_after(merges);
+}
+
+std::vector<int> SegmentationTree::cut_distance(double max_distance) const {
+  // Largest footprint distance of any merge inside each subtree (leaves: none).
+  std::vector<double> inner(nodes_.size(), -INFINITY);
+  for (size_t i = size_t(num_leaves_); i < nodes_.size(); ++i) {
+    const SegmentNode& n = nodes_[i];
+    inner[i] = std::max({n.distance, inner[size_t(n.left)], inner[size_t(n.right)]});
+  }
+  // Split from the root down while a subtree still holds a merge above the threshold.
+  std::vector<int> out, stack{root()};
+  while (!stack.empty()) {
+    int i = stack.back();
+    stack.pop_back();
+    if (inner[size_t(i)] <= max_distance || nodes_[size_t(i)].leaf()) {
+      out.push_back(i);
+    } else {
+      stack.push_back(nodes_[size_t(i)].right);
+      stack.push_back(nodes_[size_t(i)].left);
+    }
+  }
+  return out;
+}
+
+std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg) {
+  SegmentationTree tree = build_segmentation_tree(frames, cfg);
+  std::vector<int> cut;
+  if (cfg.cut == "depth") cut = tree.cut_depth(cfg.segment_scale);
+  else if (cfg.cut == "count") cut = tree.cut_count(cfg.segments);
+  else if (cfg.cut == "distance") cut = tree.cut_distance(cfg.merge_distance);
+  else throw Error("segmentation.cut = \"" + cfg.cut + "\" is not one of depth, count, distance");
+
+  std::vector<std::pair<int, int>> seg;
+  for (int i : cut) seg.emplace_back(tree.nodes()[i].start, tree.nodes()[i].end);
+
+  // Segments shorter than min_length merge into the neighbour with the closer footprint.
+  const bool global = cfg.footprint == "global_pooling";
+  const bool cosine = cfg.distance == "cosine";
+  while (cfg.min_length > 0 && seg.size() > 1) {
+    size_t shortest = 0;
+    for (size_t i = 1; i < seg.size(); ++i)
+      if (seg[i].second - seg[i].first < seg[shortest].second - seg[shortest].first) shortest = i;
+    if (seg[shortest].second - seg[shortest].first >= cfg.min_length) break;
+    size_t into;
+    if (shortest == 0) into = 1;
+    else if (shortest + 1 == seg.size()) into = shortest - 1;
+    else {
+      Eigen::VectorXd f = footprint(frames, seg[shortest].first, seg[shortest].second, global);
+      double dl = footprint_distance(f, footprint(frames, seg[shortest - 1].first, seg[shortest - 1].second, global), cosine);
+      double dr = footprint_distance(f, footprint(frames, seg[shortest + 1].first, seg[shortest + 1].second, global), cosine);
+      into = dl <= dr ? shortest - 1 : shortest + 1;
+    }
+    size_t lo = std::min(into, shortest);
+    seg[lo] = {seg[lo].first, seg[lo + 1].second};
+    seg.erase(seg.begin() + static_cast<long>(lo) + 1);
+  }
+  return seg;
+}
+
+}  // namespace lotus::skills

@@ -1,0 +1,5 @@
+lotus_add_gtest(lotus_skills_tests
+  SOURCES discovery_metrics_test.cc incremental_clustering_test.cc kmeans_test.cc silhouette_test.cc
+          skill_discovery_test.cc skill_library_test.cc spectral_clustering_test.cc temporal_segmentation_test.cc
+  DEPS lotus_skills GTest::gtest_main
+  LABELS unit)

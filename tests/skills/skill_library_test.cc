@@ -1,0 +1,122 @@
+#include "lotus/skills/skill_library.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "lotus/core/error.h"
+#include "support/test_support.h"
+
+namespace lotus::skills {
+namespace {
+
+SkillLibrary small_library() {
+  SkillLibrary lib({"tabletop-goal", "builtin-v1", 4, "global_pooling"});
+  lib.add_skill(0, "t0");
+  lib.add_skill(0, "t0");
+  RowMatrixF f(3, 4);
+  f << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12;
+  lib.add_task({"t0", 0, {0, 3}, {30, 20}}, {{"t0", 0, 0, 10, 0}, {"t0", 0, 10, 30, 1}, {"t0", 3, 0, 20, 1}}, f);
+  lib.add_skill(1, "t1");
+  RowMatrixF g(2, 4);
+  g << 0, 1, 0, 1, 2, 2, 2, 2;
+  lib.add_task({"t1", 1, {5}, {25}}, {{"t1", 5, 0, 15, 2}, {"t1", 5, 15, 25, 0}}, g);
+  lib.add_stage_note({{"stage", 0}});
+  return lib;
+}
+
+TEST(SkillLibrary, QueriesForTraining) {
+  SkillLibrary lib = small_library();
+  EXPECT_EQ(lib.num_skills(), 3);
+  EXPECT_EQ(lib.num_stages(), 2);
+  auto p = lib.partitions();
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p[1].size(), 2u);
+  EXPECT_EQ(p[0][1].task, "t1");
+  EXPECT_EQ(lib.segments_of_task("t1").size(), 2u);
+  EXPECT_EQ(lib.skill_sequence("t0", 0), (std::vector<int>{0, 1}));
+  EXPECT_EQ(lib.frame_skills("t1", 5).size(), 25u);
+  EXPECT_EQ(lib.frame_skills("t1", 5)[20], 0);
+  EXPECT_EQ(lib.skills_of_stage(1), std::vector<int>{2});
+  EXPECT_EQ(lib.skills_of_task("t0"), (std::vector<int>{0, 1}));
+  EXPECT_THROW(lib.add_task({"t1", 2, {0}, {10}}, {{"t1", 0, 0, 10, 0}}, RowMatrixF::Zero(1, 4)), Error);
+  EXPECT_THROW(lib.add_task({"t2", 2, {0}, {10}}, {{"t2", 0, 0, 10, 9}}, RowMatrixF::Zero(1, 4)), Error);
+}
+
+TEST(SkillLibrary, SaveLoadRoundTrip) {
+  test::TempDir dir;
+  SkillLibrary lib = small_library();
+  lib.save(dir / "lib.h5");
+  SkillLibrary back = SkillLibrary::load(dir / "lib.h5");
+  EXPECT_EQ(back.provenance().suite, "tabletop-goal");
+  EXPECT_EQ(back.provenance().extractor, "builtin-v1");
+  EXPECT_EQ(back.provenance().frame_dim, 4);
+  EXPECT_EQ(back.num_skills(), 3);
+  EXPECT_EQ(back.skills()[2].stage, 1);
+  EXPECT_EQ(back.skills()[2].first_task, "t1");
+  ASSERT_EQ(back.segments().size(), lib.segments().size());
+  for (size_t i = 0; i < lib.segments().size(); ++i) {
+    EXPECT_EQ(back.segments()[i].task, lib.segments()[i].task);
+    EXPECT_EQ(back.segments()[i].demo, lib.segments()[i].demo);
+    EXPECT_EQ(back.segments()[i].end, lib.segments()[i].end);
+    EXPECT_EQ(back.segments()[i].skill, lib.segments()[i].skill);
+  }
+  EXPECT_EQ(back.segment_features(), lib.segment_features());
+  EXPECT_EQ(back.tasks()[0].demos, (std::vector<int>{0, 3}));
+  EXPECT_EQ(back.stages().size(), 1u);
+  // No temporaries left beside it.
+  int files = 0;
+  for (auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+}
+
+void expect_load_error(const std::filesystem::path& p, const std::string& text) {
+  try {
+    SkillLibrary::load(p);
+    FAIL() << "loaded " << p;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST(SkillLibrary, CorruptedFilesAreRejected) {
+  test::TempDir dir;
+  small_library().save(dir / "lib.h5");
+  std::string bytes;
+  {
+    std::ifstream in(dir / "lib.h5", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // A changed segment feature (the float 7.0 of row 1) -> checksum mismatch.
+  float seven = 7.0f;
+  auto at = bytes.find(std::string(reinterpret_cast<const char*>(&seven), 4));
+  ASSERT_NE(at, std::string::npos);
+  std::string changed = bytes;
+  changed[at + 3] ^= 0x10;
+  std::ofstream(dir / "changed.h5", std::ios::binary) << changed;
+  expect_load_error(dir / "changed.h5", "corrupted skill library");
+  // Truncated.
+  std::ofstream(dir / "short.h5", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expect_load_error(dir / "short.h5", "");
+  // Not HDF5 at all, and missing.
+  std::ofstream(dir / "text.h5") << "hello";
+  expect_load_error(dir / "text.h5", "not a skill library");
+  expect_load_error(dir / "missing.h5", "no such skill library");
+}
+
+TEST(SkillLibrary, WrongSuiteOrExtractorIsRejected) {
+  SkillLibrary lib = small_library();
+  EXPECT_NO_THROW(lib.check_compatible("tabletop-goal", "builtin-v1", "x"));
+  try {
+    lib.check_compatible("tabletop-object", "builtin-v1", "lib.h5");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("built from suite 'tabletop-goal', not 'tabletop-object'"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(lib.check_compatible("", "raw_pixels-16", "x"), Error);
+}
+
+}  // namespace
+}  // namespace lotus::skills
