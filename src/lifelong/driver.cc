@@ -1,0 +1,174 @@
+#include "lotus/lifelong/driver.h"
+
+#include <chrono>
+#include <iostream>
+
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "lotus/core/log.h"
+#include "lotus/core/progress.h"
+#include "lotus/core/rng.h"
+#include "lotus/core/run_info.h"
+#include "lotus/core/strings.h"
+#include "lotus/eval/evaluation.h"
+#include "lotus/lifelong/algorithm.h"
+#include "lotus/lifelong/datasets.h"
+#include "lotus/lifelong/plan.h"
+#include "lotus/lifelong/run_state.h"
+#include "lotus/sim/task.h"
+
+namespace lotus::lifelong {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+fs::path stage_dir(const fs::path& out, int c) { return out / ("stage_" + std::to_string(c)); }
+
+config::Json read_json(const fs::path& p) {
+  config::Json j = config::Json::parse(files::read_text(p), nullptr, false);
+  if (j.is_discarded()) throw Error(p.string() + ": not valid JSON");
+  return j;
+}
+
+// Keys whose values differ between two resolved configs (for a refused --resume).
+void diff_keys(const config::Json& a, const config::Json& b, const std::string& path, std::vector<std::string>& out) {
+  if (a.is_object() && b.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      std::string p = path.empty() ? it.key() : path + "." + it.key();
+      if (!b.contains(it.key()))
+        out.push_back(p);
+      else
+        diff_keys(*it, b[it.key()], p, out);
+    }
+    for (auto it = b.begin(); it != b.end(); ++it)
+      if (!a.contains(it.key())) out.push_back(path.empty() ? it.key() : path + "." + it.key());
+  } else if (a != b) {
+    out.push_back(path);
+  }
+}
+
+// Settings that may change between a run and its resumption without changing its results.
+config::Json comparable(config::Json j) {
+  j.erase("runtime");
+  return j;
+}
+
+void open_run_folder(const LotusConfig& cfg, const RunOptions& opt) {
+  files::ensure_dir(opt.out);
+  const bool has_state = fs::exists(opt.out / "state.json");
+  if (has_state && !opt.resume)
+    throw Error(opt.out.string() + " already holds a run (state.json); pass --resume to continue it, or choose another --out");
+  if (fs::exists(opt.out / "config.json")) {
+    config::Json saved = read_json(opt.out / "config.json");
+    std::vector<std::string> diff;
+    diff_keys(comparable(saved), comparable(opt.resolved), "", diff);
+    if (!diff.empty()) {
+      if (diff.size() > 6) diff.resize(6);
+      throw Error(opt.out.string() + "/config.json: the run was started with other settings (" +
+                  strings::join(diff, ", ") + "); resume with the same preset and --set values, or use another --out");
+    }
+  } else {
+    write_run_info(opt.out, opt.resolved, cfg.seed, opt.command_line);
+  }
+  files::remove_stale_temporaries(opt.out);
+}
+
+}  // namespace
+
+RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
+  auto t_run = Clock::now();
+  const sim::Suite& suite = sim::get_suite(cfg.lifelong.suite);
+  const StagePlan plan = make_plan(cfg.lifelong, static_cast<int>(suite.tasks.size()));
+  auto algo = make_algorithm(cfg.lifelong.algo, cfg);
+  if (cfg.eval.metric != "paper")
+    throw Error("eval.metric = \"" + cfg.eval.metric +
+                "\": lotus run records the success matrix only (no per-epoch success curves); use eval.metric=paper");
+  open_run_folder(cfg, opt);
+  RunState state(opt.out);
+  LOTUS_LOG(info) << "run " << opt.out.string() << ": " << algo->name() << " on " << suite.name << ", "
+                  << plan.num_tasks << " tasks in " << plan.num_stages() << " stages, seed " << cfg.seed
+                  << (opt.resume ? " (resuming)" : "");
+
+  // Datasets: generated once per suite and image size, shared by every run that uses them.
+  std::vector<TaskData> tasks = ensure_datasets(cfg, suite, plan, state);
+
+  config::Json plan_json;
+  plan_json["suite"] = suite.name;
+  plan_json["algo"] = algo->name();
+  plan_json["hierarchical"] = algo->hierarchical();
+  plan_json["stages"] = plan.stages;
+  config::Json tj = config::Json::array();
+  for (const auto& t : tasks)
+    tj.push_back({{"index", t.index}, {"name", t.name}, {"language", t.language}, {"stage", plan.stage_of(t.index)},
+                  {"dataset", t.dataset.string()}, {"demos", t.demos.size()}});
+  plan_json["tasks"] = tj;
+  files::write_text_atomic(opt.out / "plan.json", plan_json.dump(2) + "\n");
+
+  std::vector<std::string> names;
+  for (const auto& t : tasks) names.push_back(t.name);
+  eval::SuccessMatrix matrix = eval::SuccessMatrix::empty(names, plan.task_stages(), plan.num_stages());
+
+  for (int c = 0; c < plan.num_stages(); ++c) {
+    StageInput in;
+    in.stage = c;
+    for (int j : plan.stages[static_cast<size_t>(c)]) in.tasks.push_back(tasks[static_cast<size_t>(j)]);
+    in.dir = stage_dir(opt.out, c);
+    if (c > 0) {
+      in.previous = stage_dir(opt.out, c - 1);
+      in.replay = load_replay(in.previous);
+    }
+    files::ensure_dir(in.dir);
+    LOTUS_LOG(info) << "stage " << c << " of " << plan.num_stages() - 1 << ": learning "
+                    << in.tasks.size() << " task(s), replay " << in.replay.total_demos() << " demos";
+    algo->learn(in, state);
+
+    // Evaluate every task seen so far.
+    const bool record = cfg.eval.record > 0 && (cfg.eval.record_all_stages || c == plan.num_stages() - 1);
+    for (int j : plan.seen_after(c)) {
+      const TaskData& t = tasks[static_cast<size_t>(j)];
+      const std::string unit = "stage" + std::to_string(c) + "/eval/" + t.name;
+      const fs::path file = in.dir / "eval" / (t.name + ".json");
+      if (!state.done(unit)) {
+        auto t0 = Clock::now();
+        // One generator per (stage, task): results do not depend on which tasks ran before a resume.
+        auto pi = algo->policy(in.dir, derive_seed(cfg.seed, unit));
+        eval::EvaluationOptions eo;
+        eo.episodes = cfg.eval.episodes;
+        eo.first_init_state = cfg.eval.first_init_state;
+        eo.horizon = cfg.eval.horizon;
+        eo.record = record ? cfg.eval.record : 0;
+        eo.record_dir = in.dir / "eval";
+        eo.record_prefix = t.name;
+        eo.stage = c;
+        eval::TaskEvaluation e = eval::evaluate_task(*pi, suite.task(t.name), cfg, eo);
+        files::write_text_atomic(file, eval::to_json(e).dump(1) + "\n");
+        state.mark_done(unit, since(t0), "evaluation",
+                        {{"success_rate", e.success_rate}, {"env_steps", e.env_steps}, {"policy_seconds", e.policy_seconds}});
+        LOTUS_LOG(info) << strings::format("stage %d, task %d (%s): success %.2f in %s", c, j, t.name.c_str(),
+                                           e.success_rate, strings::human_duration(e.seconds).c_str());
+      }
+      matrix.rates[static_cast<size_t>(c)][static_cast<size_t>(j)] =
+          eval::evaluation_from_json(read_json(file), file.string()).success_rate;
+    }
+  }
+
+  RunOutcome outcome;
+  outcome.matrix = matrix;
+  outcome.metrics = eval::compute_metrics(matrix, eval::parse_metric_variant(cfg.eval.metric));
+  outcome.seconds_per_phase = state.seconds_per_phase();
+  config::Json results = eval::results_json(matrix, outcome.metrics);
+  results["suite"] = suite.name;
+  results["algo"] = algo->name();
+  results["seed"] = cfg.seed;
+  results["seconds_per_phase"] = outcome.seconds_per_phase;
+  files::write_text_atomic(opt.out / "results.json", results.dump(2) + "\n");
+  files::write_text_atomic(opt.out / "results.csv", eval::results_csv(matrix, outcome.metrics));
+  LOTUS_LOG(info) << "run finished in " << strings::human_duration(since(t_run)) << " (this sitting)";
+  return outcome;
+}
+
+}  // namespace lotus::lifelong
