@@ -6,6 +6,7 @@
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
 #include "lotus/eval/compare.h"
+#include "lotus/eval/report.h"
 
 namespace lotus::app {
 namespace {
@@ -32,6 +33,7 @@ void setup(CLI::App& sub) {
     if (!common->out.empty()) {
       files::write_text_atomic(std::filesystem::path(common->out) / "compare.json", j.dump(2) + "\n");
       files::write_text_atomic(std::filesystem::path(common->out) / "compare.txt", eval::format_table(rows));
+      eval::write_compare_page(common->out, rows, runs);
     }
   });
 }

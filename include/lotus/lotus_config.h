@@ -34,6 +34,7 @@ struct LotusConfig : config::Section {
   policy::TrainConfig train;
   lifelong::LifelongConfig lifelong;
   eval::EvalConfig eval;
+  eval::ReportConfig report;
 
   template <class V>
   void visit(V& v) {
@@ -50,6 +51,7 @@ struct LotusConfig : config::Section {
     v("train", train, "");
     v("lifelong", lifelong, "");
     v("eval", eval, "");
+    v("report", report, "");
   }
 };
 
