@@ -2,7 +2,7 @@
 <mujocoinclude>
   <light name="sun" directional="true" pos="0.3 0.2 3" dir="-0.2 -0.1 -1" diffuse="0.55 0.55 0.55"
          specular="0.1 0.1 0.1" castshadow="true"/>
-  <geom name="floor" type="plane" size="3 3 0.1" material="floor" class="fixture"/>
+  <geom name="floor" type="plane" size="3 3 0.1" material="floor" class="visual"/>
   <!-- walls behind and beside the table: a plain background for the cameras (drawn only) -->
   <geom name="back_wall" class="visual" size="0.02 2.5 1.2" pos="-1.3 0 1.2" material="wall"/>
   <geom name="left_wall" class="visual" size="2.5 0.02 1.2" pos="0 1.6 1.2" material="wall"/>

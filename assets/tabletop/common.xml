@@ -1,22 +1,28 @@
 <!-- Settings shared by every tabletop scene: compiler, physics options, rendering, defaults, materials.
      Rendering quality (offscreen size, shadow map, MSAA) is overwritten at load time from sim.* config. -->
 <mujocoinclude>
-  <compiler angle="radian" coordinate="local" inertiafromgeom="true"/>
+  <compiler angle="radian" coordinate="local" inertiafromgeom="auto"/>
   <!-- timestep is replaced by 0.05 s / sim.substeps when the model is loaded -->
   <option timestep="0.0025" gravity="0 0 -9.81" cone="elliptic" impratio="10" solver="Newton"
           iterations="30" tolerance="1e-8"/>
   <size njmax="3000" nconmax="600"/>
   <visual>
     <global offwidth="128" offheight="128" fovy="45"/>
-    <quality shadowsize="1024" offsamples="0"/>
+    <quality shadowsize="1024" offsamples="0" numslices="16" numstacks="8" numquads="1"/>
     <map znear="0.002" zfar="30"/>
     <headlight ambient="0.38 0.38 0.38" diffuse="0.5 0.5 0.5" specular="0.05 0.05 0.05"/>
   </visual>
   <default>
     <geom type="box" friction="1 0.005 0.0001" solref="0.01 1" condim="3"/>
+    <!-- Contact bits: static furniture (1/1) and moving furniture parts (drawers, the knob: 2/0)
+         never test each other; objects and the gripper (1/3) touch both. -->
     <!-- static furniture: collides, rendered -->
     <default class="fixture">
       <geom group="0" contype="1" conaffinity="1" density="500"/>
+    </default>
+    <!-- moving furniture parts (drawers, knobs): touch objects and the gripper only -->
+    <default class="moving_fixture">
+      <geom group="0" contype="2" conaffinity="0" density="500"/>
     </default>
     <!-- drawn only: no contacts, no mass -->
     <default class="visual">
@@ -25,14 +31,14 @@
     <!-- collision only (not drawn): used where the drawn shape is a cylinder, so resting
          contacts are box-box (several contact points, stable standing) -->
     <default class="collision">
-      <geom group="3" contype="1" conaffinity="1" density="500" rgba="0.5 0.5 0.5 1"/>
+      <geom group="3" contype="1" conaffinity="3" density="500" rgba="0.5 0.5 0.5 1"/>
     </default>
     <!-- movable objects drawn and colliding with the same box -->
     <default class="object">
-      <geom group="0" contype="1" conaffinity="1" density="500"/>
+      <geom group="0" contype="1" conaffinity="3" density="500"/>
     </default>
     <default class="finger">
-      <geom group="0" contype="1" conaffinity="1" density="1000" condim="4"
+      <geom group="0" contype="1" conaffinity="3" density="1000" condim="4"
             friction="1.5 0.02 0.0002" rgba="0.78 0.78 0.8 1"/>
     </default>
     <default class="region">

@@ -14,16 +14,20 @@
   <worldbody>
     <include file="arena.xml"/>
 
-    <!-- the table, with the placement regions of the initial states and the region in front of the
-         stove (sites 5 mm below the top with half-height 5 mm: their top face is the table top) -->
+    <!-- the table: drawn as a box, colliding as a plane at its top (z = 0.8; cheap and robust
+         against every box, and a plane in the world body gives no duplicate contacts) -->
     <body name="table" pos="0 0 0.4">
-      <geom name="table" class="fixture" size="0.5 0.6 0.4" material="table"/>
-      <site name="bowl_init_region" class="region" pos="0.08 0.02 0.395" size="0.03 0.03 0.005"/>
-      <site name="plate_init_region" class="region" pos="0.25 -0.17 0.395" size="0.02 0.02 0.005"/>
-      <site name="cream_cheese_init_region" class="region" pos="0.24 0.15 0.395" size="0.025 0.025 0.005"/>
-      <site name="wine_bottle_init_region" class="region" pos="-0.06 0.08 0.395" size="0.02 0.02 0.005"/>
-      <site name="stove_front_region" class="region" pos="0.09 -0.25 0.395" size="0.05 0.06 0.005"/>
+      <inertial pos="0 0 0" mass="40" diaginertia="4 4 4"/>
+      <geom name="table" class="visual" size="0.5 0.6 0.4" material="table"/>
     </body>
+    <geom name="table_top" class="fixture" type="plane" size="0.5 0.6 0.01" pos="0 0 0.8" group="3"/>
+    <!-- placement regions of the initial states and the region in front of the stove: world sites
+         5 mm below the table top with half-height 5 mm (their top face is the table top) -->
+    <site name="bowl_init_region" class="region" pos="0.08 0.02 0.795" size="0.03 0.03 0.005"/>
+    <site name="plate_init_region" class="region" pos="0.25 -0.17 0.795" size="0.02 0.02 0.005"/>
+    <site name="cream_cheese_init_region" class="region" pos="0.24 0.15 0.795" size="0.025 0.025 0.005"/>
+    <site name="wine_bottle_init_region" class="region" pos="-0.06 0.08 0.795" size="0.02 0.02 0.005"/>
+    <site name="stove_front_region" class="region" pos="0.09 -0.25 0.795" size="0.05 0.06 0.005"/>
 
     <!-- cabinet: 0.24 deep, 0.30 wide, 0.33 tall; drawers slide out along +x (range 0..0.16 m).
          Handles are fins, staggered in y so the gripper can reach a lower one past an upper one. -->
@@ -39,36 +43,36 @@
       <body name="cabinet_bottom_drawer" pos="0 0 0.012">
         <joint name="cabinet_bottom_drawer" type="slide" axis="1 0 0" limited="true" range="0 0.16"
                damping="3" frictionloss="0.3" armature="0.05"/>
-        <geom class="object" size="0.005 0.138 0.046" pos="0.115 0 0.047" material="wood_light"/>
-        <geom class="object" size="0.108 0.128 0.004" pos="0.002 0 0.004" material="wood_light"/>
-        <geom class="object" size="0.108 0.004 0.03" pos="0.002 0.124 0.034" material="wood_light"/>
-        <geom class="object" size="0.108 0.004 0.03" pos="0.002 -0.124 0.034" material="wood_light"/>
-        <geom class="object" size="0.004 0.12 0.03" pos="-0.106 0 0.034" material="wood_light"/>
-        <geom name="cabinet_bottom_drawer_handle" class="object" size="0.025 0.006 0.015"
+        <geom class="moving_fixture" size="0.005 0.138 0.046" pos="0.115 0 0.047" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.128 0.004" pos="0.002 0 0.004" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.004 0.03" pos="0.002 0.124 0.034" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.004 0.03" pos="0.002 -0.124 0.034" material="wood_light"/>
+        <geom class="moving_fixture" size="0.004 0.12 0.03" pos="-0.106 0 0.034" material="wood_light"/>
+        <geom name="cabinet_bottom_drawer_handle" class="moving_fixture" size="0.025 0.006 0.015"
               pos="0.145 0.09 0.047" material="metal"/>
         <site name="cabinet_bottom_region" class="region" pos="0 0 0.038" size="0.10 0.12 0.03"/>
       </body>
       <body name="cabinet_middle_drawer" pos="0 0 0.118">
         <joint name="cabinet_middle_drawer" type="slide" axis="1 0 0" limited="true" range="0 0.16"
                damping="3" frictionloss="0.3" armature="0.05"/>
-        <geom class="object" size="0.005 0.138 0.046" pos="0.115 0 0.047" material="wood_light"/>
-        <geom class="object" size="0.108 0.128 0.004" pos="0.002 0 0.004" material="wood_light"/>
-        <geom class="object" size="0.108 0.004 0.03" pos="0.002 0.124 0.034" material="wood_light"/>
-        <geom class="object" size="0.108 0.004 0.03" pos="0.002 -0.124 0.034" material="wood_light"/>
-        <geom class="object" size="0.004 0.12 0.03" pos="-0.106 0 0.034" material="wood_light"/>
-        <geom name="cabinet_middle_drawer_handle" class="object" size="0.025 0.006 0.015"
+        <geom class="moving_fixture" size="0.005 0.138 0.046" pos="0.115 0 0.047" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.128 0.004" pos="0.002 0 0.004" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.004 0.03" pos="0.002 0.124 0.034" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.004 0.03" pos="0.002 -0.124 0.034" material="wood_light"/>
+        <geom class="moving_fixture" size="0.004 0.12 0.03" pos="-0.106 0 0.034" material="wood_light"/>
+        <geom name="cabinet_middle_drawer_handle" class="moving_fixture" size="0.025 0.006 0.015"
               pos="0.145 0 0.047" material="metal"/>
         <site name="cabinet_middle_region" class="region" pos="0 0 0.038" size="0.10 0.12 0.03"/>
       </body>
       <body name="cabinet_top_drawer" pos="0 0 0.224">
         <joint name="cabinet_top_drawer" type="slide" axis="1 0 0" limited="true" range="0 0.16"
                damping="3" frictionloss="0.3" armature="0.05"/>
-        <geom class="object" size="0.005 0.138 0.046" pos="0.115 0 0.047" material="wood_light"/>
-        <geom class="object" size="0.108 0.128 0.004" pos="0.002 0 0.004" material="wood_light"/>
-        <geom class="object" size="0.108 0.004 0.03" pos="0.002 0.124 0.034" material="wood_light"/>
-        <geom class="object" size="0.108 0.004 0.03" pos="0.002 -0.124 0.034" material="wood_light"/>
-        <geom class="object" size="0.004 0.12 0.03" pos="-0.106 0 0.034" material="wood_light"/>
-        <geom name="cabinet_top_drawer_handle" class="object" size="0.025 0.006 0.015"
+        <geom class="moving_fixture" size="0.005 0.138 0.046" pos="0.115 0 0.047" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.128 0.004" pos="0.002 0 0.004" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.004 0.03" pos="0.002 0.124 0.034" material="wood_light"/>
+        <geom class="moving_fixture" size="0.108 0.004 0.03" pos="0.002 -0.124 0.034" material="wood_light"/>
+        <geom class="moving_fixture" size="0.004 0.12 0.03" pos="-0.106 0 0.034" material="wood_light"/>
+        <geom name="cabinet_top_drawer_handle" class="moving_fixture" size="0.025 0.006 0.015"
               pos="0.145 -0.09 0.047" material="metal"/>
         <site name="cabinet_top_region" class="region" pos="0 0 0.038" size="0.10 0.12 0.03"/>
       </body>
@@ -86,7 +90,7 @@
         <joint name="stove_knob" type="hinge" axis="0 0 1" limited="true" range="0 1.6" damping="0.02"
                frictionloss="0.01" armature="0.001"/>
         <geom class="visual" type="cylinder" size="0.018 0.006" pos="0 0 0.006" material="metal"/>
-        <geom name="stove_knob_bar" class="object" size="0.022 0.007 0.012" pos="0 0 0.024"
+        <geom name="stove_knob_bar" class="moving_fixture" size="0.022 0.007 0.012" pos="0 0 0.024"
               rgba="0.92 0.92 0.92 1"/>
       </body>
     </body>
@@ -104,8 +108,7 @@
     <!-- objects (initial poses are set by the initial state, these are only the defaults) -->
     <body name="bowl" pos="0.08 0.02 0.8">
       <freejoint name="bowl"/>
-      <geom class="object" size="0.03 0.03 0.003" pos="0 0 0.003" material="bowl"/>
-      <geom class="object" size="0.03 0.03 0.003" pos="0 0 0.003" euler="0 0 0.7854" material="bowl"/>
+      <geom class="object" size="0.034 0.034 0.003" pos="0 0 0.003" material="bowl"/>
       <geom class="object" size="0.003 0.0176 0.021" pos="0.0390 0.0000 0.027" euler="0 0 0.0000" material="bowl"/>
       <geom class="object" size="0.003 0.0176 0.021" pos="0.0276 0.0276 0.027" euler="0 0 0.7854" material="bowl"/>
       <geom class="object" size="0.003 0.0176 0.021" pos="0.0000 0.0390 0.027" euler="0 0 1.5708" material="bowl"/>
@@ -119,8 +122,7 @@
     <body name="plate" pos="0.25 -0.17 0.8">
       <freejoint name="plate"/>
       <geom class="visual" type="cylinder" size="0.07 0.008" pos="0 0 0.008" material="plate"/>
-      <geom class="collision" size="0.05 0.05 0.008" pos="0 0 0.008"/>
-      <geom class="collision" size="0.05 0.05 0.008" pos="0 0 0.008" euler="0 0 0.7854"/>
+      <geom class="collision" size="0.058 0.058 0.008" pos="0 0 0.008"/>
       <site name="plate_support" class="region" pos="0 0 0.016" size="0.04 0.04 0.001"/>
     </body>
     <body name="cream_cheese" pos="0.24 0.15 0.8">
@@ -131,8 +133,7 @@
       <freejoint name="wine_bottle"/>
       <geom class="visual" type="cylinder" size="0.033 0.06" pos="0 0 0.06" material="bottle"/>
       <geom class="visual" type="cylinder" size="0.013 0.025" pos="0 0 0.145" material="bottle"/>
-      <geom class="collision" size="0.0235 0.0235 0.06" pos="0 0 0.06"/>
-      <geom class="collision" size="0.0235 0.0235 0.06" pos="0 0 0.06" euler="0 0 0.7854"/>
+      <geom class="collision" size="0.027 0.027 0.06" pos="0 0 0.06"/>
       <geom class="collision" size="0.0095 0.0095 0.025" pos="0 0 0.145"/>
     </body>
 

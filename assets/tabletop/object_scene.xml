@@ -10,16 +10,21 @@
   <worldbody>
     <include file="arena.xml"/>
 
-    <!-- the table and its placement regions (as LIBERO-Object: one target region, five others) -->
+    <!-- the table: drawn as a box, colliding as a plane at its top (z = 0.8; cheap and robust
+         against every box, and a plane in the world body gives no duplicate contacts) -->
     <body name="table" pos="0 0 0.4">
-      <geom name="table" class="fixture" size="0.5 0.6 0.4" material="table"/>
-      <site name="target_object_region" class="region" pos="0.08 -0.03 0.395" size="0.03 0.03 0.005"/>
-      <site name="other_object_region_0" class="region" pos="0.22 -0.25 0.395" size="0.025 0.025 0.005"/>
-      <site name="other_object_region_1" class="region" pos="-0.02 -0.27 0.395" size="0.025 0.025 0.005"/>
-      <site name="other_object_region_2" class="region" pos="0.25 0.03 0.395" size="0.025 0.025 0.005"/>
-      <site name="other_object_region_3" class="region" pos="0.17 0.27 0.395" size="0.025 0.025 0.005"/>
-      <site name="other_object_region_4" class="region" pos="-0.18 -0.10 0.395" size="0.025 0.025 0.005"/>
+      <inertial pos="0 0 0" mass="40" diaginertia="4 4 4"/>
+      <geom name="table" class="visual" size="0.5 0.6 0.4" material="table"/>
     </body>
+    <geom name="table_top" class="fixture" type="plane" size="0.5 0.6 0.01" pos="0 0 0.8" group="3"/>
+    <!-- placement regions (as LIBERO-Object: one target region, five others): world sites 5 mm
+         below the table top with half-height 5 mm (their top face is the table top) -->
+    <site name="target_object_region" class="region" pos="0.08 -0.03 0.795" size="0.03 0.03 0.005"/>
+    <site name="other_object_region_0" class="region" pos="0.22 -0.25 0.795" size="0.025 0.025 0.005"/>
+    <site name="other_object_region_1" class="region" pos="-0.02 -0.27 0.795" size="0.025 0.025 0.005"/>
+    <site name="other_object_region_2" class="region" pos="0.25 0.03 0.795" size="0.025 0.025 0.005"/>
+    <site name="other_object_region_3" class="region" pos="0.17 0.27 0.795" size="0.025 0.025 0.005"/>
+    <site name="other_object_region_4" class="region" pos="-0.18 -0.10 0.795" size="0.025 0.025 0.005"/>
 
     <!-- basket: 0.2 x 0.2, walls 9 cm tall -->
     <body name="basket" pos="-0.22 0.20 0.8">
@@ -31,12 +36,13 @@
       <site name="basket_contain_region" class="region" pos="0 0 0.05" size="0.085 0.085 0.04"/>
     </body>
 
-    <!-- the grocery items, parked away from the table until an initial state places them -->
+    <!-- the grocery items, parked away from the table until an initial state places them. A
+         cylinder is drawn as a cylinder and collides as a box (half side 0.8 r): box contacts keep
+         it standing, and the gripper closes on flat faces. -->
     <body name="alphabet_soup" pos="2.0 2.0 0.5">
       <freejoint name="alphabet_soup"/>
       <geom class="visual" type="cylinder" size="0.033 0.0425" pos="0 0 0.0425" rgba="0.85 0.12 0.1 1"/>
-      <geom class="collision" size="0.0233 0.0233 0.0425" pos="0 0 0.0425"/>
-      <geom class="collision" size="0.0233 0.0233 0.0425" pos="0 0 0.0425" euler="0 0 0.7854"/>
+      <geom class="collision" size="0.0264 0.0264 0.0425" pos="0 0 0.0425"/>
     </body>
     <body name="cream_cheese" pos="2.3 2.0 0.5">
       <freejoint name="cream_cheese"/>
@@ -45,14 +51,12 @@
     <body name="salad_dressing" pos="2.6 2.0 0.5">
       <freejoint name="salad_dressing"/>
       <geom class="visual" type="cylinder" size="0.027 0.07" pos="0 0 0.07" rgba="0.25 0.65 0.2 1"/>
-      <geom class="collision" size="0.0191 0.0191 0.07" pos="0 0 0.07"/>
-      <geom class="collision" size="0.0191 0.0191 0.07" pos="0 0 0.07" euler="0 0 0.7854"/>
+      <geom class="collision" size="0.0216 0.0216 0.07" pos="0 0 0.07"/>
     </body>
     <body name="bbq_sauce" pos="2.9 2.0 0.5">
       <freejoint name="bbq_sauce"/>
       <geom class="visual" type="cylinder" size="0.03 0.06" pos="0 0 0.06" rgba="0.45 0.22 0.08 1"/>
-      <geom class="collision" size="0.0212 0.0212 0.06" pos="0 0 0.06"/>
-      <geom class="collision" size="0.0212 0.0212 0.06" pos="0 0 0.06" euler="0 0 0.7854"/>
+      <geom class="collision" size="0.024 0.024 0.06" pos="0 0 0.06"/>
     </body>
     <body name="ketchup" pos="3.2 2.0 0.5">
       <freejoint name="ketchup"/>
@@ -61,8 +65,7 @@
     <body name="tomato_sauce" pos="3.5 2.0 0.5">
       <freejoint name="tomato_sauce"/>
       <geom class="visual" type="cylinder" size="0.035 0.035" pos="0 0 0.035" rgba="0.95 0.5 0.1 1"/>
-      <geom class="collision" size="0.0247 0.0247 0.035" pos="0 0 0.035"/>
-      <geom class="collision" size="0.0247 0.0247 0.035" pos="0 0 0.035" euler="0 0 0.7854"/>
+      <geom class="collision" size="0.0279 0.0279 0.035" pos="0 0 0.035"/>
     </body>
     <body name="butter" pos="3.8 2.0 0.5">
       <freejoint name="butter"/>

@@ -9,9 +9,10 @@ add_custom_command(
   COMMENT "Embedding scene files from assets/")
 
 lotus_add_library(sim
-  SOURCES assets.cc env.cc expert.cc image_io.cc physics.cc predicates.cc render.cc suites.cc world.cc
+  SOURCES assets.cc datagen.cc env.cc expert.cc image_io.cc physics.cc predicates.cc render.cc suites.cc
+          vector_env.cc world.cc
           "${_gen}/sim_assets.cc"
-  DEPS lotus_core mujoco::mujoco
+  DEPS lotus_core lotus_data mujoco::mujoco Threads::Threads
   PRIVATE_DEPS PNG::PNG GIF::GIF ${CMAKE_DL_LIBS})
 # GL headers only (types and constants); the libraries are loaded at run time.
 target_include_directories(lotus_sim PRIVATE "${OSMESA_INCLUDE_DIR}")

@@ -43,6 +43,7 @@ Env::Env(const Task& task, const SimConfig& cfg, bool render)
   for (int i = 0; i < 6; ++i) {
     arm_joints_[i] = world_.joint(kArmJoints[i]);
     arm_actuators_[i] = world_.actuator(kArmJoints[i]);
+    velocity_actuators_[i] = world_.actuator(std::string(kArmJoints[i]) + "_vel");
   }
   finger_joints_ = {world_.joint("finger_left"), world_.joint("finger_right")};
   finger_actuators_ = {world_.actuator("finger_left"), world_.actuator("finger_right")};
@@ -92,7 +93,7 @@ void Env::place_objects(uint64_t seed) {
   for (int i = 0; i < m->nq; ++i) d->qpos[i] = m->qpos0[i];
   for (int i = 0; i < m->nv; ++i) d->qvel[i] = 0, d->qacc_warmstart[i] = 0;
   for (int i = 0; i < m->na; ++i) d->act[i] = 0;
-  for (int i = 0; i < m->nu; ++i) d->ctrl[i] = 0;
+  for (int i = 0; i < m->nu; ++i) d->ctrl[i] = 0;  // targets at home, velocity targets zero
   d->time = 0;
   d->qpos[m->jnt_qposadr[finger_joints_[0]]] = kFingerOpen;
   d->qpos[m->jnt_qposadr[finger_joints_[1]]] = -kFingerOpen;
@@ -226,8 +227,10 @@ StepResult Env::step(const Action& action_in, Observation* obs) {
   double finger = kFingerOpen + (a[6] + 1) / 2 * (kFingerClosed - kFingerOpen);
   d->ctrl[finger_actuators_[0]] = finger;
   d->ctrl[finger_actuators_[1]] = -finger;
-  // The targets move linearly over the substeps (smooth servo references).
+  // The targets move linearly over the substeps (smooth servo references); the velocity servos get
+  // the target's velocity.
   const int n = cfg_.substeps;
+  for (int i = 0; i < 6; ++i) d->ctrl[velocity_actuators_[i]] = (new_t[i] - old_t[i]) / kControlPeriod;
   for (int k = 1; k <= n; ++k) {
     double f = static_cast<double>(k) / n;
     for (int i = 0; i < 6; ++i) d->ctrl[arm_actuators_[i]] = old_t[i] + f * (new_t[i] - old_t[i]);

@@ -40,8 +40,8 @@ struct Style {
 
 Style draw_style(Rng& rng, double noise_scale) {
   Style s;
-  s.speed = rng.uniform(0.5, 0.9);
-  s.fine_speed = rng.uniform(0.25, 0.45);
+  s.speed = rng.uniform(0.25, 0.5);
+  s.fine_speed = rng.uniform(0.12, 0.22);
   s.noise = rng.uniform(0.04, 0.12) * noise_scale;
   s.hover = rng.uniform(0.04, 0.08);
   s.margin = rng.uniform(0.04, 0.07);
@@ -110,7 +110,8 @@ struct Expert::Impl {
     return {p[0], p[1], p[2]};
   }
 
-  double table_top() const { return w.collision_box(w.body("table")).hi[2]; }
+  // The table collides as a plane (geom "table_top").
+  double table_top() const { return w.data()->geom_xpos[3 * w.geom("table_top") + 2]; }
 
   bool ignored(int b, const std::vector<int>& ignore) const {
     const mjModel* m = w.model();
@@ -397,7 +398,7 @@ struct Expert::Impl {
       st.yaw = yaw;
     }, kGripOpen, style.fine_speed, 0.004, 50)));
     out.push_back(gripper(Primitive::grasp, "grasp handle (close)", kGripClosed, style.close_steps));
-    double pull_speed = rng.uniform(0.25, 0.4);
+    double pull_speed = rng.uniform(0.15, 0.25);
     out.push_back(fine(move(Primitive::pull, "pull " + t.object, [this, drawer, joint, pull, yaw](Stage& st) {
       Vec3 ax = pull_axis(drawer, joint);
       double q = w.joint_qpos(joint);
@@ -451,7 +452,7 @@ struct Expert::Impl {
     p.push_z = push_z;
     p.yaw = yaw;
     p.grip = kGripClosed;
-    p.speed = rng.uniform(0.2, 0.35);
+    p.speed = rng.uniform(0.15, 0.25);
     p.max_steps = 150;
     p.init = [](Stage&) {};
     out.push_back(std::move(p));
@@ -488,7 +489,7 @@ struct Expert::Impl {
     }, kGripOpen, style.fine_speed, 0.004, 50)));
     out.push_back(gripper(Primitive::grasp, "grasp knob (close)", kGripClosed, style.close_steps));
     double amount = t.amount * rng.uniform(0.95, 1.05);
-    double turn_speed = rng.uniform(0.25, 0.4);
+    double turn_speed = rng.uniform(0.2, 0.3);
     out.push_back(fine(move(Primitive::turn, "turn " + t.object, [this, yaw, amount](Stage& st) {
       st.goal = ee();
       st.yaw = *yaw + amount;
@@ -539,7 +540,7 @@ struct Expert::Impl {
     for (int i = 0; i < 3; ++i) a[i] = err[i] * scale + (sigma > 0 ? rng.normal(0, sigma) : 0.0);
     Mat3 Rt = euler_zyx_to_mat(tr[0], tr[1], tr[2]);
     Vec3 w_err = mat_to_axis_angle(mat_mul(Rg, mat_transpose(Rt)));
-    double rot_speed = std::max(speed, 0.4);
+    double rot_speed = std::max(speed, 0.3);
     for (int i = 0; i < 3; ++i) a[3 + i] = std::max(-rot_speed, std::min(rot_speed, w_err[i] / kMaxRotation));
     a[6] = grip;
     for (int i = 0; i < kActionDim; ++i) a[i] = std::max(-1.0, std::min(1.0, a[i]));

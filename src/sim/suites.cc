@@ -52,8 +52,9 @@ Subtask turn_knob(std::string knob, double amount) {
   return s;
 }
 
-// Horizons: about 2.5x the scripted expert's mean episode length, rounded up to 50 steps
-// (measured by tests/sim/expert_test.cc); LIBERO evaluates every task for 600 steps.
+// Horizons: about 3x the scripted expert's mean episode length, rounded up to 50 steps, at least
+// 150 (lengths printed by tests/sim/expert_test.cc); LIBERO evaluates every task for 600 steps
+// (about 4-5x its human demonstrations). sim.horizon_scale scales them all.
 Suite make_goal_suite() {
   Suite s;
   s.name = "tabletop-goal";
@@ -80,26 +81,26 @@ Suite make_goal_suite() {
       {"put_the_bowl_on_the_stove", 250,
        {pred(PredicateKind::on, "bowl", "stove_cook_region")},
        {pick_place("bowl", "stove_cook_region")}},
-      {"put_the_wine_bottle_on_top_of_the_cabinet", 300,
+      {"put_the_wine_bottle_on_top_of_the_cabinet", 250,
        {pred(PredicateKind::on, "wine_bottle", "cabinet_top_side")},
        {pick_place("wine_bottle", "cabinet_top_side")}},
       // LIBERO checks only the In() here; opening the drawer is how to get there.
-      {"open_the_top_drawer_and_put_the_bowl_inside", 450,
+      {"open_the_top_drawer_and_put_the_bowl_inside", 500,
        {pred(PredicateKind::in, "bowl", "cabinet_top_region")},
        {open_drawer("cabinet_top_drawer"), pick_place("bowl", "cabinet_top_region", 0.04, 0.0)}},
-      {"put_the_bowl_on_top_of_the_cabinet", 300,
+      {"put_the_bowl_on_top_of_the_cabinet", 250,
        {pred(PredicateKind::on, "bowl", "cabinet_top_side")},
        {pick_place("bowl", "cabinet_top_side")}},
       {"push_the_plate_to_the_front_of_the_stove", 250,
        {pred(PredicateKind::on, "plate", "stove_front_region")},
        {push("plate", "stove_front_region")}},
-      {"put_the_cream_cheese_in_the_bowl", 250,
+      {"put_the_cream_cheese_in_the_bowl", 200,
        {pred(PredicateKind::on, "cream_cheese", "bowl")},
        {pick_place("cream_cheese", "bowl")}},
-      {"turn_on_the_stove", 200,
+      {"turn_on_the_stove", 150,
        {pred(PredicateKind::turn_on, "stove_knob")},
        {turn_knob("stove_knob", 1.0)}},
-      {"put_the_bowl_on_the_plate", 250,
+      {"put_the_bowl_on_the_plate", 200,
        {pred(PredicateKind::on, "bowl", "plate")},
        {pick_place("bowl", "plate")}},
       {"put_the_wine_bottle_on_the_rack", 300,
@@ -150,7 +151,7 @@ Suite make_object_suite() {
     t.name = "pick_up_the_" + target + "_and_place_it_in_the_basket";
     t.language = spaced(t.name);
     t.index = static_cast<int>(i);
-    t.horizon = 300;
+    t.horizon = 200;
     t.scene = s.scene;
     t.objects = sets[i];
     t.placements.push_back({target, "target_object_region", -kPi, kPi});

@@ -11,7 +11,8 @@
 //   [ax, ay, az]   target rotation delta as an axis-angle vector, x 0.5 rad (world frame)
 //   g              gripper: -1 open ... +1 closed (continuous values close part way)
 // The deltas move the controller's target, which stays within 3 cm / 0.3 rad of the actual pose
-// (so pressing against something does not wind up); force-limited joint servos follow it.
+// (so pressing against something does not wind up); force-limited position and velocity servos on
+// the gripper's six Cartesian joints follow it (assets/tabletop/gripper_control.xml).
 //
 // Observation fields (sim::Observation; widths):
 //   ee_pos (3), ee_ori (3, axis-angle), ee_quat (4, xyzw), ee_states (6), gripper_states (2: left
@@ -128,7 +129,7 @@ class Env {
   int steps_ = 0;
   // ids
   int gripper_body_ = -1, ee_site_ = -1;
-  std::array<int, 6> arm_joints_{}, arm_actuators_{};
+  std::array<int, 6> arm_joints_{}, arm_actuators_{}, velocity_actuators_{};
   std::array<int, 2> finger_joints_{}, finger_actuators_{};
   std::vector<int> object_bodies_;     // Suite::objects order
   std::vector<int> fixture_joints_;    // Suite::fixture_joints order

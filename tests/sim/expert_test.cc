@@ -1,0 +1,109 @@
+// The scripted experts succeed on at least 95% of each task's fixed initial states (measured and
+// printed; physics only). LOTUS_EXPERT_STATES=50 measures all 50 (the default 20 keeps the test
+// short). Also: primitive ids are the shared vocabulary, and "turn" is new in turn_on_the_stove.
+#include "lotus/sim/expert.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <set>
+
+#include "lotus/core/rng.h"
+#include "lotus/core/strings.h"
+
+namespace lotus::sim {
+namespace {
+
+int states_to_measure() {
+  const char* e = std::getenv("LOTUS_EXPERT_STATES");
+  return e ? std::max(1, std::min(50, std::atoi(e))) : 20;
+}
+
+struct Measured {
+  int success = 0, episodes = 0;
+  double mean_length = 0;
+  int max_length = 0;
+  std::set<int> primitives;
+};
+
+Measured measure(const Task& task, int n) {
+  SimConfig c;
+  c.render = false;
+  Env env(task, c);
+  Measured m;
+  double total = 0;
+  for (int i = 0; i < n; ++i) {
+    env.reset(i);
+    ExpertEpisode ep = run_expert(env, derive_seed(1234, i), 1.0, env.horizon(), false);
+    m.episodes++;
+    m.success += ep.success;
+    total += ep.length();
+    m.max_length = std::max(m.max_length, ep.length());
+    m.primitives.insert(ep.primitives.begin(), ep.primitives.end());
+  }
+  m.mean_length = total / n;
+  return m;
+}
+
+void check_suite(const std::string& suite) {
+  const int n = states_to_measure();
+  strings::Table table({"task", "success", "mean length", "max length", "horizon"});
+  bool all_ok = true;
+  for (const auto& t : get_suite(suite).tasks) {
+    Measured m = measure(t, n);
+    double rate = static_cast<double>(m.success) / m.episodes;
+    table.add_row({t.name, strings::format("%d/%d (%.0f%%)", m.success, m.episodes, 100 * rate),
+                   strings::format("%.1f", m.mean_length), std::to_string(m.max_length), std::to_string(t.horizon)});
+    EXPECT_GE(rate, 0.95) << t.name;
+    EXPECT_LT(m.max_length, t.horizon) << t.name << ": the expert needs nearly the whole horizon";
+    all_ok = all_ok && rate >= 0.95;
+  }
+  std::cout << "scripted expert on " << n << " fixed initial states per task (" << suite << ")\n" << table.str();
+  EXPECT_TRUE(all_ok);
+}
+
+TEST(Expert, GoalSuiteSucceeds) { check_suite("tabletop-goal"); }
+TEST(Expert, ObjectSuiteSucceeds) { check_suite("tabletop-object"); }
+
+TEST(Expert, PrimitiveVocabularyIsShared) {
+  ASSERT_EQ(primitive_names().size(), static_cast<size_t>(kNumPrimitives));
+  EXPECT_EQ(primitive_names()[static_cast<int>(Primitive::reach)], "reach");
+  EXPECT_EQ(primitive_names()[static_cast<int>(Primitive::turn)], "turn");
+  const Suite& goal = get_suite("tabletop-goal");
+  const int turn = static_cast<int>(Primitive::turn);
+  // The base stage (the first six goal tasks) never turns a knob; turn_on_the_stove does.
+  for (int i = 0; i < 6; ++i) {
+    Measured m = measure(goal.tasks[static_cast<size_t>(i)], 2);
+    EXPECT_EQ(m.primitives.count(turn), 0u) << goal.tasks[static_cast<size_t>(i)].name;
+    for (int p : m.primitives) EXPECT_TRUE(p >= 0 && p < kNumPrimitives);
+  }
+  Measured stove = measure(goal.task("turn_on_the_stove"), 2);
+  EXPECT_EQ(stove.primitives.count(turn), 1u);
+  Measured drawer = measure(goal.task("open_the_middle_drawer_of_the_cabinet"), 1);
+  EXPECT_EQ(drawer.primitives.count(static_cast<int>(Primitive::pull)), 1u);
+  Measured push = measure(goal.task("push_the_plate_to_the_front_of_the_stove"), 1);
+  EXPECT_EQ(push.primitives.count(static_cast<int>(Primitive::push)), 1u);
+}
+
+TEST(Expert, DemonstrationsVary) {
+  // Two styles from the same initial state give different action sequences (and both succeed).
+  SimConfig c;
+  c.render = false;
+  Env env(get_suite("tabletop-object").tasks[0], c);
+  env.reset(0);
+  ExpertEpisode a = run_expert(env, 1, 1.0, env.horizon(), false);
+  env.reset(0);
+  ExpertEpisode b = run_expert(env, 2, 1.0, env.horizon(), false);
+  EXPECT_TRUE(a.success);
+  EXPECT_TRUE(b.success);
+  EXPECT_NE(a.actions, b.actions);
+  // and the same style from the same state repeats exactly
+  env.reset(0);
+  ExpertEpisode a2 = run_expert(env, 1, 1.0, env.horizon(), false);
+  EXPECT_EQ(a.actions, a2.actions);
+  EXPECT_EQ(a.primitives, a2.primitives);
+}
+
+}  // namespace
+}  // namespace lotus::sim

@@ -1,0 +1,178 @@
+// Conformance over every registered task (dm_control's suite_test): observations finite and of
+// the declared shapes, actions clipped to bounds, the same actions from the same state give the
+// identical trajectory and identical images, and the fixed initial states differ. MuJoCo warnings
+// fail any test (sim_test_main.cc). The expert's success is measured in expert_test.cc.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "lotus/core/rng.h"
+#include "lotus/sim/env.h"
+
+namespace lotus::sim {
+namespace {
+
+struct TaskId {
+  std::string suite, task;
+};
+
+std::vector<TaskId> all_tasks() {
+  std::vector<TaskId> ids;
+  for (const auto& s : suite_names())
+    for (const auto& t : get_suite(s).tasks) ids.push_back({s, t.name});
+  return ids;
+}
+
+SimConfig small_images() {
+  SimConfig c;
+  c.image_size = 32;
+  return c;
+}
+
+std::vector<Action> random_actions(uint64_t seed, int n) {
+  Rng rng(seed);
+  std::vector<Action> out(static_cast<size_t>(n));
+  for (auto& a : out)
+    for (auto& v : a) v = rng.uniform(-1.5, 1.5);  // some entries out of bounds on purpose
+  return out;
+}
+
+bool finite(const Observation& o) {
+  auto ok = [](const auto& v) {
+    for (double x : v)
+      if (!std::isfinite(x)) return false;
+    return true;
+  };
+  return ok(o.ee_pos) && ok(o.ee_ori) && ok(o.ee_quat) && ok(o.ee_states) && ok(o.gripper_states) && ok(o.joint_states) &&
+         ok(o.object_states);
+}
+
+class TaskConformance : public testing::TestWithParam<TaskId> {
+ protected:
+  const Task& task() const { return get_task(GetParam().suite, GetParam().task); }
+};
+
+TEST_P(TaskConformance, DefinitionIsComplete) {
+  const Task& t = task();
+  const Suite& s = get_suite(t.suite);
+  EXPECT_EQ(&s.tasks[static_cast<size_t>(t.index)], &t);
+  EXPECT_FALSE(t.language.empty());
+  EXPECT_GT(t.horizon, 0);
+  EXPECT_LE(t.horizon, 600);
+  EXPECT_FALSE(t.goal.empty());
+  EXPECT_FALSE(t.plan.empty());
+  EXPECT_EQ(t.placements.size(), t.objects.size());
+  EXPECT_EQ(s.task(std::to_string(t.index)).name, t.name);
+}
+
+TEST_P(TaskConformance, ObservationsFiniteShapedAndActionsClipped) {
+  Env env(task(), small_images());
+  ASSERT_TRUE(env.renders());
+  Observation o = env.reset(0);
+  const size_t pixels = 32 * 32 * 3;
+  int clipped = 0;
+  for (const auto& a : random_actions(11, 30)) {
+    ASSERT_TRUE(finite(o));
+    ASSERT_EQ(o.image_size, 32);
+    ASSERT_EQ(o.agentview.size(), pixels);
+    ASSERT_EQ(o.eye_in_hand.size(), pixels);
+    ASSERT_EQ(o.joint_states.size(), static_cast<size_t>(kJointStateDim));
+    ASSERT_EQ(o.object_states.size(), static_cast<size_t>(object_state_dim(env.suite())));
+    Vec3 t0 = env.target_position();
+    StepResult r = env.step(a, &o);
+    clipped += r.clipped;
+    for (int i = 0; i < 3; ++i) ASSERT_LE(std::abs(env.target_position()[i] - t0[i]), kMaxTranslation + 1e-9);
+    ASSERT_EQ(r.reward, r.success ? 1.0 : 0.0);
+  }
+  EXPECT_GT(clipped, 0);
+  EXPECT_EQ(env.steps(), 30);
+}
+
+TEST_P(TaskConformance, SameActionsSameTrajectoryAndImages) {
+  auto actions = random_actions(23, 20);
+  auto run = [&](std::vector<std::vector<double>>& states, std::vector<std::vector<uint8_t>>& images) {
+    Env env(task(), small_images());
+    Observation o = env.reset(1);
+    for (const auto& a : actions) {
+      env.step(a, &o);
+      states.push_back(env.state());
+      images.push_back(o.agentview);
+      images.push_back(o.eye_in_hand);
+    }
+  };
+  std::vector<std::vector<double>> s1, s2;
+  std::vector<std::vector<uint8_t>> i1, i2;
+  run(s1, i1);
+  run(s2, i2);
+  EXPECT_EQ(s1, s2);
+  EXPECT_EQ(i1, i2);
+}
+
+TEST_P(TaskConformance, FixedInitialStatesDiffer) {
+  SimConfig c;
+  c.render = false;
+  Env env(task(), c);
+  ASSERT_EQ(env.num_init_states(), 50);
+  std::set<std::vector<double>> seen;
+  for (int i = 0; i < env.num_init_states(); ++i) {
+    Observation o = env.reset(i);
+    ASSERT_TRUE(finite(o));
+    ASSERT_FALSE(env.success()) << "initial state " << i << " already satisfies the goal";
+    seen.insert(o.object_states);
+  }
+  EXPECT_EQ(seen.size(), 50u);
+}
+
+std::string name_of(const testing::TestParamInfo<TaskId>& info) {
+  std::string n = info.param.suite + "_" + info.param.task;
+  for (char& ch : n)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return n;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllTasks, TaskConformance, testing::ValuesIn(all_tasks()), name_of);
+
+TEST(Registry, SuitesTasksAndTypos) {
+  EXPECT_EQ(suite_names(), (std::vector<std::string>{"tabletop-goal", "tabletop-object"}));
+  const Suite& goal = get_suite("tabletop-goal");
+  ASSERT_EQ(goal.tasks.size(), 10u);
+  // LIBERO-Goal's order and instructions
+  const std::vector<std::string> libero_goal = {
+      "open the middle drawer of the cabinet",      "put the bowl on the stove",
+      "put the wine bottle on top of the cabinet",  "open the top drawer and put the bowl inside",
+      "put the bowl on top of the cabinet",         "push the plate to the front of the stove",
+      "put the cream cheese in the bowl",           "turn on the stove",
+      "put the bowl on the plate",                  "put the wine bottle on the rack"};
+  for (size_t i = 0; i < libero_goal.size(); ++i) EXPECT_EQ(goal.tasks[i].language, libero_goal[i]);
+  const Suite& obj = get_suite("tabletop-object");
+  ASSERT_EQ(obj.tasks.size(), 10u);
+  EXPECT_EQ(obj.tasks[0].language, "pick up the alphabet soup and place it in the basket");
+  EXPECT_EQ(obj.tasks[9].language, "pick up the orange juice and place it in the basket");
+  // distractors change from task to task
+  std::set<std::vector<std::string>> sets;
+  for (const auto& t : obj.tasks) {
+    EXPECT_EQ(t.objects.size(), 6u);
+    std::vector<std::string> d(t.objects.begin() + 1, t.objects.end());
+    std::sort(d.begin(), d.end());
+    sets.insert(d);
+  }
+  EXPECT_EQ(sets.size(), 10u);
+  try {
+    get_suite("tabletop-gaol");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'tabletop-goal'"), std::string::npos) << e.what();
+  }
+  try {
+    goal.task("turn_on_the_stov");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("turn_on_the_stove"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(goal.task("10"), Error);
+  EXPECT_EQ(goal.task("7").name, "turn_on_the_stove");
+}
+
+}  // namespace
+}  // namespace lotus::sim
