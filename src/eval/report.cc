@@ -718,6 +718,10 @@ std::string rollouts_section(Run& r) {
         if (ej.json.contains("success_rate") && ej.json["success_rate"].is_number())
           rate = html::percent(ej.json["success_rate"].get<double>()) + "% success over " + std::to_string(eps.size()) +
                  " episodes";
+        const Json& ev = ej.json;
+        if (ev.contains("env_steps") && ev["env_steps"].is_number() && ev.contains("seconds") && ev["seconds"].is_number() &&
+            ev["seconds"].get<double>() > 0)
+          rate += format(" \u00b7 %.0f env steps/s", ev["env_steps"].get<double>() / ev["seconds"].get<double>());
       }
       // Recorded GIFs of this task and stage.
       std::map<int, fs::path> gifs;
@@ -737,8 +741,8 @@ std::string rollouts_section(Run& r) {
       for (size_t i = 0; i < eps.size(); ++i) eps[i].index = static_cast<int>(i);
       const std::optional<double>& cell = r.matrix.rates[c][j];
       std::string rm = cell ? html::percent(*cell) + "%" : "\u2013";
-      s += "<div class=\"stage-group\"><h4>after " + stage_name(c) + " \u2014 " + rm + " success" +
-           (rate.empty() ? "" : " (" + escape(rate) + ")") + "</h4>\n";
+      s += "<div class=\"stage-group\"><h4>after " + stage_name(c) + ": " +
+           (rate.empty() ? rm + " success (success matrix)" : escape(rate)) + "</h4>\n";
       if (!ej.ok()) s += r.file_problem(ej, "episode outcomes and chosen skills of " + t.name + " at stage " + std::to_string(c));
       if (gifs.empty()) {
         // By default lotus run records episodes after the last stage only (eval.record_all_stages).

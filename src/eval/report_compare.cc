@@ -105,10 +105,8 @@ std::string render_compare_page(const std::vector<Aggregate>& rows, const std::v
                                  html::percent(se).c_str(), a->runs)});
           top = std::max(top, mean + se);
         }
-      double y_max = std::min(1.0, std::max(0.25, std::ceil(top * 4 + 1e-9) / 4));
-      if (top > 1) y_max = top;
       s += "<figure class=\"metric-chart\" data-suite=\"" + escape(suite) + "\" data-metric=\"" + m.key + "\">" +
-           svg::bar_chart(m.label, bars, y_max, "percent", 100.0, "%.0f") + "</figure>\n";
+           svg::bar_chart(m.label, bars, std::max(top, 0.05), "percent", 100.0, "%.0f") + "</figure>\n";
     }
     s += "</div>\n";
   }

@@ -118,11 +118,21 @@ std::string bar_chart(const std::string& title, const std::vector<Bar>& bars, do
   const int ml = 46, mr = 10, mt = 26, mb = 74;
   const int pw = width - ml - mr, ph = height - mt - mb;
   if (!(y_max > 0)) y_max = 1;
+  // Round the axis up to a multiple of a 1/2/2.5/5 x 10^k step (in displayed units).
+  const double shown = y_max * value_scale;
+  double step = std::pow(10.0, std::floor(std::log10(shown / 4)));
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+    if (shown / (m * step) <= 5.0 + 1e-9) {
+      step *= m;
+      break;
+    }
+  const int ticks = static_cast<int>(std::ceil(shown / step - 1e-9));
+  y_max = ticks * step / value_scale;
   auto py = [&](double v) { return mt + ph - std::clamp(v / y_max, 0.0, 1.0) * ph; };
   std::string s = open_svg(width, height, "bar-chart");
   s += format("<text x=\"%d\" y=\"16\" font-size=\"13\" font-weight=\"600\">%s</text>", ml, escape(title).c_str());
-  for (int k = 0; k <= 4; ++k) {
-    double v = y_max * k / 4;
+  for (int k = 0; k <= ticks; ++k) {
+    double v = k * step / value_scale;
     s += format("<line x1=\"%d\" x2=\"%d\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#e3e7ec\"/>", ml, ml + pw, py(v), py(v));
     s += format("<text x=\"%d\" y=\"%.1f\" text-anchor=\"end\">", ml - 5, py(v) + 4) + format(value_format, v * value_scale) +
          "</text>";

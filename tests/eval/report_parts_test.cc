@@ -94,6 +94,11 @@ TEST(Svg, HeatmapAndBars) {
   size_t whiskers = 0;
   for (size_t p = b.find("class=\"whisker\""); p != std::string::npos; p = b.find("class=\"whisker\"", p + 1)) ++whiskers;
   EXPECT_EQ(whiskers, 1u);  // no whisker for a zero error
+  // The axis is rounded up to a round step: 22% -> ticks every 5% up to 25%.
+  std::string r = svg::bar_chart("NBT", {{"x", "#000000", 0.2, 0.02, ""}}, 0.22, "percent", 100, "%.0f");
+  EXPECT_NE(r.find(">25</text>"), std::string::npos) << r;
+  EXPECT_NE(r.find(">5</text>"), std::string::npos);
+  EXPECT_EQ(r.find(">30</text>"), std::string::npos);
 }
 
 TEST(Pca, HandComputedExample) {

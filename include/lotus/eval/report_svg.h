@@ -35,8 +35,8 @@ struct Bar {
   double value = 0, error = 0;  // whisker: value +- error (not drawn when 0)
   std::string title;            // tooltip
 };
-// Vertical bars from 0 with whiskers; y from 0 to y_max (values are drawn with `value_format`,
-// a printf format applied to value * value_scale).
+// Vertical bars from 0 with whiskers; y from 0 to at least y_max, rounded up to a round tick step
+// (values and ticks are drawn with `value_format`, a printf format applied to value * value_scale).
 std::string bar_chart(const std::string& title, const std::vector<Bar>& bars, double y_max, const std::string& y_label,
                       double value_scale = 1.0, const char* value_format = "%.1f", int width = 320, int height = 240);
 
