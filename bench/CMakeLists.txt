@@ -1,1 +1,13 @@
 add_custom_target(lotus_bench)
+
+# Policy room: training samples/s and rollout env-steps/s against the PyTorch-Python peer.
+add_executable(policy_bench policy_bench.cc)
+target_include_directories(policy_bench PRIVATE "${PROJECT_SOURCE_DIR}/src")
+target_compile_definitions(policy_bench PRIVATE LOTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(policy_bench PRIVATE lotus_policy lotus_core)
+add_dependencies(lotus_bench policy_bench)
+
+# Sim room: control steps/s (2 cameras at 128 and 64, physics only), render frames/s, VectorEnv.
+add_executable(lotus_sim_bench sim_bench.cc)
+target_link_libraries(lotus_sim_bench PRIVATE lotus_sim)
+add_dependencies(lotus_bench lotus_sim_bench)

@@ -39,6 +39,25 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
                                 const std::vector<std::string>& proprio_keys, torch::Device device,
                                 const std::vector<int>* subset = nullptr);
 
+// The per-batch training losses, shared by the training loops and the benchmark. `windows` is
+// (num_windows, T) global frame indices, `ids` (B,) rows of it.
+torch::Tensor skill_loss(SkillPolicy& net, const FrameTensors& frames, const torch::Tensor& windows,
+                         const torch::Tensor& subgoals, const torch::Tensor& ids, bool train, const TrainConfig& cfg,
+                         Rng& rng);
+// Targets of the meta-controller per global frame: skill id (N,), subgoal embedding (N, d), and the
+// language embedding through a task index (N,) into a (tasks, dim) table.
+struct MetaTargets {
+  torch::Tensor skill, omega, frame_task, language;
+};
+torch::Tensor meta_state(MetaController& net, const FrameTensors& frames, const MetaTargets& targets,
+                         const torch::Tensor& flat, int64_t batch, bool train, const TrainConfig& cfg, Rng& rng);
+torch::Tensor meta_loss(MetaController& net, const FrameTensors& frames, const MetaTargets& targets,
+                        const torch::Tensor& windows, const torch::Tensor& ids, bool train, const TrainConfig& cfg,
+                        Rng& rng);
+torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaTargets& targets,
+                        const torch::Tensor& windows, const torch::Tensor& ids, bool train, const TrainConfig& cfg,
+                        Rng& rng);
+
 // Checkpoint files: weights only (model.pt) with atomic writes.
 void save_weights(torch::nn::Module& module, const std::filesystem::path& path);
 void load_weights(torch::nn::Module& module, const std::filesystem::path& path, torch::Device device);

@@ -122,6 +122,59 @@ std::vector<bool> invert(const std::vector<bool>& v) {
 
 }  // namespace
 
+torch::Tensor skill_loss(SkillPolicy& net, const FrameTensors& frames, const torch::Tensor& windows,
+                         const torch::Tensor& subgoals, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
+                         Rng& rng) {
+  auto ids = ids_in.to(frames.device);
+  const int64_t b = ids.size(0), t = windows.size(1);
+  auto flat = windows.index_select(0, ids).reshape({-1});
+  StepBatch steps = frames.gather(flat);
+  StepBatch sub = frames.gather(subgoals.index_select(0, ids), /*agentview_only=*/true);
+  if (train && steps.agentview.defined() && cfg.augment)
+    augment_batch({&steps.agentview, &steps.eye_in_hand, &sub.agentview}, {t, t, 1}, b, cfg, rng);
+  auto params = net->forward(steps, sub, t);
+  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, 7})).mean();
+}
+
+torch::Tensor meta_state(MetaController& net, const FrameTensors& frames, const MetaTargets& mt,
+                         const torch::Tensor& flat, int64_t b, bool train, const TrainConfig& cfg, Rng& rng) {
+  const int64_t t = flat.size(0) / b;
+  StepBatch steps = frames.gather(flat, /*agentview_only=*/true);
+  if (train && steps.agentview.defined() && cfg.augment) augment_batch({&steps.agentview}, {t}, b, cfg, rng);
+  auto language = mt.language.index_select(0, mt.frame_task.index_select(0, flat));
+  auto tokens = net->encode_steps(steps, language);
+  return net->state(tokens.view({b, t, tokens.size(1), tokens.size(2)}));
+}
+
+torch::Tensor meta_loss(MetaController& net, const FrameTensors& frames, const MetaTargets& mt,
+                        const torch::Tensor& windows, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
+                        Rng& rng) {
+  auto ids = ids_in.to(frames.device);
+  const int64_t b = ids.size(0), t = windows.size(1);
+  auto flat = windows.index_select(0, ids).reshape({-1});
+  auto st = meta_state(net, frames, mt, flat, b, train, cfg, rng);
+  auto target = mt.omega.index_select(0, flat).view({b, t, -1});
+  auto o = net->forward_train(st, target);
+  auto ce = nn::masked_cross_entropy(o.logits, mt.skill.index_select(0, flat).view({b, t}), net->num_skills());
+  return ce + net->spec.meta.subgoal_weight * torch::mse_loss(o.subgoal, target) +
+         net->spec.meta.kl_weight * o.posterior.kl().mean();
+}
+
+torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaTargets& mt,
+                        const torch::Tensor& windows, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
+                        Rng& rng) {
+  auto ids = ids_in.to(frames.device);
+  const int64_t b = ids.size(0), t = windows.size(1);
+  auto flat = windows.index_select(0, ids).reshape({-1});
+  StepBatch steps = frames.gather(flat);
+  if (train && steps.agentview.defined() && cfg.augment)
+    augment_batch({&steps.agentview, &steps.eye_in_hand}, {t, t}, b, cfg, rng);
+  auto language = mt.language.index_select(0, mt.frame_task.index_select(0, flat));
+  auto tokens = net->encode_steps(steps, language);
+  auto params = net->decode(tokens.view({b, t, tokens.size(1), tokens.size(2)}));
+  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, 7})).mean();
+}
+
 int count_skills(const fs::path& dir) {
   int k = 0;
   while (has_model(dir / ("skill_" + std::to_string(k)))) ++k;
@@ -180,7 +233,6 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev), tw_sub = long_tensor(tw.subgoal, {tw.size()}, dev);
     auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
     auto vw_sub = vw.size() ? long_tensor(vw.subgoal, {vw.size()}, dev) : torch::Tensor();
-    const bool rgb = data.modality == "rgb";
     TrainUnit u;
     u.name = name;
     u.dir = out;
@@ -189,19 +241,9 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     u.train_windows = tw.size();
     u.val_windows = vw.size();
     u.seed = derive_seed(options.seed, name);
-    u.loss = [&, net](const torch::Tensor& ids_cpu, bool is_train, Rng& rng) mutable {
-      auto ids = ids_cpu.to(dev);
-      const auto& wf = is_train ? tw_frames : vw_frames;
-      const auto& ws = is_train ? tw_sub : vw_sub;
-      const int64_t b = ids.size(0);
-      auto flat = wf.index_select(0, ids).reshape({-1});
-      StepBatch steps = frames.gather(flat);
-      StepBatch sub = frames.gather(ws.index_select(0, ids), /*agentview_only=*/true);
-      if (is_train && rgb && cfg.train.augment)
-        augment_batch({&steps.agentview, &steps.eye_in_hand, &sub.agentview}, {T, T, 1}, b, cfg.train, rng);
-      auto params = net->forward(steps, sub, T);
-      auto actions = frames.actions.index_select(0, flat).view({b, T, 7});
-      return -params.log_prob(actions).mean();
+    u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
+      return skill_loss(net, frames, is_train ? tw_frames : vw_frames, is_train ? tw_sub : vw_sub, ids, is_train,
+                        cfg.train, rng);
     };
     reports.push_back(run_unit(u, cfg.train, have_prev ? "fine-tuned" : "trained"));
   }
@@ -282,15 +324,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
 
   auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
   auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
-  const bool rgb = data.modality == "rgb";
-  const double kl_w = spec.meta.kl_weight, sg_w = spec.meta.subgoal_weight;
-  auto encode = [&, net](const torch::Tensor& flat, int64_t b, bool is_train, Rng& rng) mutable {
-    StepBatch steps = frames.gather(flat, /*agentview_only=*/true);
-    if (is_train && rgb && cfg.train.augment) augment_batch({&steps.agentview}, {T}, b, cfg.train, rng);
-    auto language = lt.table.index_select(0, lt.frame_task.index_select(0, flat));
-    auto tokens = net->encode_steps(steps, language);
-    return net->state(tokens.view({b, T, tokens.size(1), tokens.size(2)}));
-  };
+  const MetaTargets mt{frame_skill, omega, lt.frame_task, lt.table};
   TrainUnit u;
   u.name = "meta";
   u.dir = out;
@@ -299,16 +333,8 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   u.train_windows = tw.size();
   u.val_windows = vw.size();
   u.seed = derive_seed(options.seed, "meta");
-  u.loss = [&, net](const torch::Tensor& ids_cpu, bool is_train, Rng& rng) mutable {
-    auto ids = ids_cpu.to(dev);
-    const int64_t b = ids.size(0);
-    auto flat = (is_train ? tw_frames : vw_frames).index_select(0, ids).reshape({-1});
-    auto st = encode(flat, b, is_train, rng);
-    auto target = omega.index_select(0, flat).view({b, T, -1});
-    auto o = net->forward_train(st, target);
-    auto ce = nn::masked_cross_entropy(o.logits, frame_skill.index_select(0, flat).view({b, T}), net->num_skills());
-    auto mse = torch::mse_loss(o.subgoal, target);
-    return ce + sg_w * mse + kl_w * o.posterior.kl().mean();
+  u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
+    return meta_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };
   u.final_metric = [&, net]() mutable {
     // Skill-id accuracy with z at the prior mean, over every step of the validation windows
@@ -321,7 +347,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
     for (int64_t s = 0; s < n; s += 256) {
       const int64_t b = std::min<int64_t>(256, n - s);
       auto flat = wf.narrow(0, s, b).reshape({-1});
-      auto st = encode(flat, b, false, rng);
+      auto st = meta_state(net, frames, mt, flat, b, false, cfg.train, rng);
       auto o = net->predict(st, torch::zeros({b, T, spec.meta.latent_dim}, st.options()));
       right += (o.logits.argmax(-1).reshape({-1}) == frame_skill.index_select(0, flat)).sum().item<int64_t>();
       total += b * T;
@@ -362,7 +388,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
 
   auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
   auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
-  const bool rgb = data.modality == "rgb";
+  const MetaTargets mt{torch::Tensor(), torch::Tensor(), lt.frame_task, lt.table};
   TrainUnit u;
   u.name = "flat";
   u.dir = out;
@@ -371,17 +397,8 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
   u.train_windows = tw.size();
   u.val_windows = vw.size();
   u.seed = derive_seed(options.seed, "flat");
-  u.loss = [&, net](const torch::Tensor& ids_cpu, bool is_train, Rng& rng) mutable {
-    auto ids = ids_cpu.to(dev);
-    const int64_t b = ids.size(0);
-    auto flat = (is_train ? tw_frames : vw_frames).index_select(0, ids).reshape({-1});
-    StepBatch steps = frames.gather(flat);
-    if (is_train && rgb && cfg.train.augment)
-      augment_batch({&steps.agentview, &steps.eye_in_hand}, {T, T}, b, cfg.train, rng);
-    auto language = lt.table.index_select(0, lt.frame_task.index_select(0, flat));
-    auto tokens = net->encode_steps(steps, language);
-    auto params = net->decode(tokens.view({b, T, tokens.size(1), tokens.size(2)}));
-    return -params.log_prob(frames.actions.index_select(0, flat).view({b, T, 7})).mean();
+  u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
+    return flat_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };
   return run_unit(u, cfg.train, have_prev ? "fine-tuned" : "trained");
 }

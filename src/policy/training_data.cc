@@ -122,6 +122,60 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
   return s;
 }
 
+DemoStore DemoStore::empty(const std::string& modality) {
+  if (modality == "features") throw Error("DemoStore::empty: the features modality needs dataset files");
+  DemoStore s;
+  s.modality = modality;
+  return s;
+}
+
+void DemoStore::add_demo(const std::string& task, const std::string& language, int demo,
+                         const std::vector<sim::Observation>& obs, const std::vector<std::array<double, 7>>& acts,
+                         const std::vector<std::string>& keys) {
+  if (obs.size() != acts.size() || obs.empty())
+    throw Error(strings::format("add_demo: %zu observations and %zu actions", obs.size(), acts.size()));
+  if (find(task, demo) >= 0) throw Error("add_demo: " + task + " demo " + std::to_string(demo) + " is already stored");
+  StoredDemo d;
+  d.task = task;
+  d.language = language;
+  d.demo = demo;
+  d.length = static_cast<int>(obs.size());
+  d.offset = frames;
+  for (size_t f = 0; f < obs.size(); ++f) {
+    const auto& o = obs[f];
+    const size_t before = proprio.size();
+    for (const auto& k : keys) {
+      auto put = [&](const auto& v) { for (double x : v) proprio.push_back(static_cast<float>(x)); };
+      if (k == "joint_states") put(o.joint_states);
+      else if (k == "gripper_states") put(o.gripper_states);
+      else if (k == "ee_pos") put(o.ee_pos);
+      else if (k == "ee_ori") put(o.ee_ori);
+      else if (k == "ee_states") put(o.ee_states);
+      else throw Error("add_demo: unknown proprio key " + k);
+    }
+    const int pd = static_cast<int>(proprio.size() - before);
+    if (proprio_dim == 0) proprio_dim = pd;
+    if (pd != proprio_dim) throw Error("add_demo: proprioception width changed");
+    if (modality == "state") {
+      if (object_dim == 0) object_dim = static_cast<int>(o.object_states.size());
+      if (static_cast<int>(o.object_states.size()) != object_dim || object_dim == 0)
+        throw Error("add_demo: object-state width changed or is zero");
+      for (double x : o.object_states) objects.push_back(static_cast<float>(x));
+    }
+    if (modality == "rgb") {
+      if (image_size == 0) image_size = o.image_size;
+      const size_t n = static_cast<size_t>(image_size) * image_size * 3;
+      if (o.image_size != image_size || o.agentview.size() != n || o.eye_in_hand.size() != n)
+        throw Error("add_demo: images missing or of another size");
+      agentview.insert(agentview.end(), o.agentview.begin(), o.agentview.end());
+      eye_in_hand.insert(eye_in_hand.end(), o.eye_in_hand.begin(), o.eye_in_hand.end());
+    }
+    for (double a : acts[f]) actions.push_back(static_cast<float>(a));
+  }
+  frames += d.length;
+  demos.push_back(d);
+}
+
 int DemoStore::find(const std::string& task, int demo) const {
   for (size_t i = 0; i < demos.size(); ++i)
     if (demos[i].demo == demo && demos[i].task == task) return static_cast<int>(i);

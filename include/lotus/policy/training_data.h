@@ -4,12 +4,14 @@
 // controller, flat policy); the end of a window is padded by repeating its last frame.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "lotus/lotus_config.h"
+#include "lotus/sim/observation.h"
 #include "lotus/skills/segment.h"
 
 namespace lotus::policy {
@@ -50,6 +52,14 @@ class DemoStore {
   std::vector<float> features;        // frames x feature_dim
   std::vector<uint8_t> agentview;     // frames x H x W x 3 (stored OpenGL order)
   std::vector<uint8_t> eye_in_hand;   // frames x H x W x 3
+
+  // An empty store for `modality` (in-memory demos, e.g. straight from a scripted expert).
+  static DemoStore empty(const std::string& modality);
+  // Appends one demo recorded as observations + actions (same length): proprio from the
+  // proprio keys, objects (state), images (rgb). Features are not supported here.
+  void add_demo(const std::string& task, const std::string& language, int demo,
+                const std::vector<sim::Observation>& observations, const std::vector<std::array<double, 7>>& actions,
+                const std::vector<std::string>& proprio_keys);
 
   // The stored demo of (task, demo index), or -1.
   int find(const std::string& task, int demo) const;
