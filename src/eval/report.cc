@@ -602,8 +602,23 @@ std::string skills_section(Run& r) {
     stage_tasks[t.stage].push_back(t.name);
     task_stage[t.name] = t.stage;
   }
+  // Discovery quality against the scripted experts' primitives (discovery.json "quality"), when known.
+  std::vector<std::optional<std::pair<double, double>>> quality(static_cast<size_t>(C));
+  bool any_quality = false;
+  for (int c = 0; c < C; ++c) {
+    JsonFile d = read_optional(stage_dir(r.dir, c) / "discovery.json");
+    const Json* q = d.ok() ? find_path(d.json, {"quality"}) : nullptr;
+    if (q && q->is_object() && q->contains("ari") && (*q)["ari"].is_number() && q->contains("boundary_f1") &&
+        (*q)["boundary_f1"].is_number()) {
+      quality[c] = std::make_pair((*q)["ari"].get<double>(), (*q)["boundary_f1"].get<double>());
+      any_quality = true;
+    }
+  }
   s += "<h3>Skills per stage</h3>\n<table id=\"skills-per-stage\"><tr><th>stage</th><th>tasks learned</th>"
-       "<th class=\"num\">skills</th><th>new skills</th><th>old skills reused by the new tasks</th><th class=\"num\">segments</th></tr>\n";
+       "<th class=\"num\">skills</th><th>new skills</th><th>old skills reused by the new tasks</th><th class=\"num\">segments</th>";
+  if (any_quality) s += "<th class=\"num\" title=\"adjusted Rand index of per-frame skills vs the experts' primitives\">ARI</th>"
+                        "<th class=\"num\" title=\"segment boundary F1 vs the experts' primitive switches\">boundary F1</th>";
+  s += "</tr>\n";
   std::vector<std::string> cats;
   std::vector<std::vector<double>> stacks;
   for (const auto& L : libs) {
@@ -624,10 +639,15 @@ std::string skills_section(Run& r) {
           note.contains("segments"))
         segs = str_or(note, "segments");
     s += format("<tr data-stage=\"%d\" data-skills=\"%d\" data-new=\"%zu\"><td>%s</td><td>%s</td><td class=\"num\">%d</td>"
-                "<td>%s</td><td>%s</td><td class=\"num\">%s</td></tr>\n",
+                "<td>%s</td><td>%s</td><td class=\"num\">%s</td>",
                 L.stage, lib.num_skills(), fresh.size(), stage_name(L.stage).c_str(), names.c_str(), lib.num_skills(),
                 chips(fresh, &lib).c_str(), L.stage == 0 && reused.empty() ? "\u2013" : chips(reused, &lib).c_str(),
                 escape(segs).c_str());
+    if (any_quality)
+      s += quality[L.stage] ? format("<td class=\"num\">%.2f</td><td class=\"num\">%.2f</td>", quality[L.stage]->first,
+                                     quality[L.stage]->second)
+                            : std::string("<td></td><td></td>");
+    s += "</tr>\n";
     cats.push_back(std::to_string(L.stage));
     stacks.push_back({static_cast<double>(lib.num_skills() - static_cast<int>(fresh.size())), static_cast<double>(fresh.size())});
   }

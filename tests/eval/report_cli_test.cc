@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <regex>
 #include <set>
 
 #include "eval/report_fixture.h"
 #include "lotus/core/files.h"
 #include "lotus/sim/image_io.h"
+#include "lotus/skills/skill_library.h"
 #include "support/test_support.h"
 
 namespace lotus::eval {
@@ -61,6 +63,45 @@ TEST(ReportCommand, CompareWritesHtml) {
   EXPECT_NE(page.find("id=\"compare-table\""), std::string::npos);
   EXPECT_NE(page.find("data-suite=\"tabletop-test\" data-algo=\"lotus\" data-metric=\"fwt\""), std::string::npos);
   EXPECT_EQ(count(page, "<figure class=\"metric-chart\""), 3u);
+}
+
+// A real `lotus run --preset tiny` (three tasks in two stages) and its report: every input the
+// report reads is there (no missing-input notes), and the page agrees with the run's files.
+TEST(ReportCommand, ReportOfARealRun) {
+  test::TempDir d;
+  const fs::path run = d / "run";
+  auto r = test::run_lotus({"run", "--preset", "tiny", "--algo", "lotus", "--out", run.string(), "--threads", "1", "--quiet",
+                            "--set", "data.dir=" + (d / "datasets").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto rep = test::run_lotus({"report", run.string()});
+  ASSERT_EQ(rep.exit_code, 0) << rep.err;
+  EXPECT_EQ(rep.out.find("missing inputs"), std::string::npos) << rep.out << rep.err;
+  std::string page = files::read_text(run / "report.html");
+  for (const char* id : {"summary", "results", "skills", "rollouts"})
+    EXPECT_NE(page.find(std::string("<section id=\"") + id + "\""), std::string::npos) << id;
+  EXPECT_EQ(page.find("<section id=\"missing\">"), std::string::npos);
+  // The numbers are results.json's.
+  config::Json res = config::Json::parse(files::read_text(run / "results.json"));
+  for (const char* k : {"fwt", "nbt", "auc"}) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(page, m, std::regex(std::string("id=\"metric-") + k + "\" data-value=\"([^\"]+)\"")));
+    EXPECT_DOUBLE_EQ(std::stod(m[1]), res[k].get<double>()) << k;
+  }
+  size_t cells = 0;
+  for (const auto& row : res["success_matrix"])
+    for (const auto& v : row) cells += !v.is_null();
+  EXPECT_EQ(count(page, "<g class=\"cell\" data-row="), cells);
+  // Every episode evaluation recorded after the last stage is embedded (eval.record per task).
+  size_t gifs = 0;
+  for (const auto& e : fs::directory_iterator(run / "stage_1/eval")) gifs += e.path().extension() == ".gif";
+  config::Json cfg = config::Json::parse(files::read_text(run / "config.json"));
+  EXPECT_EQ(gifs, 3u * cfg["eval"]["record"].get<size_t>());
+  EXPECT_GT(gifs, 0u);
+  EXPECT_EQ(count(page, "src=\"data:image/gif;base64,"), gifs);
+  // The skill library: keyframes from the generated datasets, every segment on the map.
+  auto lib = skills::SkillLibrary::load(run / "stage_1/library.h5");
+  EXPECT_NE(page.find("id=\"feature-map\" data-points=\"" + std::to_string(lib.segments().size()) + "\""), std::string::npos);
+  EXPECT_GE(count(page, "<image class=\"keyframe\""), 3u * 2);
 }
 
 // Headless Chromium renders the page; the screenshot must show the page, not a blank window.

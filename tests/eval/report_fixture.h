@@ -185,7 +185,9 @@ inline void write_run(const fs::path& dir, const Options& opt = {}) {
     const fs::path sd = dir / ("stage_" + std::to_string(c));
     if (opt.hierarchical) {
       make_library(c).save(sd / "library.h5");
-      files::write_text_atomic(sd / "discovery.json", config::Json({{"stage", c}, {"k", c == 0 ? 3 : 4}, {"new_skills", c == 0 ? config::Json({0, 1, 2}) : config::Json({3})}}).dump(2));
+      config::Json disc = {{"stage", c}, {"k", c == 0 ? 3 : 4}, {"new_skills", c == 0 ? config::Json({0, 1, 2}) : config::Json({3})}};
+      if (c == 0) disc["quality"] = {{"frames", 180}, {"ari", 0.8}, {"boundary_f1", 0.5}};
+      files::write_text_atomic(sd / "discovery.json", disc.dump(2));
     }
     for (int j = 0; j < 3; ++j) {
       if (!m.rates[c][j]) continue;

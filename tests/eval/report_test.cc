@@ -138,6 +138,9 @@ TEST_F(ReportTest, SkillLibrarySection) {
   EXPECT_NE(s.find("<tr data-stage=\"0\" data-skills=\"3\" data-new=\"3\">"), std::string::npos);
   EXPECT_NE(s.find("<tr data-stage=\"1\" data-skills=\"4\" data-new=\"1\">"), std::string::npos);
   EXPECT_NE(s.find("id=\"silhouette-sweep\""), std::string::npos);
+  // Discovery quality from stage_0/discovery.json (stage 1 has none).
+  EXPECT_NE(s.find("<td class=\"num\">0.80</td><td class=\"num\">0.50</td></tr>"), std::string::npos);
+  EXPECT_NE(s.find("<td></td><td></td></tr>"), std::string::npos);
   EXPECT_NE(s.find("stage_1/discovery.json"), std::string::npos);
   // Timelines: demos_per_task demos per task; keyframes at every segment start plus the last frame.
   EXPECT_EQ(count(s, "<div class=\"timeline\""), static_cast<size_t>(3 * cfg_.demos_per_task));
