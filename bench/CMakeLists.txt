@@ -10,4 +10,11 @@ add_dependencies(lotus_bench policy_bench)
 # Sim room: control steps/s (2 cameras at 128 and 64, physics only), render frames/s, VectorEnv.
 add_executable(lotus_sim_bench sim_bench.cc)
 target_link_libraries(lotus_sim_bench PRIVATE lotus_sim)
+target_link_options(lotus_sim_bench PRIVATE "LINKER:--as-needed")  # no LibTorch needed
 add_dependencies(lotus_bench lotus_sim_bench)
+
+# Skills room: skill-discovery time from given features against the numpy + scikit-learn peer.
+add_executable(discovery_bench discovery_bench.cc)
+target_compile_definitions(discovery_bench PRIVATE LOTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(discovery_bench PRIVATE lotus_skills lotus_core)
+add_dependencies(lotus_bench discovery_bench)

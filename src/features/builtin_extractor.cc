@@ -75,9 +75,11 @@ struct Scaling {
   double offset, scale;
 };
 constexpr Scaling kScalings[] = {
-    {"gripper_states", 2, 0.0, 0.05}, {"ee_pos", 3, 0.0, 0.3},   {"ee_ori", 3, 0.0, 3.15},
+    {"gripper_states", 2, 0.0, 0.04}, {"ee_pos", 3, 0.0, 0.3},   {"ee_ori", 3, 0.0, 3.15},
     {"ee_states", 6, 0.0, 1.0},       {"joint_states", -1, 0.0, 0.05},
 };
+// ee_pos: the table top is near z = 0.8 and the workspace reaches about 0.5 m above it.
+constexpr double kEeOffset[3] = {0.0, 0.0, 1.05};
 
 class BuiltinExtractor : public FeatureExtractor {
  public:
@@ -120,7 +122,10 @@ class BuiltinExtractor : public FeatureExtractor {
         float* q = row + 2 * kCameraDim;
         for (const auto& k : keys_) {
           const Scaling* sc = find(k);
-          for (int j = 0; j < sc->width; ++j) *q++ = float(weight_ * (*p++ - sc->offset) / sc->scale);
+          for (int j = 0; j < sc->width; ++j) {
+            const double off = (k == "ee_pos" || k == "ee_states") && j < 3 ? kEeOffset[j] : sc->offset;
+            *q++ = float(weight_ * (*p++ - off) / sc->scale);
+          }
         }
       }
     }

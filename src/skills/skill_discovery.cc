@@ -33,7 +33,33 @@ std::string demo_name(const TaskDemos& t, const DemoFeatures& d) {
   return "task '" + t.task + "' demo " + std::to_string(d.demo);
 }
 
-int check_tasks(const std::vector<TaskDemos>& tasks, int window, int frame_dim) {
+using Summaries = std::vector<std::vector<DemoSummary>>;
+
+// The cheap checks of a demo (frames, width, ground truth length); the NaN/Inf scan happens while
+// its DemoSummary sums the windows.
+void check_shape(const std::string& task, const DemoFeatures& d, int window, int frame_dim) {
+  const std::string where = "task '" + task + "' demo " + std::to_string(d.demo);
+  if (d.features.rank() != 2 || d.features.rows() == 0) throw Error(where + ": empty demonstration (no frames)");
+  if (d.features.rows() < window)
+    throw Error(strings::format("%s: %lld frames is shorter than one segmentation window (segmentation.window = %d)",
+                                where.c_str(), (long long)d.features.rows(), window));
+  if (frame_dim > 0 && d.features.dim(1) != frame_dim)
+    throw Error(strings::format("%s: features are %lld-d, expected %d-d", where.c_str(), (long long)d.features.dim(1), frame_dim));
+  if (!d.ground_truth.empty() && static_cast<int64_t>(d.ground_truth.size()) != d.features.rows())
+    throw Error(strings::format("%s: %zu ground-truth labels for %lld frames", where.c_str(), d.ground_truth.size(),
+                                (long long)d.features.rows()));
+}
+
+DemoSummary summarize(const std::string& task, const DemoFeatures& d, const SegmentationConfig& cfg) {
+  try {
+    return DemoSummary(as_matrix(d.features), cfg.window, cfg.center_demos);
+  } catch (const Error& e) {
+    throw Error("task '" + task + "' demo " + std::to_string(d.demo) + ": " + e.what());
+  }
+}
+
+// Validates every demo and summarises it (one pass over the frames); returns the frame width.
+int check_tasks(const std::vector<TaskDemos>& tasks, const SegmentationConfig& cfg, int frame_dim, Summaries& out) {
   if (tasks.empty()) throw Error("skill discovery: no tasks given");
   std::set<std::string> names;
   for (const auto& t : tasks) {
@@ -44,36 +70,53 @@ int check_tasks(const std::vector<TaskDemos>& tasks, int window, int frame_dim) 
       if (!ids.insert(d.demo).second)
         throw Error("skill discovery: " + demo_name(t, d) + " is given twice");
       if (frame_dim <= 0 && d.features.rank() == 2) frame_dim = static_cast<int>(d.features.dim(1));
-      check_demo_features(t.task, d, window, frame_dim);
+      check_shape(t.task, d, cfg.window, frame_dim);
     }
+  }
+  out.clear();
+  for (const auto& t : tasks) {
+    out.emplace_back();
+    out.back().reserve(t.demos.size());
+    for (const auto& d : t.demos) out.back().push_back(summarize(t.task, d, cfg));
   }
   return frame_dim;
 }
 
-std::vector<Piece> segment_all(const std::vector<TaskDemos>& tasks, const SegmentationConfig& cfg) {
+std::vector<Piece> segment_all(const std::vector<TaskDemos>& tasks, const Summaries& sums, const SegmentationConfig& cfg) {
   std::vector<Piece> out;
   for (size_t ti = 0; ti < tasks.size(); ++ti)
     for (size_t di = 0; di < tasks[ti].demos.size(); ++di) {
-      const auto& d = tasks[ti].demos[di];
       std::vector<std::pair<int, int>> ranges;
       try {
-        ranges = segment_demo(as_matrix(d.features), cfg);
+        ranges = segment_demo(sums[ti][di], cfg);
       } catch (const Error& e) {
-        throw Error(demo_name(tasks[ti], d) + ": " + e.what());
+        throw Error(demo_name(tasks[ti], tasks[ti].demos[di]) + ": " + e.what());
       }
       for (auto [s, e] : ranges) out.push_back({int(ti), int(di), s, e, -1});
     }
   return out;
 }
 
-RowMatrixF vectors_of(const std::vector<TaskDemos>& tasks, const std::vector<Piece>& pieces, const std::string& mode) {
+// The clustering vector of a piece: the mean of its frames (from the window sums) or its first,
+// middle and last frame; both minus the demo's offset when centring.
+Eigen::VectorXf piece_vector(const DemoSummary& d, int start, int end, const std::string& mode) {
+  if (mode == "global_pooling") return d.mean(start, end).cast<float>();
+  if (mode != "start_mid_end")
+    throw Error("clustering.segment_feature = \"" + mode + "\" is not global_pooling or start_mid_end");
+  const int last = end - 1, mid = (start + last) / 2;
+  const Eigen::Index dim = d.frames.cols();
+  Eigen::VectorXf v(3 * dim);
+  v << d.frame(start).cast<float>(), d.frame(mid).cast<float>(), d.frame(last).cast<float>();
+  return v;
+}
+
+RowMatrixF vectors_of(const Summaries& sums, const std::vector<Piece>& pieces, const std::string& mode) {
   if (pieces.empty()) return {};
-  const auto& first = tasks[pieces[0].task].demos[pieces[0].demo].features;
-  const Eigen::Index dim = first.dim(1) * (mode == "start_mid_end" ? 3 : 1);
+  const Eigen::Index dim = sums[pieces[0].task][pieces[0].demo].frames.cols() * (mode == "start_mid_end" ? 3 : 1);
   RowMatrixF x(static_cast<Eigen::Index>(pieces.size()), dim);
   for (size_t i = 0; i < pieces.size(); ++i) {
     const auto& p = pieces[i];
-    x.row(static_cast<Eigen::Index>(i)) = segment_vector(tasks[p.task].demos[p.demo].features, p.start, p.end, mode).transpose();
+    x.row(static_cast<Eigen::Index>(i)) = piece_vector(sums[p.task][p.demo], p.start, p.end, mode).transpose();
   }
   return x;
 }
@@ -96,7 +139,7 @@ std::vector<Piece> merge_same_label(const std::vector<Piece>& in) {
 // dissolved; each of their segments joins its more similar neighbour in the demo (the first and
 // last segments join inwards). A demo left with only dissolved segments joins the nearest
 // surviving cluster (the reference drops such a demo instead).
-std::vector<Piece> dissolve_short_clusters(const std::vector<TaskDemos>& tasks, std::vector<Piece> pieces, int threshold,
+std::vector<Piece> dissolve_short_clusters(const Summaries& sums, std::vector<Piece> pieces, int threshold,
                                            const ClusteringConfig& cfg) {
   std::map<int, std::pair<double, int>> len;  // label -> (total length, count)
   for (const auto& p : pieces) {
@@ -113,7 +156,7 @@ std::vector<Piece> dissolve_short_clusters(const std::vector<TaskDemos>& tasks, 
   }
   const Metric metric = parse_metric(cfg.metric);
   auto vec = [&](const Piece& p) -> RowMatrixF {
-    return segment_vector(tasks[p.task].demos[p.demo].features, p.start, p.end, cfg.segment_feature).transpose();
+    return piece_vector(sums[p.task][p.demo], p.start, p.end, cfg.segment_feature).transpose();
   };
   auto dist = [&](const Piece& a, const Piece& b) { return cross_distances(vec(a), vec(b), metric)(0, 0); };
 
@@ -178,8 +221,8 @@ TaskRecord task_record(const TaskDemos& t, int stage) {
 }
 
 // Adds one task's pieces (labels = library skill ids) to the library.
-void add_pieces(SkillLibrary& lib, const std::vector<TaskDemos>& tasks, int ti, const std::vector<Piece>& pieces, int stage,
-                const std::string& mode) {
+void add_pieces(SkillLibrary& lib, const std::vector<TaskDemos>& tasks, const Summaries& sums, int ti,
+                const std::vector<Piece>& pieces, int stage, const std::string& mode) {
   std::vector<Piece> mine;
   std::vector<Segment> segs;
   for (const auto& p : pieces)
@@ -187,28 +230,16 @@ void add_pieces(SkillLibrary& lib, const std::vector<TaskDemos>& tasks, int ti, 
       mine.push_back(p);
       segs.push_back({tasks[ti].task, tasks[ti].demos[p.demo].demo, p.start, p.end, p.label});
     }
-  lib.add_task(task_record(tasks[ti], stage), segs, vectors_of(tasks, mine, mode));
+  lib.add_task(task_record(tasks[ti], stage), segs, vectors_of(sums, mine, mode));
 }
 
 }  // namespace
 
 void check_demo_features(const std::string& task, const DemoFeatures& d, int window, int frame_dim) {
-  const std::string where = "task '" + task + "' demo " + std::to_string(d.demo);
-  if (d.features.rank() != 2 || d.features.rows() == 0)
-    throw Error(where + ": empty demonstration (no frames)");
-  if (d.features.rows() < window)
-    throw Error(strings::format("%s: %lld frames is shorter than one segmentation window (segmentation.window = %d)",
-                                where.c_str(), (long long)d.features.rows(), window));
-  if (frame_dim > 0 && d.features.dim(1) != frame_dim)
-    throw Error(strings::format("%s: features are %lld-d, expected %d-d", where.c_str(), (long long)d.features.dim(1), frame_dim));
-  const int64_t cols = d.features.dim(1);
-  for (size_t i = 0; i < d.features.data.size(); ++i)
-    if (!std::isfinite(d.features.data[i]))
-      throw Error(strings::format("%s: frame %lld, feature %lld is %s", where.c_str(), (long long)(int64_t(i) / cols),
-                                  (long long)(int64_t(i) % cols), std::isnan(d.features.data[i]) ? "NaN" : "infinite"));
-  if (!d.ground_truth.empty() && static_cast<int64_t>(d.ground_truth.size()) != d.features.rows())
-    throw Error(strings::format("%s: %zu ground-truth labels for %lld frames", where.c_str(), d.ground_truth.size(),
-                                (long long)d.features.rows()));
+  check_shape(task, d, window, frame_dim);
+  SegmentationConfig cfg;
+  cfg.window = window;
+  summarize(task, d, cfg);
 }
 
 Eigen::VectorXf segment_vector(const data::ArrayF32& frames, int start, int end, const std::string& mode) {
@@ -226,18 +257,20 @@ Eigen::VectorXf segment_vector(const data::ArrayF32& frames, int start, int end,
   return (s / double(end - start)).cast<float>();
 }
 
-SkillLibrary discover_base(const std::vector<TaskDemos>& tasks, LibraryProvenance provenance,
+SkillLibrary discover_base(const std::vector<TaskDemos>& input, LibraryProvenance provenance,
                            const DiscoveryOptions& options, StageReport* report, int stage) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& cc = options.clustering;
-  provenance.frame_dim = check_tasks(tasks, options.segmentation.window, provenance.frame_dim);
+  const std::vector<TaskDemos>& tasks = input;
+  Summaries sums;
+  provenance.frame_dim = check_tasks(tasks, options.segmentation, provenance.frame_dim, sums);
   provenance.segment_feature = cc.segment_feature;
 
-  std::vector<Piece> pieces = segment_all(tasks, options.segmentation);
+  std::vector<Piece> pieces = segment_all(tasks, sums, options.segmentation);
   const int from_segmentation = static_cast<int>(pieces.size());
   ClusteringResult res;
   try {
-    res = cluster_with_sweep(vectors_of(tasks, pieces, cc.segment_feature), cc.k_min, cc.k_max, cc,
+    res = cluster_with_sweep(vectors_of(sums, pieces, cc.segment_feature), cc.k_min, cc.k_max, cc,
                              derive_seed(options.seed, "base"));
   } catch (const Error& e) {
     throw Error(strings::format("base stage (%zu tasks, %d segments): %s", tasks.size(), from_segmentation, e.what()));
@@ -246,12 +279,12 @@ SkillLibrary discover_base(const std::vector<TaskDemos>& tasks, LibraryProvenanc
   int k = res.k;
   if (cc.merge_adjacent) pieces = merge_same_label(pieces);
   if (cc.recluster_after_merge && static_cast<int>(pieces.size()) > k) {
-    std::vector<int> again = cluster_fixed_k(vectors_of(tasks, pieces, cc.segment_feature), k, cc,
+    std::vector<int> again = cluster_fixed_k(vectors_of(sums, pieces, cc.segment_feature), k, cc,
                                              derive_seed(options.seed, "base/recluster"));
     for (size_t i = 0; i < pieces.size(); ++i) pieces[i].label = again[i];
     if (cc.merge_adjacent) pieces = merge_same_label(pieces);
   }
-  if (cc.min_mean_length > 0) pieces = dissolve_short_clusters(tasks, std::move(pieces), cc.min_mean_length, cc);
+  if (cc.min_mean_length > 0) pieces = dissolve_short_clusters(sums, std::move(pieces), cc.min_mean_length, cc);
 
   // Skill ids by first appearance.
   std::map<int, int> id;
@@ -267,7 +300,7 @@ SkillLibrary discover_base(const std::vector<TaskDemos>& tasks, LibraryProvenanc
   for (const auto& p : pieces)
     if (first_task[p.label].empty()) first_task[p.label] = tasks[p.task].task;
   for (int s = 0; s < k; ++s) lib.add_skill(stage, first_task[s]);
-  for (size_t ti = 0; ti < tasks.size(); ++ti) add_pieces(lib, tasks, int(ti), pieces, stage, cc.segment_feature);
+  for (size_t ti = 0; ti < tasks.size(); ++ti) add_pieces(lib, tasks, sums, int(ti), pieces, stage, cc.segment_feature);
 
   std::vector<int> created(static_cast<size_t>(k));
   for (int s = 0; s < k; ++s) created[s] = s;
@@ -293,21 +326,23 @@ SkillLibrary discover_base(const std::vector<TaskDemos>& tasks, LibraryProvenanc
   return lib;
 }
 
-std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<TaskDemos>& tasks, int stage,
+std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<TaskDemos>& input, int stage,
                                    const DiscoveryOptions& options, StageReport* report) {
   const auto t0 = std::chrono::steady_clock::now();
   ClusteringConfig cc = options.clustering;
   if (library.num_skills() == 0) throw Error("lifelong stage: the skill library is empty; run the base stage first");
-  for (const auto& t : tasks)
+  for (const auto& t : input)
     if (library.find_task(t.task)) throw Error("lifelong stage: task '" + t.task + "' is already in the skill library");
-  check_tasks(tasks, options.segmentation.window, library.provenance().frame_dim);
+  const std::vector<TaskDemos>& tasks = input;
+  Summaries sums;
+  check_tasks(tasks, options.segmentation, library.provenance().frame_dim, sums);
   if (cc.segment_feature != library.provenance().segment_feature) {
     LOTUS_LOG(warn) << "clustering.segment_feature = " << cc.segment_feature << " but the library uses "
                     << library.provenance().segment_feature << "; using the library's";
     cc.segment_feature = library.provenance().segment_feature;
   }
 
-  std::vector<Piece> pieces = segment_all(tasks, options.segmentation);
+  std::vector<Piece> pieces = segment_all(tasks, sums, options.segmentation);
   const int from_segmentation = static_cast<int>(pieces.size());
   const int skills_before = library.num_skills();
   int stored = 0;
@@ -317,7 +352,7 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
     std::vector<Piece> mine;
     for (const auto& p : pieces)
       if (p.task == int(ti)) mine.push_back(p);
-    const RowMatrixF x = vectors_of(tasks, mine, cc.segment_feature);
+    const RowMatrixF x = vectors_of(sums, mine, cc.segment_feature);
     std::vector<int> old_labels;
     for (const auto& s : library.segments()) old_labels.push_back(s.skill);
     IncrementalResult r;
@@ -337,7 +372,7 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
     for (size_t i = 0; i < mine.size(); ++i) mine[i].label = r.labels[i];
     if (cc.merge_adjacent) mine = merge_same_label(mine);
     stored += static_cast<int>(mine.size());
-    add_pieces(library, tasks, int(ti), mine, stage, cc.segment_feature);
+    add_pieces(library, tasks, sums, int(ti), mine, stage, cc.segment_feature);
   }
 
   std::vector<int> created;

@@ -29,45 +29,74 @@ double footprint_distance(const Eigen::Ref<const Eigen::VectorXd>& a, const Eige
   return std::clamp(1.0 - a.dot(b) / den, 0.0, 2.0);
 }
 
-Eigen::VectorXd footprint(const Eigen::Ref<const RowMatrixF>& frames, int start, int end, bool global_pooling) {
-  if (global_pooling) {
-    Eigen::VectorXd s = frames.middleRows(start, end - start).cast<double>().colwise().sum().transpose();
-    return s / double(end - start);
+DemoSummary::DemoSummary(const Eigen::Ref<const RowMatrixF>& f, int window, bool center) : frames(f) {
+  const int t = static_cast<int>(f.rows());
+  const auto w = initial_windows(t, window);
+  for (const auto& p : w) bounds.push_back(p.first);
+  bounds.push_back(t);
+  sums = RowMatrixD::Zero(static_cast<Eigen::Index>(w.size()), f.cols());
+  for (size_t j = 0; j < w.size(); ++j)
+    for (int i = w[j].first; i < w[j].second; ++i) sums.row(Eigen::Index(j)) += f.row(i).cast<double>();
+  if (!sums.allFinite()) {  // NaN and Inf propagate into the sums: find the first one
+    for (int i = 0; i < t; ++i)
+      for (Eigen::Index j = 0; j < f.cols(); ++j)
+        if (!std::isfinite(f(i, j)))
+          throw Error(strings::format("frame %d, feature %lld is %s", i, (long long)j, std::isnan(f(i, j)) ? "NaN" : "infinite"));
+    throw Error("the frame features are too large to sum (overflow)");
   }
+  offset = Eigen::RowVectorXd::Zero(f.cols());
+  if (center) {
+    offset = sums.colwise().sum() / double(t);
+    for (size_t j = 0; j < w.size(); ++j) sums.row(Eigen::Index(j)) -= double(w[j].second - w[j].first) * offset;
+  }
+}
+
+Eigen::VectorXd DemoSummary::frame(int t) const { return (frames.row(t).cast<double>() - offset).transpose(); }
+
+Eigen::VectorXd DemoSummary::mean(int start, int end) const {
+  auto a = std::lower_bound(bounds.begin(), bounds.end(), start);
+  auto b = std::lower_bound(bounds.begin(), bounds.end(), end);
+  if (a != bounds.end() && *a == start && b != bounds.end() && *b == end) {
+    const Eigen::Index j0 = a - bounds.begin(), j1 = b - bounds.begin();
+    return (sums.middleRows(j0, j1 - j0).colwise().sum() / double(end - start)).transpose();
+  }
+  Eigen::RowVectorXd s = Eigen::RowVectorXd::Zero(frames.cols());
+  for (int i = start; i < end; ++i) s += frames.row(i).cast<double>();
+  return (s / double(end - start) - offset).transpose();
+}
+
+Eigen::VectorXd DemoSummary::footprint(int start, int end, bool global_pooling) const {
+  if (global_pooling) return mean(start, end);
   // Reference "mean": first, middle and last frame (the reference's inclusive end is end - 1).
-  int last = end - 1, mid = (start + last) / 2;
-  Eigen::VectorXd s = frames.row(start).cast<double>().transpose() + frames.row(mid).cast<double>().transpose() +
-                      frames.row(last).cast<double>().transpose();
-  return s / 3.0;
+  const int last = end - 1, mid = (start + last) / 2;
+  return (frame(start) + frame(mid) + frame(last)) / 3.0;
 }
 
 SegmentationTree build_segmentation_tree(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg) {
-  const int t = static_cast<int>(frames.rows());
-  if (!frames.allFinite()) {
-    for (int i = 0; i < t; ++i)
-      for (Eigen::Index j = 0; j < frames.cols(); ++j)
-        if (!std::isfinite(frames(i, j)))
-          throw Error(strings::format("frame %d, feature %lld is %s", i, (long long)j, std::isnan(frames(i, j)) ? "NaN" : "infinite"));
-  }
+  return build_segmentation_tree(DemoSummary(frames, cfg.window, cfg.center_demos), cfg);
+}
+
+SegmentationTree build_segmentation_tree(const DemoSummary& demo, const SegmentationConfig& cfg) {
   const bool global = cfg.footprint == "global_pooling";
   const bool cosine = cfg.distance == "cosine";
 
   SegmentationTree tree;
-  for (auto [s, e] : initial_windows(t, cfg.window)) {
+  for (int j = 0; j < demo.windows(); ++j) {
     SegmentNode n;
-    n.start = s;
-    n.end = e;
+    n.start = demo.bounds[size_t(j)];
+    n.end = demo.bounds[size_t(j) + 1];
     tree.nodes_.push_back(n);
   }
   tree.num_leaves_ = static_cast<int>(tree.nodes_.size());
 
-  // Active nodes in time order with their footprints. With global pooling the footprint of a merge
-  // is the length-weighted mean of the children's, so sums are carried instead of re-reading frames.
+  // Active nodes in time order with their footprints. With global pooling a merged footprint is
+  // the length-weighted mean of the children's, so no frame is read again.
   std::vector<int> active(static_cast<size_t>(tree.num_leaves_));
   std::vector<Eigen::VectorXd> fp(static_cast<size_t>(tree.num_leaves_));
   for (int i = 0; i < tree.num_leaves_; ++i) {
     active[i] = i;
-    fp[i] = footprint(frames, tree.nodes_[i].start, tree.nodes_[i].end, global);
+    fp[i] = global ? Eigen::VectorXd(demo.sums.row(i).transpose() / double(tree.nodes_[i].length()))
+                   : demo.footprint(tree.nodes_[i].start, tree.nodes_[i].end, false);
   }
   auto pair_distance = [&](size_t i) { return footprint_distance(fp[i], fp[i + 1], cosine); };
   std::vector<double> dist(active.size() > 1 ? active.size() - 1 : 0);
@@ -97,7 +126,7 @@ SegmentationTree build_segmentation_tree(const Eigen::Ref<const RowMatrixF>& fra
     m.distance = dist[best];
     m.score = best_score;
     Eigen::VectorXd merged = global ? Eigen::VectorXd((fp[best] * a.length() + fp[best + 1] * b.length()) / double(m.length()))
-                                    : footprint(frames, m.start, m.end, false);
+                                    : demo.footprint(m.start, m.end, false);
     tree.nodes_.push_back(m);
     active[best] = static_cast<int>(tree.nodes_.size()) - 1;
     fp[best] = std::move(merged);
@@ -172,7 +201,11 @@ std::vector<int> SegmentationTree::cut_distance(double max_distance) const {
 }
 
 std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg) {
-  SegmentationTree tree = build_segmentation_tree(frames, cfg);
+  return segment_demo(DemoSummary(frames, cfg.window, cfg.center_demos), cfg);
+}
+
+std::vector<std::pair<int, int>> segment_demo(const DemoSummary& demo, const SegmentationConfig& cfg) {
+  SegmentationTree tree = build_segmentation_tree(demo, cfg);
   std::vector<int> cut;
   if (cfg.cut == "depth") cut = tree.cut_depth(cfg.segment_scale);
   else if (cfg.cut == "count") cut = tree.cut_count(cfg.segments);
@@ -185,6 +218,7 @@ std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>
   // Segments shorter than min_length merge into the neighbour with the closer footprint.
   const bool global = cfg.footprint == "global_pooling";
   const bool cosine = cfg.distance == "cosine";
+  auto fp = [&](size_t i) { return demo.footprint(seg[i].first, seg[i].second, global); };
   while (cfg.min_length > 0 && seg.size() > 1) {
     size_t shortest = 0;
     for (size_t i = 1; i < seg.size(); ++i)
@@ -194,10 +228,9 @@ std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>
     if (shortest == 0) into = 1;
     else if (shortest + 1 == seg.size()) into = shortest - 1;
     else {
-      Eigen::VectorXd f = footprint(frames, seg[shortest].first, seg[shortest].second, global);
-      double dl = footprint_distance(f, footprint(frames, seg[shortest - 1].first, seg[shortest - 1].second, global), cosine);
-      double dr = footprint_distance(f, footprint(frames, seg[shortest + 1].first, seg[shortest + 1].second, global), cosine);
-      into = dl <= dr ? shortest - 1 : shortest + 1;
+      Eigen::VectorXd f = fp(shortest);
+      into = footprint_distance(f, fp(shortest - 1), cosine) <= footprint_distance(f, fp(shortest + 1), cosine)
+                 ? shortest - 1 : shortest + 1;
     }
     size_t lo = std::min(into, shortest);
     seg[lo] = {seg[lo].first, seg[lo + 1].second};

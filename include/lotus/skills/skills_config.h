@@ -29,6 +29,8 @@ struct SegmentationConfig : config::Section {
                                              // footprints at most this far apart (the dendrogram cut at this height)
   int min_length = 0;                        // after the cut, segments shorter than this many frames are merged into
                                              // their more similar neighbour (reference passes 0)
+  bool center_demos = false;                 // subtract each demo's mean frame feature before segmenting and
+                                             // clustering (removes what is static in a demo, e.g. the scene)
 
   template <class V>
   void visit(V& v) {
@@ -48,6 +50,8 @@ struct SegmentationConfig : config::Section {
     v("merge_distance", merge_distance, "cut=distance: largest footprint distance merged inside one segment", 0.0, 1000.0);
     v("min_length", min_length, "segments shorter than this (frames) merge into their more similar neighbour "
       "(0 = off, the reference)", 0, 100000);
+    v("center_demos", center_demos, "subtract each demonstration's mean frame feature before segmentation and "
+      "clustering (not in the paper or the reference; removes the static scene)");
   }
 };
 

@@ -13,6 +13,8 @@
 
 namespace lotus::skills {
 
+struct DemoSummary;
+
 // A node of the tree: frames [start, end).
 struct SegmentNode {
   int start = 0, end = 0;
@@ -43,7 +45,7 @@ class SegmentationTree {
   std::vector<int> cut_distance(double max_distance) const;
 
  private:
-  friend SegmentationTree build_segmentation_tree(const Eigen::Ref<const RowMatrixF>&, const SegmentationConfig&);
+  friend SegmentationTree build_segmentation_tree(const DemoSummary&, const SegmentationConfig&);
   std::vector<int> active_after(int merges) const;
   std::vector<SegmentNode> nodes_;
   int num_leaves_ = 0;
@@ -53,16 +55,38 @@ class SegmentationTree {
 // w..2w-1 frames). A lotus::Error when T < w.
 std::vector<std::pair<int, int>> initial_windows(int frames, int window);
 
+// One demo's frames summarised per initial window: the only full pass over the frame features that
+// segmentation and clustering make (every segment is a run of whole windows, so its mean comes from
+// these sums). `offset`, when set, is subtracted from every frame (segmentation.center_demos).
+struct DemoSummary {
+  Eigen::Ref<const RowMatrixF> frames;
+  std::vector<int> bounds;      // window boundaries 0, w, 2w, ..., T (windows + 1 entries)
+  RowMatrixD sums;              // windows x dim: the sums of each window's frames (minus offset)
+  Eigen::RowVectorXd offset;    // subtracted from each frame (zeros when not centring)
+
+  // Errors name the frame and feature of a NaN/Inf, or a demo shorter than one window.
+  DemoSummary(const Eigen::Ref<const RowMatrixF>& frames, int window, bool center);
+  int windows() const { return static_cast<int>(bounds.size()) - 1; }
+  // Frame t minus the offset.
+  Eigen::VectorXd frame(int t) const;
+  // Mean of frames [start, end) minus the offset (from the window sums when both ends are window
+  // boundaries, else from the frames).
+  Eigen::VectorXd mean(int start, int end) const;
+  // The segmentation footprint of [start, end): global_pooling = mean; mean3 = mean of the first,
+  // middle and last frame (the reference's "mean").
+  Eigen::VectorXd footprint(int start, int end, bool global_pooling) const;
+};
+
 // Agglomerates the frames (T x dim) of one demonstration. Errors when T < window or a value is not finite.
 SegmentationTree build_segmentation_tree(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg);
+SegmentationTree build_segmentation_tree(const DemoSummary& demo, const SegmentationConfig& cfg);
 
 // Tree + the configured cut + the min_length rule: [start, end) ranges covering [0, T) in order.
 std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg);
+std::vector<std::pair<int, int>> segment_demo(const DemoSummary& demo, const SegmentationConfig& cfg);
 
 // Distance between two footprints (cosine or l2), as the segmentation uses it.
 double footprint_distance(const Eigen::Ref<const Eigen::VectorXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b,
                           bool cosine);
-// The footprint of frames [start, end) (global_pooling or mean3).
-Eigen::VectorXd footprint(const Eigen::Ref<const RowMatrixF>& frames, int start, int end, bool global_pooling);
 
 }  // namespace lotus::skills
