@@ -124,9 +124,10 @@ void ObservationEncoderImpl::set_statistics(const StepBatch& f) {
   auto set = [](torch::Tensor& mean, torch::Tensor& std, const torch::Tensor& x) {
     if (!mean.defined() || !x.defined()) return;
     mean.copy_(x.mean(0));
-    // Constant dimensions (a fixed object) get std 1 so they stay finite.
-    auto sd = x.std(0, /*unbiased=*/false);
-    std.copy_(torch::where(sd < 1e-6, torch::ones_like(sd), sd));
+    // The std is floored at 0.01 (1 cm / 0.01 rad for states): dimensions that barely vary in the
+    // demos (a resting object) would otherwise turn a tiny deviation at rollout into hundreds of
+    // standard deviations.
+    std.copy_(x.std(0, /*unbiased=*/false).clamp_min(1e-2));
   };
   set(proprio_mean_, proprio_std_, f.proprio);
   set(objects_mean_, objects_std_, f.objects);

@@ -9,3 +9,7 @@ if(TARGET lotus_sim)
     LABELS integration
     TIMEOUT 300)
 endif()
+lotus_add_gtest(lotus_policy_command_tests
+  SOURCES policy_test_main.cc commands_test.cc
+  DEPS lotus_policy lotus_data lotus_core
+  LABELS integration)
