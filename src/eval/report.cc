@@ -168,8 +168,10 @@ Run load_run(const fs::path& dir, const ReportConfig& cfg) {
     r.algo = str_or(r.plan.json, "algo", r.algo);
   }
   if (r.config.ok()) {
-    if (const Json* s = find_path(r.config.json, {"lifelong", "suite"}); s && r.suite == "unknown") r.suite = str_or(r.config.json["lifelong"], "suite");
-    if (const Json* a = find_path(r.config.json, {"lifelong", "algo"}); a && r.algo == "unknown") r.algo = str_or(r.config.json["lifelong"], "algo");
+    const Json* suite = find_path(r.config.json, {"lifelong", "suite"});
+    const Json* algo = find_path(r.config.json, {"lifelong", "algo"});
+    if (suite && suite->is_string() && r.suite == "unknown") r.suite = suite->get<std::string>();
+    if (algo && algo->is_string() && r.algo == "unknown") r.algo = algo->get<std::string>();
     if (r.config.json.contains("seed")) r.seed = str_or(r.config.json, "seed");
     if (const Json* ras = find_path(r.config.json, {"eval", "record_all_stages"}); ras && ras->is_boolean())
       r.records_all_stages = ras->get<bool>();
@@ -215,7 +217,7 @@ std::string summary_section(Run& r) {
   std::string s = "<section id=\"summary\">\n<h2>Run summary</h2>\n";
   if (!r.plan.ok()) s += r.file_problem(r.plan, "task languages, datasets and the stage plan");
   if (!r.run_info.ok()) s += r.file_problem(r.run_info, "git revision, command line and start time");
-  s += "<table class=\"kv\">\n";
+  s += "<div class=\"charts\"><div><table class=\"kv\">\n";
   s += kv_row("suite", "<span id=\"run-suite\">" + escape(r.suite) + "</span>");
   s += kv_row("algorithm", "<span id=\"run-algo\">" + escape(r.algo) + "</span>");
   s += kv_row("seed", "<span id=\"run-seed\">" + escape(r.seed) + "</span>");
@@ -236,10 +238,10 @@ std::string summary_section(Run& r) {
     }
   }
   s += kv_row("run folder", "<code>" + escape(fs::absolute(r.dir).lexically_normal().string()) + "</code>");
-  s += "</table>\n";
+  s += "</table></div>\n";
 
-  // Wall time per phase (and per stage) from state.json.
-  s += "<h3>Wall time</h3>\n";
+  // Wall time per phase (and per stage) from state.json, beside the table above.
+  s += "<div><h3 style=\"margin-top:0\">Wall time</h3>\n";
   if (!r.state.ok()) {
     s += r.file_problem(r.state, "wall time per phase");
   } else {
@@ -294,6 +296,7 @@ std::string summary_section(Run& r) {
       s += "</table></details>\n";
     }
   }
+  s += "</div></div>\n";
 
   // Tasks and stages.
   s += "<h3>Tasks</h3>\n<table id=\"tasks\"><tr><th class=\"num\">#</th><th>task</th><th>language instruction</th>"

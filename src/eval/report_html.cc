@@ -189,8 +189,10 @@ details > summary { cursor: pointer; color: #2a5d9f; margin: 6px 0; }
 .card .value { font-size: 26px; font-weight: 600; font-variant-numeric: tabular-nums; }
 .card .hint { color: var(--muted); font-size: 11px; }
 .charts { display: flex; gap: 24px; flex-wrap: wrap; align-items: flex-start; }
-figure { margin: 6px 0; }
-figcaption { color: var(--muted); font-size: 12px; max-width: 760px; }
+figure { margin: 6px 0; max-width: 100%; overflow-x: auto; }
+figcaption { color: var(--muted); font-size: 12px; max-width: 560px; }
+table.kv td code { word-break: break-all; }
+table.kv { max-width: 720px; }
 .chip { display: inline-block; min-width: 22px; padding: 0 5px; border-radius: 4px; font-size: 11px; font-weight: 600;
         text-align: center; margin: 1px 2px; line-height: 18px; }
 .legend { margin: 4px 0 8px; }

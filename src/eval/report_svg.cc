@@ -30,7 +30,9 @@ std::string heatmap(const std::vector<std::string>& row_labels, const std::vecto
   const int top = 16 + static_cast<int>(longest * 6.2 * 0.71);
   const int cols = static_cast<int>(col_labels.size()), rows = static_cast<int>(row_labels.size());
   const int legend = 70;
-  const int width = left + cols * cw + legend, height = top + rows * ch + 28;
+  // Rotated column labels run up and to the right of their column.
+  const int label_right = left + cols * cw - cw / 2 + static_cast<int>(longest * 6.2 * 0.71) + 12;
+  const int width = std::max(left + cols * cw + legend, label_right), height = top + rows * ch + 28;
   std::string id = caption_id.empty() ? "heat" : caption_id;
   std::string s = open_svg(width, height, "heatmap");
   s += "<defs><linearGradient id=\"" + id + "-ramp\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">";

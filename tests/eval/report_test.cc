@@ -265,6 +265,19 @@ TEST_F(ReportTest, EpisodesNotRecordedBeforeTheLastStageAreNotMissing) {
   EXPECT_NE(s.find("data-episode=\"0\" data-stage=\"0\" data-success=\"true\""), std::string::npos);
 }
 
+TEST_F(ReportTest, WithoutPlanJsonTheConfigNamesTheRun) {
+  fs::remove(run_ / "plan.json");
+  std::vector<std::string> notes;
+  std::string page = render_report(run_, cfg_, &notes);
+  EXPECT_NE(page.find("<span id=\"run-suite\">tabletop-test</span>"), std::string::npos);
+  EXPECT_NE(page.find("<span id=\"run-algo\">lotus</span>"), std::string::npos);
+  EXPECT_EQ(page.find("id=\"skills-na\""), std::string::npos);  // lotus is hierarchical
+  ASSERT_FALSE(notes.empty());
+  EXPECT_NE(notes[0].find("plan.json is missing"), std::string::npos) << notes[0];
+  EXPECT_EQ(count(page, "plan.json gives no dataset for task"), 2u * 3);  // note in the section and in the list
+  EXPECT_EQ(count(page, "<image class=\"keyframe\""), 0u);
+}
+
 TEST_F(ReportTest, NotARunIsAnError) {
   auto expect_error = [&](const fs::path& dir, const std::string& text) {
     try {
