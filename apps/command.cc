@@ -28,7 +28,7 @@ std::shared_ptr<CommonOptions> add_common(CLI::App& sub, const std::string& defa
       ->group(g);
   sub.add_option("--config", c->configs, "JSON config file applied over the preset (repeatable)")
       ->group(g)->check(CLI::ExistingFile);
-  sub.add_option("--set", c->sets, "override one key: --set train.epochs=5 (repeatable)")->group(g);
+  sub.add_option("--set", c->sets, "override one key: --set eval.episodes=10 (repeatable)")->group(g);
   sub.add_option("--seed", c->seed, "seed of every random choice")->group(g);
   sub.add_option("--out", c->out, "output folder")->group(g);
   sub.add_option("--threads", c->threads, "LibTorch threads (default: all cores)")->group(g);

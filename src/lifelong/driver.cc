@@ -11,6 +11,7 @@
 #include "lotus/core/run_info.h"
 #include "lotus/core/strings.h"
 #include "lotus/eval/evaluation.h"
+#include "lotus/eval/report.h"
 #include "lotus/lifelong/algorithm.h"
 #include "lotus/lifelong/datasets.h"
 #include "lotus/lifelong/plan.h"
@@ -167,6 +168,11 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
   results["seconds_per_phase"] = outcome.seconds_per_phase;
   files::write_text_atomic(opt.out / "results.json", results.dump(2) + "\n");
   files::write_text_atomic(opt.out / "results.csv", eval::results_csv(matrix, outcome.metrics));
+  if (opt.report) {
+    eval::ReportResult rep = eval::write_report(opt.out, cfg.report);
+    for (const auto& n : rep.notes) LOTUS_LOG(warn) << "report: " << n;
+    LOTUS_LOG(info) << "report: " << rep.path.string();
+  }
   LOTUS_LOG(info) << "run finished in " << strings::human_duration(since(t_run)) << " (this sitting)";
   return outcome;
 }

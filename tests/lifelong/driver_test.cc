@@ -1,0 +1,176 @@
+// `lotus run` end to end with the tiny preset: every algorithm, resume after kills, refusals.
+// Datasets are generated once into the build folder and reused by every test (datagen reuses a
+// file made with the same settings; concurrent writers are safe because files are renamed into place).
+#include "lotus/lifelong/driver.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "lotus/core/files.h"
+#include "support/test_support.h"
+
+namespace lotus::lifelong {
+namespace {
+namespace fs = std::filesystem;
+
+config::Json read_json(const fs::path& p) { return config::Json::parse(files::read_text(p)); }
+
+std::vector<std::string> tiny_args(const std::string& algo, const fs::path& out) {
+  return {"run", "--preset", "tiny", "--suite", "tabletop-goal", "--algo", algo, "--out", out.string(),
+          "--set", "data.dir=" + std::string(LOTUS_TEST_DATA_DIR), "--quiet"};
+}
+
+void expect_complete_run(const fs::path& out, bool hierarchical) {
+  config::Json r = read_json(out / "results.json");
+  ASSERT_EQ(r["success_matrix"].size(), 2u);
+  EXPECT_TRUE(r["success_matrix"][0][2].is_null());
+  EXPECT_EQ(r["task_stage"], config::Json::parse("[0, 0, 1]"));
+  for (const char* k : {"fwt", "nbt", "auc"}) EXPECT_TRUE(r[k].is_number()) << k;
+  for (int c = 0; c < 2; ++c)
+    for (int j = 0; j <= c + 1; ++j) {
+      double v = r["success_matrix"][c][j].get<double>();
+      EXPECT_GE(v, 0.0);
+      EXPECT_LE(v, 1.0);
+    }
+  EXPECT_TRUE(fs::exists(out / "results.csv"));
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  EXPECT_TRUE(fs::exists(out / "config.json"));
+  EXPECT_TRUE(fs::exists(out / "run_info.json"));
+  config::Json plan = read_json(out / "plan.json");
+  EXPECT_EQ(plan["hierarchical"], hierarchical);
+  for (int c = 0; c < 2; ++c) {
+    fs::path s = out / ("stage_" + std::to_string(c));
+    EXPECT_EQ(fs::exists(s / "library.h5"), hierarchical) << s;
+    EXPECT_TRUE(fs::exists(s / "training.json")) << s;
+    EXPECT_TRUE(fs::exists(s / "replay.json")) << s;
+    EXPECT_TRUE(fs::exists(s / "eval" / "put_the_bowl_on_the_stove.json")) << s;
+  }
+  // The last stage records one episode per task for the report.
+  EXPECT_TRUE(fs::exists(out / "stage_1/eval/put_the_wine_bottle_on_top_of_the_cabinet_ep0.gif"));
+  config::Json state = read_json(out / "state.json");
+  EXPECT_TRUE(state["units"].contains("stage1/train"));
+  EXPECT_TRUE(state["units"].contains("stage1/eval/put_the_wine_bottle_on_top_of_the_cabinet"));
+}
+
+class TinyRun : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(TinyRun, EndToEnd) {
+  test::TempDir d;
+  const std::string algo = GetParam();
+  auto r = test::run_lotus(tiny_args(algo, d / "run"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("FWT"), std::string::npos) << r.out;
+  const bool hierarchical = algo != "sequential" && algo != "er";
+  expect_complete_run(d / "run", hierarchical);
+  config::Json replay = read_json(d / "run/stage_1/replay.json");
+  ASSERT_EQ(replay["entries"].size(), 3u);  // every task so far, replay_demos = 2 each
+  EXPECT_EQ(replay["entries"][0]["demos"].size(), 2u);
+  if (algo == "lotus-no-new-skills") {
+    config::Json disc = read_json(d / "run/stage_1/discovery.json");
+    EXPECT_TRUE(disc["new_skills"].empty());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Algorithms, TinyRun,
+                         ::testing::Values("sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (auto& ch : n) if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+// Everything a run computed that must not depend on where it was interrupted.
+config::Json fingerprint(const fs::path& out) {
+  config::Json f;
+  config::Json r = read_json(out / "results.json");
+  f["matrix"] = r["success_matrix"];
+  f["metrics"] = {r["fwt"], r["nbt"], r["auc"]};
+  for (int c = 0; c < 2; ++c) {
+    fs::path s = out / ("stage_" + std::to_string(c));
+    config::Json training = read_json(s / "training.json");
+    for (const auto& u : training["units"])
+      f["losses"][std::to_string(c) + "/" + u["unit"].get<std::string>()] = u["train_loss"];
+    for (const auto& e : fs::directory_iterator(s / "eval"))
+      if (e.path().extension() == ".json") {
+        config::Json ev = read_json(e.path());
+        f["eval"][std::to_string(c) + "/" + e.path().filename().string()] = ev["episodes"];
+      }
+  }
+  return f;
+}
+
+TEST(Resume, KilledRunsResumeToTheSameResults) {
+  test::TempDir d;
+  auto ref = test::run_lotus(tiny_args("lotus", d / "reference"));
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  // Kill the same run again and again at growing delays (SIGKILL: no clean-up runs), resuming
+  // each time, until one sitting finishes.
+  auto args = tiny_args("lotus", d / "killed");
+  std::string cmd;
+  for (const auto& a : args) cmd += " '" + a + "'";
+  int sittings = 0, kills = 0;
+  for (double delay = 2; sittings < 30; delay *= 1.5) {
+    ++sittings;
+    auto r = test::run_shell("timeout -s KILL " + std::to_string(delay) + " '" + std::string(LOTUS_BINARY) + "'" + cmd +
+                             (sittings > 1 ? " --resume" : ""));
+    if (r.exit_code == 0) break;
+    ASSERT_EQ(r.exit_code, 128 + 9) << "sitting " << sittings << " failed instead of being killed:\n" << r.err;
+    ++kills;
+  }
+  EXPECT_GE(kills, 2) << "the run finished before it could be interrupted twice";
+  ASSERT_TRUE(fs::exists(d / "killed/results.json"));
+  config::Json a = fingerprint(d / "killed"), b = fingerprint(d / "reference");
+  EXPECT_EQ(a["matrix"], b["matrix"]);
+  EXPECT_EQ(a["metrics"], b["metrics"]);
+  EXPECT_FALSE(b["losses"].empty());
+  for (auto it = b["losses"].begin(); it != b["losses"].end(); ++it) EXPECT_EQ(a["losses"][it.key()], *it) << it.key();
+  for (auto it = b["eval"].begin(); it != b["eval"].end(); ++it) EXPECT_EQ(a["eval"][it.key()], *it) << it.key();
+  // No temporaries are left behind by the kills.
+  for (const auto& e : fs::recursive_directory_iterator(d / "killed"))
+    EXPECT_EQ(e.path().string().find(".lotus-tmp-"), std::string::npos) << e.path();
+  // Resuming a finished run only re-reads it.
+  auto again = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(fingerprint(d / "killed"), fingerprint(d / "reference"));
+}
+
+TEST(Run, RefusesToOverwriteOrChangeSettings) {
+  test::TempDir d;
+  auto args = tiny_args("er", d / "run");
+  args.push_back("--set");
+  args.push_back("lifelong.num_tasks=2");
+  args.push_back("--set");
+  args.push_back("lifelong.base_tasks=1");
+  auto first = test::run_lotus(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  auto again = test::run_lotus(args);
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("already holds a run (state.json); pass --resume"), std::string::npos) << again.err;
+  args.push_back("--resume");
+  args.push_back("--set");
+  args.push_back("train.lr=0.5");
+  auto changed = test::run_lotus(args);
+  EXPECT_EQ(changed.exit_code, 1);
+  EXPECT_NE(changed.err.find("the run was started with other settings (train.lr)"), std::string::npos) << changed.err;
+}
+
+TEST(Run, BadSettingsAreClearErrors) {
+  test::TempDir d;
+  auto args = tiny_args("lotus", d / "run");
+  args.push_back("--set");
+  args.push_back("lifelong.base_tasks=5");
+  auto r = test::run_lotus(args);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("lifelong.base_tasks = 5 is more than the 3 tasks of the run"), std::string::npos) << r.err;
+  auto s = test::run_lotus({"run", "--preset", "tiny", "--suite", "tabletop-gaol", "--out", (d / "x").string()});
+  EXPECT_EQ(s.exit_code, 1);
+  EXPECT_NE(s.err.find("tabletop-goal"), std::string::npos) << s.err;
+  auto o = test::run_lotus({"run", "--preset", "tiny"});
+  EXPECT_EQ(o.exit_code, 1);
+  EXPECT_NE(o.err.find("needs --out"), std::string::npos) << o.err;
+}
+
+}  // namespace
+}  // namespace lotus::lifelong
