@@ -16,6 +16,6 @@ lotus_add_library(core
   SOURCES config.cc files.cc log.cc lotus_config.cc progress.cc rng.cc run_info.cc runtime.cc strings.cc
           "${_gen}/presets.cc" "${_gen}/git_revision.cc"
   DEPS nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE_DEPS torch ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS ${CMAKE_DL_LIBS})
 add_dependencies(lotus_core lotus_git_revision)
 target_compile_definitions(lotus_core PRIVATE LOTUS_VERSION="${PROJECT_VERSION}")

@@ -3,7 +3,6 @@
 #include <dlfcn.h>
 #include <malloc.h>
 
-#include <ATen/Parallel.h>
 #include <thread>
 
 #include "lotus/core/strings.h"
@@ -33,13 +32,18 @@ RuntimeInfo init(int threads, bool tune_malloc) {
   int hw = static_cast<int>(std::thread::hardware_concurrency());
   if (hw <= 0) hw = 1;
   int n = threads > 0 ? threads : hw;
-  at::set_num_threads(n);
+  // LibTorch is looked up in the process rather than linked, so programs and tests without it
+  // (datasets, simulator) do not pay its start-up cost. Same for OpenBLAS below.
+  using SetInt = void (*)(int);
+  using GetInt = int (*)();
+  auto set_torch = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "_ZN2at15set_num_threadsEi"));  // at::set_num_threads
+  auto get_torch = reinterpret_cast<GetInt>(dlsym(RTLD_DEFAULT, "_ZN2at15get_num_threadsEv"));  // at::get_num_threads
+  if (set_torch) set_torch(n);
   // OpenBLAS runs inside torch's OpenMP threads; its own pool would oversubscribe the cores.
-  using SetThreads = void (*)(int);
-  if (auto f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
+  if (auto f = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
 
   g_info.hardware_threads = hw;
-  g_info.threads = at::get_num_threads();
+  g_info.threads = get_torch ? get_torch() : 0;
   g_info.malloc_tuned = g_malloc_done;
   g_info.blas = blas_name();
   return g_info;

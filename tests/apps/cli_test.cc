@@ -81,6 +81,17 @@ TEST(Cli, ConfigOutWritesRunInfo) {
   EXPECT_NE(ss.str().find("\"seed\": 5"), std::string::npos);
 }
 
+TEST(Cli, VerbosePrintsRuntimeChoicesOnce) {
+  auto r = test::run_lotus({"config", "--verbose", "--threads", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("runtime: 1 of "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("hardware threads for LibTorch, malloc tuned"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("BLAS "), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("runtime:"), r.err.rfind("runtime:"));
+  auto q = test::run_lotus({"config"});
+  EXPECT_EQ(q.err.find("runtime:"), std::string::npos) << q.err;
+}
+
 TEST(Cli, UnknownSubcommandIsUsageError) {
   auto r = test::run_lotus({"frobnicate"});
   EXPECT_EQ(r.exit_code, 2);
