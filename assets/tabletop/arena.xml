@@ -1,6 +1,6 @@
 <!-- Floor, light and the fixed agentview camera (each scene adds its table, top at z = 0.8, with its regions). Goes inside <worldbody>. -->
 <mujocoinclude>
-  <light name="sun" directional="true" pos="0.3 0.2 3" dir="-0.2 -0.1 -1" diffuse="0.55 0.55 0.55"
+  <light name="sun" directional="true" pos="0.3 0.2 3" dir="-0.2 -0.1 -1" diffuse="0.4 0.4 0.4"
          specular="0.1 0.1 0.1" castshadow="true"/>
   <geom name="floor" type="plane" size="3 3 0.1" material="floor" class="visual"/>
   <!-- walls behind and beside the table: a plain background for the cameras (drawn only) -->

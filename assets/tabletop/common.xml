@@ -10,7 +10,8 @@
     <global offwidth="128" offheight="128" fovy="45"/>
     <quality shadowsize="1024" offsamples="0" numslices="16" numstacks="8" numquads="1"/>
     <map znear="0.002" zfar="30"/>
-    <headlight ambient="0.38 0.38 0.38" diffuse="0.5 0.5 0.5" specular="0.05 0.05 0.05"/>
+    <!-- ambient + headlight + sun stay below 1 so colours never saturate (close-up wrist views) -->
+    <headlight ambient="0.3 0.3 0.3" diffuse="0.3 0.3 0.3" specular="0.03 0.03 0.03"/>
   </visual>
   <default>
     <geom type="box" friction="1 0.005 0.0001" solref="0.01 1" condim="3"/>

@@ -236,7 +236,7 @@ StepResult Env::step(const Action& action_in, Observation* obs) {
     for (int i = 0; i < 6; ++i) d->ctrl[arm_actuators_[i]] = old_t[i] + f * (new_t[i] - old_t[i]);
     mj_step(m, d);
   }
-  world_.forward();
+  world_.update_positions();
   after_physics();
   ++steps_;
   r.success = success();

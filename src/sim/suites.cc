@@ -142,7 +142,7 @@ Suite make_object_suite() {
       {"butter", "chocolate_pudding", "alphabet_soup", "salad_dressing", "milk", "ketchup"},
       {"milk", "orange_juice", "cream_cheese", "bbq_sauce", "tomato_sauce", "butter"},
       {"chocolate_pudding", "butter", "salad_dressing", "tomato_sauce", "alphabet_soup", "orange_juice"},
-      {"orange_juice", "milk", "bbq_sauce", "ketchup", "cream_cheese", "chocolate_pudding"},
+      {"orange_juice", "milk", "bbq_sauce", "ketchup", "butter", "chocolate_pudding"},
   };
   for (size_t i = 0; i < sets.size(); ++i) {
     Task t;

@@ -91,10 +91,15 @@ void World::set_state(const double* s, int n) {
   get(d->mocap_quat, 4 * m->nmocap);
   get(d->ctrl, m->nu);
   get(d->qacc_warmstart, m->nv);
+  // mj_forward refines qacc_warmstart from the solver; put the saved one back so the next step
+  // starts exactly where the saved trajectory would have.
   forward();
+  std::memcpy(d->qacc_warmstart, p - m->nv, sizeof(double) * static_cast<size_t>(m->nv));
 }
 
 void World::forward() { mj_forward(model(), data()); }
+
+void World::update_positions() { mj_fwdPosition(model(), data()); }
 
 Vec3 World::body_pos(int b) const {
   const double* p = data()->xpos + 3 * b;

@@ -57,9 +57,12 @@ TEST(Env, ActionsAreClippedAndScaled) {
   StepResult r = env.step(a);
   EXPECT_FALSE(r.clipped);
   EXPECT_NEAR(env.target_position()[2] - before[2], 0.5 * kMaxTranslation, 1e-9);
-  // 20 steps at 0.5: the gripper follows the target (2.5 cm per step)
-  for (int i = 0; i < 19; ++i) env.step(a);
-  EXPECT_NEAR(env.observe().ee_pos[2] - (before[2] - 0.09), 20 * 0.5 * kMaxTranslation, 0.01);
+  // 10 steps at 0.5: the gripper follows the target (2.5 cm per step)
+  for (int i = 0; i < 9; ++i) env.step(a);
+  EXPECT_NEAR(env.observe().ee_pos[2] - (before[2] - 0.09), 10 * 0.5 * kMaxTranslation, 0.01);
+  // the workspace ends 45 cm above home: the target stops there
+  for (int i = 0; i < 20; ++i) env.step(a);
+  EXPECT_NEAR(env.target_position()[2] - before[2], 0.45, 1e-9);
   // out-of-range and non-finite entries are clipped
   Action wild{};
   wild[0] = 7.0;

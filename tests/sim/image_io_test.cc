@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "lotus/core/error.h"
 #include "support/test_support.h"
 
 namespace lotus::sim {

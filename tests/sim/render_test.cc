@@ -132,7 +132,10 @@ void check_cameras_see_objects(const Task& task) {
   restore(w, groups);
   Footprint f = footprint(above.eye, hidden.eye);
   EXPECT_GE(f.pixels, 40) << task.name << ": eye_in_hand does not see " << task.plan.front().object;
-  EXPECT_TRUE(same_hue(f.rgb, body_colour(w, target), 0.08)) << task.name;
+  auto want = body_colour(w, target);
+  EXPECT_TRUE(same_hue(f.rgb, want, 0.08)) << task.name << ": eye_in_hand sees (" << f.rgb[0] << ", " << f.rgb[1]
+                                           << ", " << f.rgb[2] << "), colour (" << want[0] << ", " << want[1] << ", "
+                                           << want[2] << ")";
 }
 
 TEST(Render, CamerasSeeTheGoalObjects) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <set>
 
 #include "lotus/core/rng.h"
@@ -48,90 +49,92 @@ bool finite(const Observation& o) {
          ok(o.object_states);
 }
 
-class TaskConformance : public testing::TestWithParam<TaskId> {
- protected:
-  const Task& task() const { return get_task(GetParam().suite, GetParam().task); }
-};
-
-TEST_P(TaskConformance, DefinitionIsComplete) {
-  const Task& t = task();
-  const Suite& s = get_suite(t.suite);
-  EXPECT_EQ(&s.tasks[static_cast<size_t>(t.index)], &t);
-  EXPECT_FALSE(t.language.empty());
-  EXPECT_GT(t.horizon, 0);
-  EXPECT_LE(t.horizon, 600);
-  EXPECT_FALSE(t.goal.empty());
-  EXPECT_FALSE(t.plan.empty());
-  EXPECT_EQ(t.placements.size(), t.objects.size());
-  EXPECT_EQ(s.task(std::to_string(t.index)).name, t.name);
-}
-
-TEST_P(TaskConformance, ObservationsFiniteShapedAndActionsClipped) {
-  Env env(task(), small_images());
-  ASSERT_TRUE(env.renders());
-  Observation o = env.reset(0);
-  const size_t pixels = 32 * 32 * 3;
-  int clipped = 0;
-  for (const auto& a : random_actions(11, 30)) {
-    ASSERT_TRUE(finite(o));
-    ASSERT_EQ(o.image_size, 32);
-    ASSERT_EQ(o.agentview.size(), pixels);
-    ASSERT_EQ(o.eye_in_hand.size(), pixels);
-    ASSERT_EQ(o.joint_states.size(), static_cast<size_t>(kJointStateDim));
-    ASSERT_EQ(o.object_states.size(), static_cast<size_t>(object_state_dim(env.suite())));
-    Vec3 t0 = env.target_position();
-    StepResult r = env.step(a, &o);
-    clipped += r.clipped;
-    for (int i = 0; i < 3; ++i) ASSERT_LE(std::abs(env.target_position()[i] - t0[i]), kMaxTranslation + 1e-9);
-    ASSERT_EQ(r.reward, r.success ? 1.0 : 0.0);
+// One process per property, looping over every task (the fixed initial states are computed once
+// per process and shared between the checks of a task); failures name the task.
+void for_each_task(const std::function<void(const Task&)>& check) {
+  for (const auto& id : all_tasks()) {
+    SCOPED_TRACE(id.suite + "/" + id.task);
+    check(get_task(id.suite, id.task));
   }
-  EXPECT_GT(clipped, 0);
-  EXPECT_EQ(env.steps(), 30);
 }
 
-TEST_P(TaskConformance, SameActionsSameTrajectoryAndImages) {
-  auto actions = random_actions(23, 20);
-  auto run = [&](std::vector<std::vector<double>>& states, std::vector<std::vector<uint8_t>>& images) {
-    Env env(task(), small_images());
-    Observation o = env.reset(1);
-    for (const auto& a : actions) {
-      env.step(a, &o);
-      states.push_back(env.state());
-      images.push_back(o.agentview);
-      images.push_back(o.eye_in_hand);
+TEST(TaskConformance, DefinitionsAreComplete) {
+  for_each_task([](const Task& t) {
+    const Suite& s = get_suite(t.suite);
+    EXPECT_EQ(&s.tasks[static_cast<size_t>(t.index)], &t);
+    EXPECT_FALSE(t.language.empty());
+    EXPECT_GT(t.horizon, 0);
+    EXPECT_LE(t.horizon, 600);
+    EXPECT_FALSE(t.goal.empty());
+    EXPECT_FALSE(t.plan.empty());
+    EXPECT_EQ(t.placements.size(), t.objects.size());
+    EXPECT_EQ(s.task(std::to_string(t.index)).name, t.name);
+  });
+}
+
+TEST(TaskConformance, ObservationsFiniteShapedAndActionsClipped) {
+  for_each_task([](const Task& task) {
+    Env env(task, small_images());
+    ASSERT_TRUE(env.renders());
+    Observation o = env.reset(0);
+    const size_t pixels = 32 * 32 * 3;
+    int clipped = 0;
+    for (const auto& a : random_actions(11, 30)) {
+      ASSERT_TRUE(finite(o));
+      ASSERT_EQ(o.image_size, 32);
+      ASSERT_EQ(o.agentview.size(), pixels);
+      ASSERT_EQ(o.eye_in_hand.size(), pixels);
+      ASSERT_EQ(o.joint_states.size(), static_cast<size_t>(kJointStateDim));
+      ASSERT_EQ(o.object_states.size(), static_cast<size_t>(object_state_dim(env.suite())));
+      Vec3 t0 = env.target_position();
+      StepResult r = env.step(a, &o);
+      clipped += r.clipped;
+      for (int i = 0; i < 3; ++i) ASSERT_LE(std::abs(env.target_position()[i] - t0[i]), kMaxTranslation + 1e-9);
+      ASSERT_EQ(r.reward, r.success ? 1.0 : 0.0);
     }
-  };
-  std::vector<std::vector<double>> s1, s2;
-  std::vector<std::vector<uint8_t>> i1, i2;
-  run(s1, i1);
-  run(s2, i2);
-  EXPECT_EQ(s1, s2);
-  EXPECT_EQ(i1, i2);
+    EXPECT_GT(clipped, 0);
+    EXPECT_EQ(env.steps(), 30);
+  });
 }
 
-TEST_P(TaskConformance, FixedInitialStatesDiffer) {
+TEST(TaskConformance, SameActionsSameTrajectoryAndImages) {
+  auto actions = random_actions(23, 20);
+  for_each_task([&](const Task& task) {
+    auto run = [&](std::vector<std::vector<double>>& states, std::vector<std::vector<uint8_t>>& images) {
+      Env env(task, small_images());
+      Observation o = env.reset(1);
+      for (const auto& a : actions) {
+        env.step(a, &o);
+        states.push_back(env.state());
+        images.push_back(o.agentview);
+        images.push_back(o.eye_in_hand);
+      }
+    };
+    std::vector<std::vector<double>> s1, s2;
+    std::vector<std::vector<uint8_t>> i1, i2;
+    run(s1, i1);
+    run(s2, i2);
+    EXPECT_EQ(s1, s2);
+    EXPECT_EQ(i1, i2);
+  });
+}
+
+TEST(TaskConformance, FixedInitialStatesDiffer) {
   SimConfig c;
   c.render = false;
-  Env env(task(), c);
-  ASSERT_EQ(env.num_init_states(), 50);
-  std::set<std::vector<double>> seen;
-  for (int i = 0; i < env.num_init_states(); ++i) {
-    Observation o = env.reset(i);
-    ASSERT_TRUE(finite(o));
-    ASSERT_FALSE(env.success()) << "initial state " << i << " already satisfies the goal";
-    seen.insert(o.object_states);
-  }
-  EXPECT_EQ(seen.size(), 50u);
+  for_each_task([&](const Task& task) {
+    Env env(task, c);
+    ASSERT_EQ(env.num_init_states(), 50);
+    std::set<std::vector<double>> seen;
+    for (int i = 0; i < env.num_init_states(); ++i) {
+      Observation o = env.reset(i);
+      ASSERT_TRUE(finite(o));
+      ASSERT_FALSE(env.success()) << "initial state " << i << " already satisfies the goal";
+      seen.insert(o.object_states);
+    }
+    EXPECT_EQ(seen.size(), 50u);
+  });
 }
-
-std::string name_of(const testing::TestParamInfo<TaskId>& info) {
-  std::string n = info.param.suite + "_" + info.param.task;
-  for (char& ch : n)
-    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-  return n;
-}
-
-INSTANTIATE_TEST_SUITE_P(AllTasks, TaskConformance, testing::ValuesIn(all_tasks()), name_of);
 
 TEST(Registry, SuitesTasksAndTypos) {
   EXPECT_EQ(suite_names(), (std::vector<std::string>{"tabletop-goal", "tabletop-object"}));

@@ -52,7 +52,10 @@ class World {
   // Sets the state and recomputes positions and contacts (mj_forward). Size must match.
   void set_state(const double* s, int n);
   void set_state(const std::vector<double>& s) { set_state(s.data(), static_cast<int>(s.size())); }
+  // Full mj_forward (changes qacc_warmstart), and positions + contacts only (mj_fwdPosition:
+  // leaves the solver's warm start alone, so stepping is unaffected by observing).
   void forward();
+  void update_positions();
 
   // Poses (valid after forward/step).
   Vec3 body_pos(int b) const;
