@@ -59,7 +59,9 @@ ClusteringResult cluster_with_sweep(const RowMatrixF& x, int k_min, int k_max, c
                                 "but k_min = %d", n, n - 1, k_min));
 
   const Metric metric = parse_metric(cfg.metric);
-  const Eigen::MatrixXd dist = pairwise_distances(x, metric);
+  // One Gram matrix gives both the silhouette distances and the affinity.
+  const Eigen::MatrixXf gram = x * x.transpose();
+  const Eigen::MatrixXd dist = distances_from_gram(gram, metric);
   ClusteringResult best;
   best.silhouette = -std::numeric_limits<double>::infinity();
 
@@ -67,7 +69,7 @@ ClusteringResult cluster_with_sweep(const RowMatrixF& x, int k_min, int k_max, c
   RowMatrixD km;
   if (cfg.method == "spectral") {
     double gamma = 0;
-    Eigen::MatrixXd a = affinity_matrix(x, parse_affinity(cfg.affinity), cfg.gamma, &gamma);
+    Eigen::MatrixXd a = affinity_from_gram(gram, parse_affinity(cfg.affinity), cfg.gamma, &gamma);
     embedding = std::make_unique<SpectralEmbedding>(a, k_max, parse_eigen_solver(cfg.eigen_solver));
     best.gamma = gamma;
     best.eigen_solver = embedding->solver_used();

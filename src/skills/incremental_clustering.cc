@@ -71,6 +71,34 @@ IncrementalResult assign_by_silhouette(const RowMatrixF& old_x, const std::vecto
     for (Eigen::Index q = j + 1; q < m; ++q) sums(q, label) += d_new(q, j);
   }
   r.num_skills = k_now;
+
+  // Optional support rule: new partitions that stayed small fold into their nearest old partition.
+  if (cfg.min_new_skill_segments > 0 && k_now > num_skills) {
+    std::vector<int> size(static_cast<size_t>(k_now), 0);
+    for (int l : r.labels) ++size[l];
+    std::vector<int> remap(static_cast<size_t>(k_now), -1);
+    int next = num_skills;
+    for (int k = num_skills; k < k_now; ++k)
+      if (size[k] >= cfg.min_new_skill_segments) remap[k] = next++;
+    Eigen::MatrixXd old_sums = Eigen::MatrixXd::Zero(m, num_skills);
+    for (size_t i = 0; i < old_labels.size(); ++i) old_sums.col(old_labels[i]) += d_old.col(static_cast<Eigen::Index>(i));
+    for (Eigen::Index j = 0; j < m; ++j) {
+      int& l = r.labels[j];
+      if (l < num_skills) continue;
+      if (remap[l] >= 0) {
+        l = remap[l];
+        continue;
+      }
+      int best = 0;
+      double best_mean = INFINITY;
+      for (int k = 0; k < num_skills; ++k) {
+        const int c = static_cast<int>(std::count(old_labels.begin(), old_labels.end(), k));
+        if (c > 0 && old_sums(j, k) / c < best_mean) { best_mean = old_sums(j, k) / c; best = k; }
+      }
+      l = best;
+    }
+    r.num_skills = next;
+  }
   return r;
 }
 

@@ -72,6 +72,25 @@ Eigen::MatrixXd cross_distances(const RowMatrixF& a, const RowMatrixF& b, Metric
   return distances_impl(a, b, metric, false);
 }
 
+Eigen::MatrixXd distances_from_gram(const Eigen::MatrixXf& g, Metric metric) {
+  const Eigen::Index n = g.rows();
+  Eigen::VectorXd sq = g.diagonal().cast<double>();
+  Eigen::MatrixXd d(n, n);
+  if (metric == Metric::cosine) {
+    Eigen::VectorXd norm = sq.cwiseSqrt();
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double den = norm(i) * norm(j);
+        d(i, j) = std::clamp(1.0 - (den > 0 ? double(g(i, j)) / den : 0.0), 0.0, 2.0);
+      }
+  } else {
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i) d(i, j) = std::sqrt(std::max(0.0, sq(i) + sq(j) - 2.0 * double(g(i, j))));
+  }
+  d.diagonal().setZero();
+  return d;
+}
+
 std::vector<double> silhouette_samples(const Eigen::MatrixXd& d, const std::vector<int>& labels) {
   const Eigen::Index n = static_cast<Eigen::Index>(labels.size());
   if (d.rows() != n || d.cols() != n)

@@ -367,6 +367,10 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
     } else {
       throw Error("clustering.lifelong_rule = \"" + cc.lifelong_rule + "\" is not silhouette or medoid_spread");
     }
+    for (size_t i = 0; i < mine.size(); ++i)
+      LOTUS_LOG(debug) << "lifelong " << tasks[ti].task << " demo " << tasks[ti].demos[mine[i].demo].demo << " ["
+                       << mine[i].start << ", " << mine[i].end << "): score " << strings::format("%.4f", r.scores[i])
+                       << " -> skill " << r.labels[i];
     const int before = library.num_skills();
     for (int s = before; s < r.num_skills; ++s) library.add_skill(stage, tasks[ti].task);
     for (size_t i = 0; i < mine.size(); ++i) mine[i].label = r.labels[i];

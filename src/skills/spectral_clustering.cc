@@ -26,8 +26,11 @@ EigenSolverKind parse_eigen_solver(const std::string& name) {
 }
 
 Eigen::MatrixXd affinity_matrix(const RowMatrixF& x, Affinity affinity, double gamma, double* used_gamma) {
-  const Eigen::Index n = x.rows();
-  Eigen::MatrixXf g = x * x.transpose();
+  return affinity_from_gram(x * x.transpose(), affinity, gamma, used_gamma);
+}
+
+Eigen::MatrixXd affinity_from_gram(const Eigen::MatrixXf& g, Affinity affinity, double gamma, double* used_gamma) {
+  const Eigen::Index n = g.rows();
   Eigen::MatrixXd a(n, n);
   if (affinity == Affinity::cosine) {
     Eigen::VectorXd norm = g.diagonal().cast<double>().cwiseSqrt();

@@ -34,9 +34,21 @@ DemoSummary::DemoSummary(const Eigen::Ref<const RowMatrixF>& f, int window, bool
   const auto w = initial_windows(t, window);
   for (const auto& p : w) bounds.push_back(p.first);
   bounds.push_back(t);
-  sums = RowMatrixD::Zero(static_cast<Eigen::Index>(w.size()), f.cols());
-  for (size_t j = 0; j < w.size(); ++j)
-    for (int i = w[j].first; i < w[j].second; ++i) sums.row(Eigen::Index(j)) += f.row(i).cast<double>();
+  // Float sums over a window (at most 2w - 1 frames) lose nothing that matters and let the one
+  // pass over the frames run at memory speed; they are kept in double from here on.
+  const Eigen::Index dim = f.cols();
+  sums.resize(static_cast<Eigen::Index>(w.size()), dim);
+  std::vector<float> acc(static_cast<size_t>(dim));
+  for (size_t j = 0; j < w.size(); ++j) {
+    std::fill(acc.begin(), acc.end(), 0.f);
+    float* a = acc.data();
+    for (int i = w[j].first; i < w[j].second; ++i) {
+      const float* row = f.data() + static_cast<Eigen::Index>(i) * f.outerStride();
+      for (Eigen::Index k = 0; k < dim; ++k) a[k] += row[k];
+    }
+    double* out = sums.data() + static_cast<Eigen::Index>(j) * dim;
+    for (Eigen::Index k = 0; k < dim; ++k) out[k] = a[k];
+  }
   if (!sums.allFinite()) {  // NaN and Inf propagate into the sums: find the first one
     for (int i = 0; i < t; ++i)
       for (Eigen::Index j = 0; j < f.cols(); ++j)
@@ -89,16 +101,27 @@ SegmentationTree build_segmentation_tree(const DemoSummary& demo, const Segmenta
   }
   tree.num_leaves_ = static_cast<int>(tree.nodes_.size());
 
-  // Active nodes in time order with their footprints. With global pooling a merged footprint is
-  // the length-weighted mean of the children's, so no frame is read again.
-  std::vector<int> active(static_cast<size_t>(tree.num_leaves_));
-  std::vector<Eigen::VectorXd> fp(static_cast<size_t>(tree.num_leaves_));
-  for (int i = 0; i < tree.num_leaves_; ++i) {
-    active[i] = i;
-    fp[i] = global ? Eigen::VectorXd(demo.sums.row(i).transpose() / double(tree.nodes_[i].length()))
-                   : demo.footprint(tree.nodes_[i].start, tree.nodes_[i].end, false);
+  // Active nodes in time order, each with a row of `fp`. With global pooling and the cosine
+  // distance the window sums serve as footprints (the cosine ignores scale), so a merge is one row
+  // addition; otherwise footprints are means (l2) or re-read frames (mean3).
+  const int leaves = tree.num_leaves_;
+  const bool sums_only = global && cosine;
+  RowMatrixD fp(leaves, demo.sums.cols());
+  for (int i = 0; i < leaves; ++i)
+    fp.row(i) = global ? Eigen::RowVectorXd(demo.sums.row(i) / (sums_only ? 1.0 : double(tree.nodes_[i].length())))
+                       : Eigen::RowVectorXd(demo.footprint(tree.nodes_[i].start, tree.nodes_[i].end, false).transpose());
+  std::vector<int> active(static_cast<size_t>(leaves)), row(static_cast<size_t>(leaves));
+  std::vector<double> sq(static_cast<size_t>(leaves));
+  for (int i = 0; i < leaves; ++i) {
+    active[i] = row[i] = i;
+    sq[i] = fp.row(i).squaredNorm();
   }
-  auto pair_distance = [&](size_t i) { return footprint_distance(fp[i], fp[i + 1], cosine); };
+  auto pair_distance = [&](size_t i) {
+    const int a = row[i], b = row[i + 1];
+    if (!cosine) return (fp.row(a) - fp.row(b)).norm();
+    const double den = std::sqrt(sq[a] * sq[b]);
+    return den > 0 ? std::clamp(1.0 - fp.row(a).dot(fp.row(b)) / den, 0.0, 2.0) : 1.0;
+  };
   std::vector<double> dist(active.size() > 1 ? active.size() - 1 : 0);
   for (size_t i = 0; i + 1 < active.size(); ++i) dist[i] = pair_distance(i);
 
@@ -125,13 +148,15 @@ SegmentationTree build_segmentation_tree(const DemoSummary& demo, const Segmenta
     m.level = std::max(a.level, b.level) + 1;
     m.distance = dist[best];
     m.score = best_score;
-    Eigen::VectorXd merged = global ? Eigen::VectorXd((fp[best] * a.length() + fp[best + 1] * b.length()) / double(m.length()))
-                                    : demo.footprint(m.start, m.end, false);
+    const int ra = row[best], rb = row[best + 1];
+    if (sums_only) fp.row(ra) += fp.row(rb);
+    else if (global) fp.row(ra) = (fp.row(ra) * a.length() + fp.row(rb) * b.length()) / double(m.length());
+    else fp.row(ra) = demo.footprint(m.start, m.end, false).transpose();
+    sq[ra] = fp.row(ra).squaredNorm();
     tree.nodes_.push_back(m);
     active[best] = static_cast<int>(tree.nodes_.size()) - 1;
-    fp[best] = std::move(merged);
     active.erase(active.begin() + static_cast<long>(best) + 1);
-    fp.erase(fp.begin() + static_cast<long>(best) + 1);
+    row.erase(row.begin() + static_cast<long>(best) + 1);
     dist.erase(dist.begin() + static_cast<long>(best));
     if (best > 0) dist[best - 1] = pair_distance(best - 1);
     if (best + 1 < active.size()) dist[best] = pair_distance(best);

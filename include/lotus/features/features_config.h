@@ -19,7 +19,7 @@ struct FeaturesConfig : config::Section {
   bool flip_upright = true;           // torchscript: flip the stored (OpenGL, upside-down) frames before the model
   int raw_size = 16;                  // raw_pixels: each camera area-averaged to raw_size^2 RGB
   std::vector<std::string> proprio = {"gripper_states", "ee_pos"};  // builtin: low-dim keys it appends
-  double proprio_weight = 0.0;        // builtin: weight of the proprioception block; 0 = images only
+  double proprio_weight = 1.0;        // builtin: weight of the proprioception block; 0 = images only
   bool cache = true;                  // keep per-frame features in an HDF5 file beside the dataset
   std::string cache_dir = "";         // where cache files go instead (empty: beside the dataset)
 

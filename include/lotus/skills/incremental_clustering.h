@@ -22,6 +22,8 @@ struct IncrementalResult {
 // (x's silhouette if it joined P_k). The best partition is the one with the highest s_k; x joins it
 // when s_k >= cfg.silhouette_threshold (or always, when !cfg.allow_new_skills), else x starts a new
 // partition. Later items see the items assigned before them. With a single partition, x joins it.
+// With cfg.min_new_skill_segments > 0, partitions created here that end with fewer members are
+// dissolved and their items join their nearest old partition (by mean distance).
 IncrementalResult assign_by_silhouette(const RowMatrixF& old_x, const std::vector<int>& old_labels, int num_skills,
                                        const RowMatrixF& new_x, const ClusteringConfig& cfg);
 

@@ -26,6 +26,9 @@ Eigen::MatrixXd pairwise_distances(const RowMatrixF& x, Metric metric);
 // Distances between the rows of a (n x d) and of b (m x d): n x m.
 Eigen::MatrixXd cross_distances(const RowMatrixF& a, const RowMatrixF& b, Metric metric);
 
+// The same distances from a Gram matrix g = x x^T (what the clustering already computed).
+Eigen::MatrixXd distances_from_gram(const Eigen::MatrixXf& gram, Metric metric);
+
 // s(i) for every item, from a symmetric distance matrix and labels (any non-negative ints).
 std::vector<double> silhouette_samples(const Eigen::MatrixXd& distances, const std::vector<int>& labels);
 // The mean of silhouette_samples. Needs 2 <= number of clusters <= n - 1 (as the definition does);

@@ -78,6 +78,8 @@ struct ClusteringConfig : config::Section {
   std::string lifelong_rule = "silhouette";        // silhouette (paper) | medoid_spread (reference code)
   double silhouette_threshold = 0.1;               // join the best partition when its silhouette is >= this
   bool allow_new_skills = true;                    // false: every new segment joins an existing skill (ablation)
+  int min_new_skill_segments = 0;                  // silhouette rule: a skill created in a stage that ends with fewer
+                                                   // segments is folded back into the nearest old skills; 0 = off (paper)
   int medoid_min_members = 5;                      // medoid_spread: a (skill, task) centre needs this many members
   int fold_below = 15;                             // medoid_spread: new skills with fewer segments are folded into old
   int fold_target_min_members = 10;                // medoid_spread: members a folding target group needs
@@ -109,6 +111,8 @@ struct ClusteringConfig : config::Section {
     v("silhouette_threshold", silhouette_threshold, "lifelong: a segment joins the partition with the highest "
       "silhouette when it is >= this, else it starts a new skill", -1.0, 1.0);
     v("allow_new_skills", allow_new_skills, "lifelong: create new skills (false = always join the best existing)");
+    v("min_new_skill_segments", min_new_skill_segments, "silhouette rule: new skills with fewer segments at the end "
+      "of the stage are folded into the nearest old skill (0 = keep all, the paper)", 0, 100000);
     v("medoid_min_members", medoid_min_members, "medoid_spread: members a (skill, task) centre needs", 1, 100000);
     v("fold_below", fold_below, "medoid_spread: new skills with fewer segments are folded into old ones", 0, 100000);
     v("fold_target_min_members", fold_target_min_members, "medoid_spread: members a folding target needs", 0, 100000);

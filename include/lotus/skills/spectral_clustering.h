@@ -22,6 +22,9 @@ EigenSolverKind parse_eigen_solver(const std::string& name);  // auto | dense | 
 // rbf: exp(-gamma |x_i - x_j|^2), with gamma <= 0 meaning 1 / median of the squared distances
 // (i < j); cosine: max(0, cos(x_i, x_j)). The diagonal is 1. `used_gamma` receives the gamma.
 Eigen::MatrixXd affinity_matrix(const RowMatrixF& x, Affinity affinity, double gamma, double* used_gamma = nullptr);
+// The same from a Gram matrix g = x x^T.
+Eigen::MatrixXd affinity_from_gram(const Eigen::MatrixXf& gram, Affinity affinity, double gamma,
+                                   double* used_gamma = nullptr);
 
 // The top eigenvectors of the normalised affinity.
 class SpectralEmbedding {
