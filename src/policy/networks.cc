@@ -116,6 +116,10 @@ StepBatch ObservationEncoderImpl::normalize(const StepBatch& x) const {
   } else {
     require(x.agentview, "agentview images", m);
   }
+  if (input_noise_ > 0 && is_training()) {
+    for (auto* t : {&out.proprio, &out.objects, &out.features})
+      if (t->defined()) *t = *t + input_noise_ * torch::randn_like(*t);
+  }
   return out;
 }
 

@@ -223,6 +223,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     }
     SkillPolicy net(spec);
     net->to(dev);
+    net->obs->set_input_noise(cfg.train.lowdim_noise);
     if (have_prev) {
       load_weights(*net, prev / "model.pt", dev);
     } else {
@@ -315,6 +316,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   }
   MetaController net(spec, num_skills);
   net->to(dev);
+  net->obs->set_input_noise(cfg.train.lowdim_noise);
   if (have_prev) {
     load_weights(*net, prev / "model.pt", dev);
   } else {
@@ -379,6 +381,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
   }
   FlatPolicy net(spec);
   net->to(dev);
+  net->obs->set_input_noise(cfg.train.lowdim_noise);
   if (have_prev) {
     load_weights(*net, prev / "model.pt", dev);
   } else {

@@ -18,6 +18,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+#ifndef LOWDIM_NOISE
+#define LOWDIM_NOISE 0.1
+#endif
+
 constexpr const char* kSuite = "tabletop-goal";
 // The drawer task was the first choice; its scripted expert does not succeed yet (0 of 6 sampled
 // starts when this test was written), so the stove task, solved by the expert every time, is used.
@@ -49,6 +53,7 @@ LotusConfig closed_loop_config() {
   cfg.train.meta_epochs = 40;
   cfg.train.flat_epochs = 40;
   cfg.train.val_fraction = 0.0;
+  cfg.train.lowdim_noise = LOWDIM_NOISE;
   return cfg;
 }
 
@@ -140,8 +145,8 @@ TEST(ClosedLoop, FlatPolicyTurnsOnTheStoveFromHeldOutStates) {
 }
 
 // Known failure, kept out of the default run: with skills from the expert's primitive runs the
-// meta-controller reaches 99.7% skill-id accuracy, yet the composed policy solved 0 of 20 held-out
-// starts (the flat policy above: 13 of 20). Run with --gtest_also_run_disabled_tests.
+// meta-controller reaches 99.6% skill-id accuracy, yet the composed policy solved 1 of 20 held-out
+// starts (the flat policy above: 19 of 20). Run with --gtest_also_run_disabled_tests.
 TEST(ClosedLoop, DISABLED_HierarchicalPolicyTurnsOnTheStoveFromHeldOutStates) {
   auto& d = demos();
   ASSERT_EQ(d.store.demos.size(), 20u);

@@ -65,6 +65,9 @@ class ObservationEncoderImpl : public torch::nn::Module {
   StepBatch normalize(const StepBatch& steps) const;
   // Sets the statistics (mean, std) of proprio / objects / features from training frames.
   void set_statistics(const StepBatch& frames);
+  // Gaussian noise (in standard deviations) added to the standardised low-dim inputs in training
+  // mode: widens the states a policy has seen around the demonstrations (train.lowdim_noise).
+  void set_input_noise(double stddev) { input_noise_ = stddev; }
   ObservationEncoderOptions options;
 
  private:
@@ -73,6 +76,7 @@ class ObservationEncoderImpl : public torch::nn::Module {
   torch::nn::Linear lowdim_in_{nullptr}, lowdim_out_{nullptr};
   nn::Film lowdim_film_{nullptr};
   torch::Tensor proprio_mean_, proprio_std_, objects_mean_, objects_std_, features_mean_, features_std_;
+  double input_noise_ = 0;
 };
 TORCH_MODULE(ObservationEncoder);
 

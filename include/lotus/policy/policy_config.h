@@ -153,6 +153,7 @@ struct TrainConfig : config::Section {
   int shift = 4;
   double jitter = 0.3;
   double jitter_prob = 0.9;
+  double lowdim_noise = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -174,6 +175,9 @@ struct TrainConfig : config::Section {
     v("shift", shift, "random-shift padding in pixels (replicate pad, then crop)", 0, 64);
     v("jitter", jitter, "colour-jitter strength of brightness/contrast/saturation/hue", 0.0, 1.0);
     v("jitter_prob", jitter_prob, "probability that a sample is colour-jittered", 0.0, 1.0);
+    v("lowdim_noise", lowdim_noise,
+      "Gaussian noise (in standard deviations of each input) added to proprio / object states / features in training",
+      0.0, 10.0);
   }
 };
 
