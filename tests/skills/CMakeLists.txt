@@ -3,3 +3,7 @@ lotus_add_gtest(lotus_skills_tests
           skill_discovery_test.cc skill_library_test.cc spectral_clustering_test.cc temporal_segmentation_test.cc
   DEPS lotus_skills GTest::gtest_main
   LABELS unit)
+lotus_add_gtest(lotus_skills_cli_tests
+  SOURCES cmd_discover_test.cc
+  DEPS lotus_skills GTest::gtest_main
+  LABELS integration)
