@@ -2,8 +2,8 @@
      Rendering quality (offscreen size, shadow map, MSAA) is overwritten at load time from sim.* config. -->
 <mujocoinclude>
   <compiler angle="radian" coordinate="local" inertiafromgeom="auto"/>
-  <!-- timestep is replaced by 0.05 s / sim.substeps when the model is loaded -->
-  <option timestep="0.0025" gravity="0 0 -9.81" cone="elliptic" impratio="10" solver="Newton"
+  <!-- timestep is replaced by 0.05 s / sim.substeps (default 16) when the model is loaded -->
+  <option timestep="0.003125" gravity="0 0 -9.81" cone="elliptic" impratio="10" solver="Newton"
           iterations="30" tolerance="1e-8"/>
   <size njmax="3000" nconmax="600"/>
   <visual>

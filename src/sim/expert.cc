@@ -111,6 +111,14 @@ struct Expert::Impl {
   }
 
   // The table collides as a plane (geom "table_top").
+  // Where the controller's target puts the ee point (the actual ee lags it under load).
+  Vec3 target_ee() const {
+    Vec3 t = env.target_position(), r = env.target_rotation(), off = env.ee_offset();
+    Mat3 R = euler_zyx_to_mat(r[0], r[1], r[2]);
+    return {t[0] + R[0] * off[0] + R[1] * off[1] + R[2] * off[2], t[1] + R[3] * off[0] + R[4] * off[1] + R[5] * off[2],
+            t[2] + R[6] * off[0] + R[7] * off[1] + R[8] * off[2]};
+  }
+
   double table_top() const { return w.data()->geom_xpos[3 * w.geom("table_top") + 2]; }
 
   bool ignored(int b, const std::vector<int>& ignore) const {
@@ -203,8 +211,9 @@ struct Expert::Impl {
     s.type = Stage::Type::gripper;
     s.grip = grip;
     s.hold_steps = steps;
+    // hold the target where it is (moving it back to a lagging gripper would drag what is held)
     s.init = [this](Stage& st) {
-      st.goal = ee();
+      st.goal = target_ee();
       st.yaw = env.target_rotation()[0];
     };
     return s;
@@ -317,7 +326,7 @@ struct Expert::Impl {
     // retreat: straight up
     double up = rng.uniform(0.06, 0.1);
     out.push_back(move(Primitive::retreat, "retreat", [this, up, g](Stage& st) {
-      Vec3 e = ee();
+      Vec3 e = target_ee();
       st.goal = {e[0], e[1], e[2] + up};
       st.yaw = g->yaw;
     }, kGripOpen, style.speed, 0.015, 30));
@@ -409,8 +418,27 @@ struct Expert::Impl {
     }, kGripClosed, pull_speed, 0.008, 80)));
     out.push_back(gripper(Primitive::retreat, "release handle", kGripOpen, style.open_steps));
     double up = rng.uniform(0.06, 0.09);
+    // back off along the pull direction first: the fingers hang in front of the drawer face
+    double back = rng.uniform(0.03, 0.045);
+    out.push_back(fine(move(Primitive::retreat, "back off", [this, drawer, joint, back](Stage& st) {
+      Vec3 ax = pull_axis(drawer, joint), e = target_ee();
+      st.goal = {e[0] + ax[0] * back, e[1] + ax[1] * back, e[2] + ax[2] * back + 0.01};
+      st.yaw = 0;
+    }, kGripOpen, style.fine_speed, 0.01, 30)));
+    // A handle that slipped leaves the drawer part open: retreat, then pull again (twice at most).
+    out.push_back(call("check drawer " + t.object, [this, joint, pull, up] {
+      if (w.joint_qpos(joint) > pull - 0.02 || retries_left <= 0) return;
+      --retries_left;
+      stages.clear();
+      stages.push_back(move(Primitive::retreat, "retry: up", [this, up](Stage& st) {
+        Vec3 e = ee();
+        st.goal = {e[0], e[1], e[2] + up};
+        st.yaw = 0;
+      }, kGripOpen, style.speed, 0.015, 30));
+      --next_subtask;
+    }));
     out.push_back(move(Primitive::retreat, "retreat", [this, up, yaw](Stage& st) {
-      Vec3 e = ee();
+      Vec3 e = target_ee();
       st.goal = {e[0], e[1], e[2] + up};
       st.yaw = yaw;
     }, kGripOpen, style.speed, 0.015, 30));
@@ -458,7 +486,7 @@ struct Expert::Impl {
     out.push_back(std::move(p));
     double up = rng.uniform(0.06, 0.1);
     out.push_back(move(Primitive::retreat, "retreat", [this, up, yaw](Stage& st) {
-      Vec3 e = ee();
+      Vec3 e = target_ee();
       st.goal = {e[0], e[1], e[2] + up};
       st.yaw = yaw;
     }, kGripOpen, style.speed, 0.015, 30));
@@ -497,7 +525,7 @@ struct Expert::Impl {
     out.push_back(gripper(Primitive::retreat, "release knob", kGripOpen, style.open_steps));
     double up = rng.uniform(0.06, 0.1);
     out.push_back(move(Primitive::retreat, "retreat", [this, up, yaw, amount](Stage& st) {
-      Vec3 e = ee();
+      Vec3 e = target_ee();
       st.goal = {e[0], e[1], e[2] + up};
       st.yaw = *yaw + amount;
     }, kGripOpen, style.speed, 0.015, 30));

@@ -18,7 +18,7 @@ struct SimConfig : config::Section {
   int llvmpipe_threads = 1;          // Mesa llvmpipe rasteriser threads per context; 0 = Mesa default
 
   // Physics and control.
-  int substeps = 20;                 // physics steps per 50 ms control step (timestep = 0.05 / substeps)
+  int substeps = 16;                 // physics steps per 50 ms control step (timestep 3.125 ms; LIBERO: 25 x 2 ms)
   double horizon_scale = 1.0;        // multiplies every task's horizon
 
   // Fixed initial states (the benchmark's init files).
