@@ -1,7 +1,7 @@
 // Skill-discovery benchmark: the time to discover skills from given per-frame features, as the
-// issue defines it: 50 demonstrations x 300 frames x 1536-d features (DINOv2's width) -> temporal
-// segmentation of every demo, base clustering with the silhouette sweep K = 2..10, and one lifelong
-// stage of 10 more demonstrations (serial silhouette assignment). Single-threaded. Prints the median
+// issue defines it: 50 demonstrations x 300 frames x 1536-d features (DINOv2's width): temporal
+// segmentation of every demo, base clustering of 40 of them with the silhouette sweep K = 2..10, and
+// one lifelong stage with the other 10 (serial silhouette assignment). Single-threaded. Prints the median
 // with the interquartile range and min/max over repetitions, and runs the same pipeline written in
 // numpy + scikit-learn (bench/peers/discovery_peer.py with Debian's /usr/bin/python3, one BLAS
 // thread) on the same features in the same command.
@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kBaseDemos = 50, kNewDemos = 10, kFrames = 300, kDim = 1536, kPrimitives = 8;
+constexpr int kBaseDemos = 40, kNewDemos = 10, kFrames = 300, kDim = 1536, kPrimitives = 8;
 
 // Demos made of 5 primitives each (random order, durations around 60 frames) with non-negative
 // prototype features plus noise: roughly the statistics of pooled ViT features.
