@@ -221,6 +221,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
       spec = read_net_json(prev);
       check_compatible(spec, data, prev);
     }
+    torch::manual_seed(derive_seed(options.seed, "init/" + name));  // initial weights follow the seed
     SkillPolicy net(spec);
     net->to(dev);
     net->obs->set_input_noise(cfg.train.lowdim_noise);
@@ -314,6 +315,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
     check_compatible(spec, data, prev);
     if (spec.language_id != lang->id()) throw Error(prev.string() + ": trained with language embedding " + spec.language_id);
   }
+  torch::manual_seed(derive_seed(options.seed, "init/meta"));
   MetaController net(spec, num_skills);
   net->to(dev);
   net->obs->set_input_noise(cfg.train.lowdim_noise);
@@ -379,6 +381,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
     check_compatible(spec, data, prev);
     if (spec.language_id != lang->id()) throw Error(prev.string() + ": trained with language embedding " + spec.language_id);
   }
+  torch::manual_seed(derive_seed(options.seed, "init/flat"));
   FlatPolicy net(spec);
   net->to(dev);
   net->obs->set_input_noise(cfg.train.lowdim_noise);
