@@ -145,8 +145,8 @@ TEST(ClosedLoop, FlatPolicyTurnsOnTheStoveFromHeldOutStates) {
 }
 
 // Known failure, kept out of the default run: with skills from the expert's primitive runs the
-// meta-controller reaches 99.6% skill-id accuracy, yet the composed policy solved 1 of 20 held-out
-// starts (the flat policy above: 19 of 20). Run with --gtest_also_run_disabled_tests.
+// meta-controller reaches 99.5% skill-id accuracy, yet the composed policy solves 0-1 of 20 held-out
+// starts (the flat policy above: 20 of 20). Run with --gtest_also_run_disabled_tests.
 TEST(ClosedLoop, DISABLED_HierarchicalPolicyTurnsOnTheStoveFromHeldOutStates) {
   auto& d = demos();
   ASSERT_EQ(d.store.demos.size(), 20u);
