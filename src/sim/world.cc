@@ -91,10 +91,18 @@ void World::set_state(const double* s, int n) {
   get(d->mocap_quat, 4 * m->nmocap);
   get(d->ctrl, m->nu);
   get(d->qacc_warmstart, m->nv);
-  // mj_forward refines qacc_warmstart from the solver; put the saved one back so the next step
-  // starts exactly where the saved trajectory would have.
+  // mj_forward renormalises quaternions in qpos and refines qacc_warmstart (last-bit changes):
+  // write the saved values back so the next step starts exactly where the saved trajectory did.
   forward();
-  std::memcpy(d->qacc_warmstart, p - m->nv, sizeof(double) * static_cast<size_t>(m->nv));
+  p = s;
+  d->time = *p++;
+  get(d->qpos, m->nq);
+  get(d->qvel, m->nv);
+  get(d->act, m->na);
+  get(d->mocap_pos, 3 * m->nmocap);
+  get(d->mocap_quat, 4 * m->nmocap);
+  get(d->ctrl, m->nu);
+  get(d->qacc_warmstart, m->nv);
 }
 
 void World::forward() { mj_forward(model(), data()); }
