@@ -208,6 +208,9 @@ Renderer::Renderer(const mjModel* m, const RenderSettings& settings)
   mjv_defaultOption(&option_);
   mjv_makeScene(m, &scene_, 1000);
   try {
+    // MuJoCo's GL loader fills process-wide function pointers: one context set-up at a time.
+    static std::mutex make_mu;
+    std::lock_guard<std::mutex> lock(make_mu);
     mjr_makeContext(m, &context_, mjFONTSCALE_50);
   } catch (...) {
     mjv_freeScene(&scene_);

@@ -34,7 +34,7 @@ struct SimConfig : config::Section {
   template <class V>
   void visit(V& v) {
     v("image_size", image_size, "camera image height and width in pixels", 16, 512);
-    v("render", render, "render camera images (false: physics only, images left empty)");
+    v("render", render, "render camera images (false: physics only, images left empty; datasets always have images)");
     v("renderer", renderer, "offscreen GL backend (auto: OSMesa, falling back to EGL)",
       config::Choices{"auto", "osmesa", "egl"});
     v("shadow_size", shadow_size, "shadow map size in pixels; 0 = no shadows", 0, 8192);
