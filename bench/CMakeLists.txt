@@ -18,3 +18,8 @@ add_executable(discovery_bench discovery_bench.cc)
 target_compile_definitions(discovery_bench PRIVATE LOTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(discovery_bench PRIVATE lotus_skills lotus_core)
 add_dependencies(lotus_bench discovery_bench)
+
+# Lifelong room: a whole lotus run split into phases; evaluation env steps/s vs the simulator alone.
+add_executable(lifelong_bench lifelong_bench.cc)
+target_link_libraries(lifelong_bench PRIVATE lotus_lifelong lotus_eval lotus_sim lotus_core)
+add_dependencies(lotus_bench lifelong_bench)
