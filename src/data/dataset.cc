@@ -67,7 +67,7 @@ struct DatasetWriter::Impl {
 
 DatasetWriter::DatasetWriter(const fs::path& path, DatasetInfo info, WriterOptions options)
     : impl_(std::make_unique<Impl>(path, std::move(info), options)) {
-  h5::quiet();
+  h5::Guard guard;
   try {
     impl_->h5.emplace(impl_->file.temp_path().string(), H5F_ACC_TRUNC);
     impl_->data = impl_->h5->createGroup("data");
@@ -77,20 +77,21 @@ DatasetWriter::DatasetWriter(const fs::path& path, DatasetInfo info, WriterOptio
 }
 
 DatasetWriter::~DatasetWriter() {
+  h5::Guard guard;
   if (impl_ && !impl_->closed) {
     try {
       impl_->data.close();
       if (impl_->h5) impl_->h5->close();
     } catch (...) {
     }
-    // AtomicFile's destructor removes the temporary.
   }
+  impl_.reset();  // closes the file under the lock; AtomicFile removes an uncommitted temporary
 }
 
 int64_t DatasetWriter::demos_written() const { return impl_->demos; }
 
 void DatasetWriter::add_demo(const Demo& d) {
-  h5::quiet();
+  h5::Guard guard;
   const fs::path& path = impl_->file.final_path();
   const std::string name = "demo_" + std::to_string(impl_->demos);
   const int64_t T = d.length();
@@ -162,7 +163,7 @@ void DatasetWriter::add_demo(const Demo& d) {
 }
 
 void DatasetWriter::close() {
-  h5::quiet();
+  h5::Guard guard;
   if (impl_->closed) return;
   const DatasetInfo& i = impl_->info;
   try {
@@ -233,7 +234,7 @@ void check_openable(const fs::path& path) {
 }  // namespace
 
 DatasetReader::DatasetReader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
-  h5::quiet();
+  h5::Guard guard;
   impl_->path = path;
   check_openable(path);
   try {
@@ -284,9 +285,16 @@ DatasetReader::DatasetReader(const fs::path& path) : impl_(std::make_unique<Impl
   }
 }
 
-DatasetReader::~DatasetReader() = default;
+DatasetReader::~DatasetReader() {
+  h5::Guard guard;
+  impl_.reset();
+}
 DatasetReader::DatasetReader(DatasetReader&&) noexcept = default;
-DatasetReader& DatasetReader::operator=(DatasetReader&&) noexcept = default;
+DatasetReader& DatasetReader::operator=(DatasetReader&& o) noexcept {
+  h5::Guard guard;
+  impl_ = std::move(o.impl_);
+  return *this;
+}
 
 const fs::path& DatasetReader::path() const { return impl_->path; }
 const DatasetInfo& DatasetReader::info() const { return impl_->info; }
@@ -296,7 +304,7 @@ int DatasetReader::demo_index(int k) const { return impl_->indices.at(static_cas
 bool DatasetReader::has_primitive_ids() const { return impl_->has_primitive_ids; }
 
 int64_t DatasetReader::demo_length(int k) const {
-  h5::quiet();
+  h5::Guard guard;
   try {
     H5::Group g = impl_->demo(k);
     if (!g.nameExists("actions")) throw Error(impl_->where(k, "actions") + ": missing");
@@ -308,7 +316,7 @@ int64_t DatasetReader::demo_length(int k) const {
 }
 
 std::vector<std::string> DatasetReader::obs_keys(int k) const {
-  h5::quiet();
+  h5::Guard guard;
   std::vector<std::string> out;
   try {
     H5::Group g = impl_->demo(k);
@@ -322,7 +330,7 @@ std::vector<std::string> DatasetReader::obs_keys(int k) const {
 }
 
 ArrayF64 DatasetReader::read_actions(int k) const {
-  h5::quiet();
+  h5::Guard guard;
   try {
     return h5::read_f64(impl_->dataset(k, "actions"));
   } catch (const H5::Exception& e) {
@@ -331,7 +339,7 @@ ArrayF64 DatasetReader::read_actions(int k) const {
 }
 
 ArrayF64 DatasetReader::read_lowdim(int k, const std::string& key) const {
-  h5::quiet();
+  h5::Guard guard;
   try {
     return h5::read_f64(impl_->dataset(k, "obs/" + key));
   } catch (const H5::Exception& e) {
@@ -340,7 +348,7 @@ ArrayF64 DatasetReader::read_lowdim(int k, const std::string& key) const {
 }
 
 std::vector<int32_t> DatasetReader::read_primitive_ids(int k) const {
-  h5::quiet();
+  h5::Guard guard;
   try {
     H5::Group g = impl_->demo(k);
     if (!g.nameExists(kPrimitiveIds)) return {};
@@ -352,7 +360,7 @@ std::vector<int32_t> DatasetReader::read_primitive_ids(int k) const {
 
 ArrayU8 DatasetReader::read_images(int k, const std::string& key, int64_t start, int64_t count,
                                    ImageOrder order) const {
-  h5::quiet();
+  h5::Guard guard;
   ArrayU8 a;
   try {
     H5::DataSet ds = impl_->dataset(k, "obs/" + key);
@@ -370,7 +378,7 @@ ArrayU8 DatasetReader::read_images(int k, const std::string& key, int64_t start,
 }
 
 Demo DatasetReader::read_demo(int k, const ReadOptions& opt) const {
-  h5::quiet();
+  h5::Guard guard;
   Demo d;
   std::string key = "actions";
   try {
@@ -560,7 +568,7 @@ void Validator::check_demo(const H5::Group& g, const std::string& demo) {
 }
 
 ValidationReport Validator::run(const fs::path& p) {
-  h5::quiet();
+  h5::Guard guard;
   try {
     check_openable(p);
   } catch (const Error& e) {

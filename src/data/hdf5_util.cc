@@ -8,6 +8,17 @@ namespace lotus::data::h5 {
 
 void quiet() { H5::Exception::dontPrint(); }
 
+}  // namespace lotus::data::h5
+
+namespace lotus::data {
+std::recursive_mutex& hdf5_mutex() {
+  static std::recursive_mutex m;
+  return m;
+}
+}  // namespace lotus::data
+
+namespace lotus::data::h5 {
+
 std::vector<int64_t> shape_of(const H5::DataSet& ds) {
   H5::DataSpace sp = ds.getSpace();
   int rank = sp.getSimpleExtentNdims();

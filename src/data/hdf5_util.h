@@ -8,12 +8,19 @@
 #include <vector>
 
 #include "lotus/data/array.h"
+#include "lotus/data/hdf5_lock.h"
 
 namespace lotus::data::h5 {
 
 // HDF5's automatic error printing is per thread in the thread-safe build: call this on entry of
 // every public function that touches HDF5 so no library stack dump reaches stderr.
 void quiet();
+
+// Held by every public entry point of the data room: the process-wide HDF5 lock, plus quiet().
+struct Guard {
+  Guard() : lock(hdf5_lock()) { quiet(); }
+  std::unique_lock<std::recursive_mutex> lock;
+};
 
 std::vector<int64_t> shape_of(const H5::DataSet& ds);
 // "uint8", "float64", "int32", ... of a dataset's stored type.

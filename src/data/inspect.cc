@@ -41,7 +41,7 @@ config::Json summarize(const std::filesystem::path& path) {
     s["lotus_meta"] = info.lotus_meta;
     if (r.num_demos() == 0) return s;
     // Keys and shapes from the first demo, with the time dimension shown as T.
-    h5::quiet();
+    h5::Guard guard;
     H5::H5File f(path.string(), H5F_ACC_RDONLY);
     H5::Group g = f.openGroup("data/" + r.demo_names()[0]);
     config::Json keys = config::Json::object();

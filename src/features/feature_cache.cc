@@ -5,6 +5,7 @@
 
 #include <chrono>
 
+#include "lotus/data/hdf5_lock.h"
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
@@ -66,6 +67,7 @@ int64_t read_int(const H5::H5Object& o, const char* name) {
 bool read_cache(const fs::path& cache, const std::string& id, int dim, const Fingerprint& fp,
                 const data::DatasetReader& reader, std::vector<data::ArrayF32>& out) {
   try {
+    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
     H5::Exception::dontPrint();
     if (!H5::H5File::isHdf5(cache.string())) return false;
     H5::H5File f(cache.string(), H5F_ACC_RDONLY);
@@ -97,6 +99,7 @@ void write_cache(const fs::path& cache, const std::string& id, int dim, const Fi
   if (cache.has_parent_path()) files::ensure_dir(cache.parent_path());
   files::AtomicFile out(cache);
   try {
+    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
     H5::Exception::dontPrint();
     H5::H5File f(out.temp_path().string(), H5F_ACC_TRUNC);
     write_attr(f, "extractor", id);

@@ -14,6 +14,7 @@
 #include "lotus/core/rng.h"
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
+#include "lotus/data/hdf5_lock.h"
 #include "lotus/sim/assets.h"
 #include "lotus/sim/env.h"
 #include "lotus/sim/expert.h"
@@ -26,9 +27,6 @@ namespace fs = std::filesystem;
 
 // Bumped whenever scenes, experts or the recording change, so older files are not reused.
 constexpr int kGeneratorVersion = 1;
-
-// The HDF5 library here is built without thread safety: every call into it goes through this lock.
-std::mutex g_hdf5_mu;
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -120,7 +118,7 @@ TaskDatagenResult generate_one(const Task& task, const DatagenOptions& o, const 
   if (o.reuse && fs::exists(res.file)) {
     std::string why;
     try {
-      std::lock_guard<std::mutex> lock(g_hdf5_mu);
+      auto lock = data::hdf5_lock();
       data::DatasetReader reader(res.file);
       const config::Json& have = reader.info().lotus_meta;
       if (reusable(have, meta, &why) && reader.num_demos() >= o.demos) {
@@ -187,21 +185,21 @@ TaskDatagenResult generate_one(const Task& task, const DatagenOptions& o, const 
   Renderer renderer(env.world().model(), render_settings(cfg));
   std::unique_ptr<data::DatasetWriter> writer;
   {
-    std::lock_guard<std::mutex> lock(g_hdf5_mu);
+    auto lock = data::hdf5_lock();
     files::ensure_dir(o.out_dir);
     writer = std::make_unique<data::DatasetWriter>(res.file, info, wo);
   }
   try {
     for (const auto& ep : episodes) {
       data::Demo demo = make_demo(env, renderer, ep, model_file);
-      std::lock_guard<std::mutex> lock(g_hdf5_mu);
+      auto lock = data::hdf5_lock();
       writer->add_demo(demo);
     }
-    std::lock_guard<std::mutex> lock(g_hdf5_mu);
+    auto lock = data::hdf5_lock();
     writer->close();
     writer.reset();
   } catch (...) {
-    std::lock_guard<std::mutex> lock(g_hdf5_mu);
+    auto lock = data::hdf5_lock();
     writer.reset();  // removes the temporary
     throw;
   }

@@ -1,3 +1,4 @@
+#include "lotus/data/hdf5_lock.h"
 #include "lotus/skills/feature_matrix.h"
 
 #include <H5Cpp.h>
@@ -114,6 +115,7 @@ RowMatrixF read_npy(const std::string& where, const std::string& bytes) {
 
 RowMatrixF read_h5(const std::string& where, std::string name) {
   try {
+    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
     H5::Exception::dontPrint();
     if (!H5::H5File::isHdf5(where)) throw Error(where + ": not an HDF5 file");
     H5::H5File f(where, H5F_ACC_RDONLY);

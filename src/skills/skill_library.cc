@@ -1,3 +1,4 @@
+#include "lotus/data/hdf5_lock.h"
 #include "lotus/skills/skill_library.h"
 
 #include <H5Cpp.h>
@@ -213,6 +214,7 @@ void SkillLibrary::save(const fs::path& path) const {
   if (path.has_parent_path()) files::ensure_dir(path.parent_path());
   files::AtomicFile out(path);
   try {
+    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
     H5::Exception::dontPrint();
     H5::H5File f(out.temp_path().string(), H5F_ACC_TRUNC);
     write_string_attr(f, "format", kFormat);
@@ -238,6 +240,7 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
   std::string text, stored_sum;
   RowMatrixF features;
   try {
+    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
     H5::Exception::dontPrint();
     if (!H5::H5File::isHdf5(where)) throw Error(where + ": not a skill library (not an HDF5 file, or corrupted)");
     H5::H5File f(where, H5F_ACC_RDONLY);
