@@ -26,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Bumped whenever scenes, experts or the recording change, so older files are not reused.
-constexpr int kGeneratorVersion = 1;
+constexpr int kGeneratorVersion = 2;
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();

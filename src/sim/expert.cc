@@ -65,6 +65,7 @@ struct Stage {
   double yaw = 0;                    // goal yaw of the gripper
   double grip = kGripOpen;
   double speed = 0.5;
+  double rot_speed = 0;              // largest rotation step (fraction of 0.5 rad); 0 = max(speed, 0.3)
   double tol = 0.01;                 // ee position tolerance (m)
   double noise = 1.0;                // factor on the style's action noise (small near contact)
   int max_steps = 60;
@@ -517,11 +518,15 @@ struct Expert::Impl {
     }, kGripOpen, style.fine_speed, 0.004, 50)));
     out.push_back(gripper(Primitive::grasp, "grasp knob (close)", kGripClosed, style.close_steps));
     double amount = t.amount * rng.uniform(0.95, 1.05);
-    double turn_speed = rng.uniform(0.2, 0.3);
-    out.push_back(fine(move(Primitive::turn, "turn " + t.object, [this, yaw, amount](Stage& st) {
+    // A slow, steady turn (about 0.03 rad per step: about 20 steps for the stove) so that turning is a
+    // motion of its own in the demonstrations, long enough for skill discovery to see it.
+    double turn_speed = rng.uniform(0.05, 0.07);
+    Stage turn = fine(move(Primitive::turn, "turn " + t.object, [this, yaw, amount](Stage& st) {
       st.goal = ee();
       st.yaw = *yaw + amount;
-    }, kGripClosed, turn_speed, 0.01, 60)));
+    }, kGripClosed, turn_speed, 0.01, 80));
+    turn.rot_speed = turn_speed;
+    out.push_back(std::move(turn));
     out.push_back(gripper(Primitive::retreat, "release knob", kGripOpen, style.open_steps));
     double up = rng.uniform(0.06, 0.1);
     out.push_back(move(Primitive::retreat, "retreat", [this, up, yaw, amount](Stage& st) {
@@ -549,7 +554,8 @@ struct Expert::Impl {
   // ------------------------------------------------------------------ control
 
   // Action that moves the controller target toward (goal ee point, goal yaw).
-  Action track(const Vec3& goal_ee, double goal_yaw, double grip, double speed, bool noisy, double noise_factor = 1.0) {
+  Action track(const Vec3& goal_ee, double goal_yaw, double grip, double speed, bool noisy, double noise_factor = 1.0,
+               double rotation_speed = 0) {
     Action a{};
     Vec3 tp = env.target_position(), tr = env.target_rotation();
     // gripper origin for an ee goal with the gripper upright (pitch = roll = 0)
@@ -568,7 +574,7 @@ struct Expert::Impl {
     for (int i = 0; i < 3; ++i) a[i] = err[i] * scale + (sigma > 0 ? rng.normal(0, sigma) : 0.0);
     Mat3 Rt = euler_zyx_to_mat(tr[0], tr[1], tr[2]);
     Vec3 w_err = mat_to_axis_angle(mat_mul(Rg, mat_transpose(Rt)));
-    double rot_speed = std::max(speed, 0.3);
+    double rot_speed = rotation_speed > 0 ? rotation_speed : std::max(speed, 0.3);
     for (int i = 0; i < 3; ++i) a[3 + i] = std::max(-rot_speed, std::min(rot_speed, w_err[i] / kMaxRotation));
     a[6] = grip;
     for (int i = 0; i < kActionDim; ++i) a[i] = std::max(-1.0, std::min(1.0, a[i]));
@@ -616,7 +622,7 @@ struct Expert::Impl {
         out->action = push_action(s);
       } else {
         bool noisy = s.type == Stage::Type::move;
-        out->action = track(s.goal, s.yaw, s.grip, s.speed, noisy, s.noise);
+        out->action = track(s.goal, s.yaw, s.grip, s.speed, noisy, s.noise, s.rot_speed);
       }
       return true;
     }
@@ -635,7 +641,7 @@ struct Expert::Impl {
     // the pusher sits on the far side of the object, on the line through its centre, pressing in
     double back = s.push_radius + 0.01 - 0.015;
     Vec3 goal{p[0] - dx * back, p[1] - dy * back, s.push_z};
-    return track(goal, s.yaw, s.grip, s.speed, false);
+    return track(goal, s.yaw, s.grip, s.speed, false, 1.0, s.rot_speed);
   }
 
   std::string describe() const {
