@@ -88,8 +88,8 @@ class CmdDiscover : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new test::TempDir();
     // Tasks 1-4 pick and place (and a drawer); 5 pushes the plate (a primitive the others lack);
-    // 6 puts the cream cheese in the bowl (only known primitives).
-    auto r = test::run_lotus({"datagen", "--suite", "tabletop-goal", "--task", "1,2,3,4,5,6", "--demos", "12",
+    // 6 puts the cream cheese in the bowl (only known primitives); 7 turns the stove's knob (new).
+    auto r = test::run_lotus({"datagen", "--suite", "tabletop-goal", "--task", "1,2,3,4,5,6,7", "--demos", "12",
                               "--set", "sim.image_size=32", "--out", (*dir_ / "goal").string(), "-q"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
@@ -129,6 +129,13 @@ TEST_F(CmdDiscover, LifelongAddsSkillsForNewPrimitivesOnly) {
   // Old skills keep their ids: the base tasks' segments are unchanged in the final library.
   for (const auto& s : cheese["skills"])
     if (s["id"].get<int>() < k) EXPECT_EQ(s["stage"], 0);
+
+  r = test::run_lotus({"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q", "--data",
+                       file("turn_on_the_stove")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto stove = json_of(r);
+  EXPECT_GE(stove["new_skills"].size(), 1u) << "turning the knob is new to the library";
+  EXPECT_EQ(stove["stage"], 3);
 
   // The table output names the tasks and the quality line.
   r = test::run_lotus({"discover", "--preset", "cpu", "--stage", "base", "--library", (*dir_ / "t.h5").string(), "-q",
