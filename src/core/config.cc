@@ -1,5 +1,6 @@
 #include "lotus/core/config.h"
 
+#include "lotus/core/files.h"
 #include "lotus/core/strings.h"
 
 namespace lotus::config {
@@ -100,5 +101,7 @@ Json parse_text(const std::string& text, const std::string& source) {
     throw ConfigError(source + ": not valid JSON (" + std::string(e.what()) + ")");
   }
 }
+
+Json read_json_file(const std::string& path) { return parse_text(files::read_text(path), path); }
 
 }  // namespace lotus::config

@@ -13,12 +13,6 @@ namespace lotus::eval {
 namespace {
 const std::vector<std::string> kPaperOrder = {"sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"};
 
-config::Json read_json(const std::filesystem::path& p) {
-  config::Json j = config::Json::parse(files::read_text(p), nullptr, false);
-  if (j.is_discarded()) throw Error(p.string() + ": not valid JSON");
-  return j;
-}
-
 void mean_se(const std::vector<double>& v, double& mean, double& se) {
   double s = 0;
   for (double x : v) s += x;
@@ -41,8 +35,8 @@ int algo_rank(const std::string& a) {
 RunResult read_run(const std::filesystem::path& dir) {
   RunResult r;
   r.dir = dir;
-  config::Json res = read_json(dir / "results.json");
-  config::Json cfg = read_json(dir / "config.json");
+  config::Json res = config::read_json_file(dir / "results.json");
+  config::Json cfg = config::read_json_file(dir / "config.json");
   try {
     r.suite = cfg.at("lifelong").at("suite").get<std::string>();
     r.algo = cfg.at("lifelong").at("algo").get<std::string>();

@@ -274,9 +274,7 @@ std::unique_ptr<Algorithm> make_algorithm(const std::string& name, const LotusCo
 ReplayBuffer load_replay(const fs::path& stage_dir) {
   if (stage_dir.empty()) return {};
   auto p = stage_dir / "replay.json";
-  config::Json j = config::Json::parse(files::read_text(p), nullptr, false);
-  if (j.is_discarded()) throw Error(p.string() + ": not valid JSON");
-  return ReplayBuffer::from_json(j, p.string());
+  return ReplayBuffer::from_json(config::read_json_file(p), p.string());
 }
 
 }  // namespace lotus::lifelong

@@ -29,12 +29,6 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 fs::path stage_dir(const fs::path& out, int c) { return out / ("stage_" + std::to_string(c)); }
 
-config::Json read_json(const fs::path& p) {
-  config::Json j = config::Json::parse(files::read_text(p), nullptr, false);
-  if (j.is_discarded()) throw Error(p.string() + ": not valid JSON");
-  return j;
-}
-
 // Keys whose values differ between two resolved configs (for a refused --resume).
 void diff_keys(const config::Json& a, const config::Json& b, const std::string& path, std::vector<std::string>& out) {
   if (a.is_object() && b.is_object()) {
@@ -64,7 +58,7 @@ void open_run_folder(const LotusConfig& cfg, const RunOptions& opt) {
   if (has_state && !opt.resume)
     throw Error(opt.out.string() + " already holds a run (state.json); pass --resume to continue it, or choose another --out");
   if (fs::exists(opt.out / "config.json")) {
-    config::Json saved = read_json(opt.out / "config.json");
+    config::Json saved = config::read_json_file(opt.out / "config.json");
     std::vector<std::string> diff;
     diff_keys(comparable(saved), comparable(opt.resolved), "", diff);
     if (!diff.empty()) {
@@ -153,7 +147,7 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
                                            e.success_rate, strings::human_duration(e.seconds).c_str());
       }
       matrix.rates[static_cast<size_t>(c)][static_cast<size_t>(j)] =
-          eval::evaluation_from_json(read_json(file), file.string()).success_rate;
+          eval::evaluation_from_json(config::read_json_file(file), file.string()).success_rate;
     }
   }
 

@@ -237,5 +237,7 @@ Json parse_assignment(const std::string& assignment);
 
 // Parses JSON text; the error names `source` and the position.
 Json parse_text(const std::string& text, const std::string& source);
+// Reads and parses a JSON file; errors name the file.
+Json read_json_file(const std::string& path);
 
 }  // namespace lotus::config
