@@ -147,6 +147,14 @@ TEST(ClosedLoop, FlatPolicyTurnsOnTheStoveFromHeldOutStates) {
 // Known failure, kept out of the default run: with skills from the expert's primitive runs the
 // meta-controller reaches 99.5% skill-id accuracy, yet the composed policy solves 0-1 of 20 held-out
 // starts (the flat policy above: 20 of 20). Run with --gtest_also_run_disabled_tests.
+// Diagnosis so far: fed the expert's own observations (training and held-out starts) the
+// meta-controller picks the right skill at almost every frame. In closed loop the learned reach
+// takes a straight path where the expert goes up and over, the meta-controller switches to the
+// grasp skill about 9 steps early (3 cm short, 4 cm high), and the grasp skill, which only ever saw
+// vertical descents from right above the knob, closes too high or off-centre. Tried without
+// success (0-10%): training windows that start up to 10-40 frames before a segment, keeping each
+// skill's history across switches, meta input noise 0.3-0.6, querying every step, 1024 windows per
+// epoch, a zeroed subgoal embedding.
 TEST(ClosedLoop, DISABLED_HierarchicalPolicyTurnsOnTheStoveFromHeldOutStates) {
   auto& d = demos();
   ASSERT_EQ(d.store.demos.size(), 20u);
