@@ -7,7 +7,7 @@ over several sittings. Not part of the tests.
   bench/run_grid.py                                   # cpu preset, both suites, all algorithms, seeds 1-3
   bench/run_grid.py --suites tabletop-goal --algos lotus,er --seeds 1 --parallel 2 --out runs/grid
 
-Each run gets --threads <cores / parallel>. Runs of one suite share its datasets; while no
+Each run gets --threads <cores / parallel> (or --threads N). Runs of one suite share its datasets; while no
 dataset of a suite exists yet, only one run of that suite starts (it generates them).
 """
 import argparse
@@ -29,13 +29,14 @@ def main():
     p.add_argument("--algos", default=",".join(ALGOS))
     p.add_argument("--seeds", default="1,2,3")
     p.add_argument("--parallel", type=int, default=2)
+    p.add_argument("--threads", type=int, default=0, help="LibTorch threads per run (default: cores / parallel)")
     p.add_argument("--out", default=os.path.join(root, "runs", "grid"))
     p.add_argument("--lotus", default=os.path.join(root, "build", "apps", "lotus"))
     p.add_argument("--set", action="append", default=[], help="extra --set for every run")
     a = p.parse_args()
     if not os.access(a.lotus, os.X_OK):
         sys.exit(f"run_grid: {a.lotus} is not an executable; build first (make build)")
-    threads = max(1, (os.cpu_count() or 2) // a.parallel)
+    threads = a.threads if a.threads > 0 else max(1, (os.cpu_count() or 2) // a.parallel)
     data_dir = os.path.join(a.out, "datasets")
     jobs = [(s, al, int(seed)) for s in a.suites.split(",") for al in a.algos.split(",") for seed in a.seeds.split(",")]
 
