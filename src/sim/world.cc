@@ -83,26 +83,22 @@ void World::set_state(const double* s, int n) {
     std::memcpy(dst, p, sizeof(double) * static_cast<size_t>(k));
     p += k;
   };
-  d->time = *p++;
-  get(d->qpos, m->nq);
-  get(d->qvel, m->nv);
-  get(d->act, m->na);
-  get(d->mocap_pos, 3 * m->nmocap);
-  get(d->mocap_quat, 4 * m->nmocap);
-  get(d->ctrl, m->nu);
-  get(d->qacc_warmstart, m->nv);
+  auto write_all = [&] {
+    p = s;
+    d->time = *p++;
+    get(d->qpos, m->nq);
+    get(d->qvel, m->nv);
+    get(d->act, m->na);
+    get(d->mocap_pos, 3 * m->nmocap);
+    get(d->mocap_quat, 4 * m->nmocap);
+    get(d->ctrl, m->nu);
+    get(d->qacc_warmstart, m->nv);
+  };
+  write_all();
   // mj_forward renormalises quaternions in qpos and refines qacc_warmstart (last-bit changes):
   // write the saved values back so the next step starts exactly where the saved trajectory did.
   forward();
-  p = s;
-  d->time = *p++;
-  get(d->qpos, m->nq);
-  get(d->qvel, m->nv);
-  get(d->act, m->na);
-  get(d->mocap_pos, 3 * m->nmocap);
-  get(d->mocap_quat, 4 * m->nmocap);
-  get(d->ctrl, m->nu);
-  get(d->qacc_warmstart, m->nv);
+  write_all();
 }
 
 void World::forward() { mj_forward(model(), data()); }

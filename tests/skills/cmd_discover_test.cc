@@ -95,6 +95,11 @@ class CmdDiscover : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string file(const std::string& task) { return (*dir_ / "goal" / (task + "_demo.hdf5")).string(); }
+  // `lotus discover --stage lifelong` on one task's dataset, adding to the library `lib`.
+  static test::CommandResult lifelong_stage(const std::string& lib, const std::string& task) {
+    return test::run_lotus({"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q",
+                            "--data", file(task)});
+  }
   static test::TempDir* dir_;
 };
 test::TempDir* CmdDiscover::dir_ = nullptr;
@@ -112,16 +117,14 @@ TEST_F(CmdDiscover, LifelongAddsSkillsForNewPrimitivesOnly) {
   EXPECT_GT(base["quality"]["ari"].get<double>(), 0.1);
   EXPECT_GT(base["quality"]["boundary_f1"].get<double>(), 0.4);
 
-  r = test::run_lotus({"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q", "--data",
-                       file("push_the_plate_to_the_front_of_the_stove")});
+  r = lifelong_stage(lib, "push_the_plate_to_the_front_of_the_stove");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto push = json_of(r);
   EXPECT_GE(push["new_skills"].size(), 1u) << "pushing is new to the library";
   EXPECT_EQ(push["stage"], 1);
   const int after_push = push["num_skills"];
 
-  r = test::run_lotus({"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q", "--data",
-                       file("put_the_cream_cheese_in_the_bowl")});
+  r = lifelong_stage(lib, "put_the_cream_cheese_in_the_bowl");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto cheese = json_of(r);
   EXPECT_EQ(cheese["new_skills"].size(), 0u) << "pick and place reuses the existing skills";
@@ -130,8 +133,7 @@ TEST_F(CmdDiscover, LifelongAddsSkillsForNewPrimitivesOnly) {
   for (const auto& s : cheese["skills"])
     if (s["id"].get<int>() < k) EXPECT_EQ(s["stage"], 0);
 
-  r = test::run_lotus({"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q", "--data",
-                       file("turn_on_the_stove")});
+  r = lifelong_stage(lib, "turn_on_the_stove");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto stove = json_of(r);
   EXPECT_GE(stove["new_skills"].size(), 1u) << "turning the knob is new to the library";
