@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Closed loop with the `rgb` modality at 64x64 (the policy issue's check that does not fit in the
 # test suite): a policy trained on 20 scripted demos of one task, evaluated on the task's 20 fixed
-# initial states, which no demo started from. Runs `lotus run` with a single base task (the
-# suite's first: open the middle drawer of the cabinet), slim image encoders, 1 LibTorch thread.
+# initial states, which no demo started from. Runs `lotus run` with a single base task (TASK,
+# default turn_on_the_stove of tabletop-goal, the task of the state-modality closed-loop test),
+# slim image encoders, 1 LibTorch thread.
 #
 #   bench/closed_loop_rgb64.sh [ALGO ...]        # default: er (flat policy) and lotus (hierarchical)
 #
-# Env: LOTUS (binary, default build/apps/lotus), OUT (default runs/closed-loop-rgb64),
+# Env: LOTUS (binary, default build/apps/lotus), OUT (default runs/closed-loop-rgb64), TASK, MODALITY (default rgb),
 # EPOCHS (default 20, x 1024 windows), PARALLEL (default 2). Prints each run's success rate.
 # Resumable: run it again and finished runs are kept, interrupted ones continue.
 set -euo pipefail
@@ -14,6 +15,8 @@ cd "$(dirname "$0")/.."
 LOTUS=${LOTUS:-build/apps/lotus}
 OUT=${OUT:-runs/closed-loop-rgb64}
 EPOCHS=${EPOCHS:-20}
+TASK=${TASK:-turn_on_the_stove}
+MODALITY=${MODALITY:-rgb}
 PARALLEL=${PARALLEL:-2}
 algos=("$@")
 [ ${#algos[@]} -gt 0 ] || algos=(er lotus)
@@ -26,9 +29,9 @@ run_one() {
   [ -f "$dir/results.json" ] && return 0
   "$LOTUS" run --preset demo --suite tabletop-goal --algo "$algo" --seed 1 --out "$dir" "${resume[@]}" \
     --threads 1 -q --no-report \
-    --set lifelong.num_tasks=1 --set lifelong.base_tasks=1 --set lifelong.base_demos=20 \
+    --set "lifelong.tasks=[\"$TASK\"]" --set lifelong.base_tasks=1 --set lifelong.base_demos=20 \
     --set data.dir="$OUT/datasets" \
-    --set sim.image_size=64 --set policy.modality=rgb --set policy.encoder=slim \
+    --set sim.image_size=64 --set policy.modality="$MODALITY" --set policy.encoder=slim \
     --set train.skill_epochs="$EPOCHS" --set train.meta_epochs="$EPOCHS" --set train.flat_epochs="$EPOCHS" \
     --set eval.episodes=20 --set eval.record=0 > "$OUT/$algo.log" 2>&1
 }

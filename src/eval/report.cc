@@ -76,7 +76,7 @@ const Json* find_path(const Json& j, std::initializer_list<const char*> keys) {
 }
 
 struct TaskInfo {
-  int index = -1;        // index in the suite (plan.json), -1 when unknown
+  int index = -1;        // index of the run's task (plan.json), -1 when unknown
   std::string name, language;
   int stage = 0;         // s(j)
   std::string dataset;   // as written in plan.json

@@ -21,7 +21,7 @@ std::vector<TaskData> ensure_datasets(const LotusConfig& cfg, const sim::Suite& 
   const fs::path folder = dataset_folder(cfg);
   std::vector<TaskData> tasks;
   for (int j = 0; j < plan.num_tasks; ++j) {
-    const sim::Task& t = suite.tasks[static_cast<size_t>(j)];
+    const sim::Task& t = suite.tasks[static_cast<size_t>(plan.suite_index[static_cast<size_t>(j)])];
     TaskData d;
     d.index = j;
     d.name = t.name;
@@ -42,7 +42,7 @@ std::vector<TaskData> ensure_datasets(const LotusConfig& cfg, const sim::Suite& 
     o.seed = cfg.data.seed;
     o.demos = base ? cfg.lifelong.base_demos : cfg.lifelong.new_demos;
     for (int j = 0; j < plan.num_tasks; ++j)
-      if ((plan.stage_of(j) == 0) == static_cast<bool>(base)) o.tasks.push_back(suite.tasks[static_cast<size_t>(j)].name);
+      if ((plan.stage_of(j) == 0) == static_cast<bool>(base)) o.tasks.push_back(tasks[static_cast<size_t>(j)].name);
     if (o.tasks.empty()) continue;
     auto r = sim::generate_datasets(o, cfg.sim, cfg.data.gzip_level);
     results.insert(results.end(), r.begin(), r.end());

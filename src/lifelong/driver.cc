@@ -77,7 +77,7 @@ void open_run_folder(const LotusConfig& cfg, const RunOptions& opt) {
 RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
   auto t_run = Clock::now();
   const sim::Suite& suite = sim::get_suite(cfg.lifelong.suite);
-  const StagePlan plan = make_plan(cfg.lifelong, static_cast<int>(suite.tasks.size()));
+  const StagePlan plan = make_plan(cfg.lifelong, suite);
   auto algo = make_algorithm(cfg.lifelong.algo, cfg);
   if (cfg.eval.metric != "paper")
     throw Error("eval.metric = \"" + cfg.eval.metric +
@@ -98,7 +98,7 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
   plan_json["stages"] = plan.stages;
   config::Json tj = config::Json::array();
   for (const auto& t : tasks)
-    tj.push_back({{"index", t.index}, {"name", t.name}, {"language", t.language}, {"stage", plan.stage_of(t.index)},
+    tj.push_back({{"index", t.index}, {"suite_index", plan.suite_index[static_cast<size_t>(t.index)]}, {"name", t.name}, {"language", t.language}, {"stage", plan.stage_of(t.index)},
                   {"dataset", t.dataset.string()}, {"demos", t.demos.size()}});
   plan_json["tasks"] = tj;
   files::write_text_atomic(opt.out / "plan.json", plan_json.dump(2) + "\n");

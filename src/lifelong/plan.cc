@@ -28,13 +28,30 @@ std::vector<int> StagePlan::seen_after(int stage) const {
   return out;
 }
 
-StagePlan make_plan(const LifelongConfig& cfg, int suite_tasks) {
-  int m = cfg.num_tasks > 0 ? cfg.num_tasks : suite_tasks;
-  if (m > suite_tasks)
-    throw Error(strings::format("lifelong.num_tasks = %d but suite '%s' has %d tasks", m, cfg.suite.c_str(), suite_tasks));
+StagePlan make_plan(const LifelongConfig& cfg, const sim::Suite& suite) {
+  const int suite_size = static_cast<int>(suite.tasks.size());
+  StagePlan p;
+  if (!cfg.tasks.empty()) {
+    for (const auto& spec : cfg.tasks) {
+      int k;
+      try {
+        k = static_cast<int>(&suite.task(spec) - suite.tasks.data());
+      } catch (const Error& e) {
+        throw Error("lifelong.tasks: " + std::string(e.what()));
+      }
+      if (std::find(p.suite_index.begin(), p.suite_index.end(), k) != p.suite_index.end())
+        throw Error(strings::format("lifelong.tasks: task %d (%s) is named twice", k, suite.tasks[static_cast<size_t>(k)].name.c_str()));
+      p.suite_index.push_back(k);
+    }
+  } else {
+    int m = cfg.num_tasks > 0 ? cfg.num_tasks : suite_size;
+    if (m > suite_size)
+      throw Error(strings::format("lifelong.num_tasks = %d but suite '%s' has %d tasks", m, suite.name.c_str(), suite_size));
+    for (int j = 0; j < m; ++j) p.suite_index.push_back(j);
+  }
+  const int m = static_cast<int>(p.suite_index.size());
   if (cfg.base_tasks > m)
     throw Error(strings::format("lifelong.base_tasks = %d is more than the %d tasks of the run", cfg.base_tasks, m));
-  StagePlan p;
   p.num_tasks = m;
   std::vector<int> base;
   for (int j = 0; j < cfg.base_tasks; ++j) base.push_back(j);

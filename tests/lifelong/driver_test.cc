@@ -140,11 +140,17 @@ TEST(Run, RefusesToOverwriteOrChangeSettings) {
   test::TempDir d;
   auto args = tiny_args("er", d / "run");
   args.push_back("--set");
-  args.push_back("lifelong.num_tasks=2");
+  args.push_back("lifelong.tasks=[\"1\", \"open_the_middle_drawer_of_the_cabinet\"]");  // by index and by name
   args.push_back("--set");
   args.push_back("lifelong.base_tasks=1");
   auto first = test::run_lotus(args);
   ASSERT_EQ(first.exit_code, 0) << first.err;
+  config::Json plan = read_json(d / "run" / "plan.json");
+  ASSERT_EQ(plan["tasks"].size(), 2u);
+  EXPECT_EQ(plan["tasks"][0]["suite_index"], 1);
+  EXPECT_EQ(plan["tasks"][0]["name"], "put_the_bowl_on_the_stove");
+  EXPECT_EQ(plan["tasks"][1]["suite_index"], 0);
+  EXPECT_EQ(read_json(d / "run" / "results.json")["tasks"][0], "put_the_bowl_on_the_stove");
   auto again = test::run_lotus(args);
   EXPECT_EQ(again.exit_code, 1);
   EXPECT_NE(again.err.find("already holds a run (state.json); pass --resume"), std::string::npos) << again.err;

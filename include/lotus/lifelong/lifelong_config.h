@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "lotus/core/config.h"
 
@@ -11,6 +12,7 @@ struct LifelongConfig : config::Section {
   std::string suite = "tabletop-goal";
   std::string algo = "lotus";
   int num_tasks = 0;          // M: the first M tasks of the suite; 0 = all
+  std::vector<std::string> tasks;  // the run's tasks in order (names or 0-based suite indices); empty = num_tasks
   int base_tasks = 6;         // m_1
   int tasks_per_stage = 1;
   int base_demos = 50;        // N for base tasks
@@ -23,6 +25,9 @@ struct LifelongConfig : config::Section {
     v("algo", algo, "lifelong algorithm",
       config::Choices{"sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"});
     v("num_tasks", num_tasks, "tasks of the run: the first M of the suite (0 = all)", 0, 100000);
+    v("tasks", tasks,
+      "tasks of the run in this order, each a task name or a 0-based index in the suite (empty = the first "
+      "num_tasks); when given, num_tasks is not used");
     v("base_tasks", base_tasks, "tasks learned jointly in the base stage (m_1)", 1, 1000);
     v("tasks_per_stage", tasks_per_stage, "tasks per lifelong stage", 1, 1000);
     v("base_demos", base_demos, "demonstrations per base task", 1, 10000);
