@@ -4,7 +4,8 @@
 // one lifelong stage with the other 10 (serial silhouette assignment). Single-threaded. Prints the median
 // with the interquartile range and min/max over repetitions, and runs the same pipeline written in
 // numpy + scikit-learn (bench/peers/discovery_peer.py with Debian's /usr/bin/python3, one BLAS
-// thread) on the same features in the same command.
+// thread) on the same features in the same command. The C++ side runs with runtime::init(1), the
+// start-up settings of `lotus` (one thread, malloc tuning).
 //
 //   build-*/bench/discovery_bench [--reps 15] [--no-peer] [--keep DIR]
 //
@@ -22,6 +23,7 @@
 #include "lotus/core/config.h"
 #include "lotus/core/files.h"
 #include "lotus/core/rng.h"
+#include "lotus/core/runtime.h"
 #include "lotus/core/strings.h"
 #include "lotus/skills/skill_discovery.h"
 
@@ -100,6 +102,9 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  // As `lotus` does at start-up: one thread, freed memory kept in the heap (no page faults for
+  // the per-demo window sums on every repetition).
+  runtime::init(1);
   Rng rng(2024);
   RowMatrixF proto(kPrimitives, kDim);
   for (Eigen::Index i = 0; i < proto.size(); ++i) proto.data()[i] = float(std::abs(rng.normal()));
