@@ -21,6 +21,9 @@ namespace fs = std::filesystem;
 #ifndef LOWDIM_NOISE
 #define LOWDIM_NOISE 0.1
 #endif
+#ifndef EXPERT_NOISE
+#define EXPERT_NOISE 1.0
+#endif
 
 constexpr const char* kSuite = "tabletop-goal";
 // The drawer task was the first choice; its scripted expert does not succeed yet (0 of 6 sampled
@@ -54,6 +57,7 @@ LotusConfig closed_loop_config() {
   cfg.train.flat_epochs = 40;
   cfg.train.val_fraction = 0.0;
   cfg.train.lowdim_noise = LOWDIM_NOISE;
+  cfg.sim.expert_noise = EXPERT_NOISE;
   return cfg;
 }
 
@@ -154,7 +158,9 @@ TEST(ClosedLoop, FlatPolicyTurnsOnTheStoveFromHeldOutStates) {
 // vertical descents from right above the knob, closes too high or off-centre. Tried without
 // success (0-10%): training windows that start up to 10-40 frames before a segment, keeping each
 // skill's history across switches, meta input noise 0.3-0.6, querying every step, 1024 windows per
-// epoch, a zeroed subgoal embedding.
+// epoch, a zeroed subgoal embedding, demos with 3x the expert's action noise (-DEXPERT_NOISE=3: flat
+// 18 of 20, hierarchical 0 of 20 with env steps per skill 400 / 285 / 2315, i.e. it reaches the turn
+// skill with the knob not held and stays there).
 TEST(ClosedLoop, DISABLED_HierarchicalPolicyTurnsOnTheStoveFromHeldOutStates) {
   auto& d = demos();
   ASSERT_EQ(d.store.demos.size(), 20u);
