@@ -148,7 +148,11 @@ TEST(ClosedLoop, FlatPolicyTurnsOnTheStoveFromHeldOutStates) {
   EXPECT_GE(success, 0.5);
 }
 
-// Known failure, kept out of the default run: with skills from the expert's primitive runs the
+// Known failure, kept out of the default run. The hierarchical policy does succeed with skills
+// discovered by the LOTUS pipeline from the same kind of demos (tests/lifelong/closed_loop_run_test.cc:
+// 2 discovered skills, approach-and-grasp then turn, 85% of 20); this test instead cuts the demos at
+// the expert's primitive runs (reach / grasp / turn), which puts a skill boundary right before the
+// precision-critical descent onto the knob. With skills from the expert's primitive runs the
 // meta-controller reaches 99.5% skill-id accuracy, yet the composed policy solves 0-1 of 20 held-out
 // starts (the flat policy above: 20 of 20). Run with --gtest_also_run_disabled_tests.
 // Diagnosis so far: fed the expert's own observations (training and held-out starts) the
