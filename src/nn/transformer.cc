@@ -46,6 +46,23 @@ torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x, const torch:
   return h + torch::dropout(m, dropout_, is_training());
 }
 
+torch::Tensor TransformerBlockImpl::forward_rows(const torch::Tensor& x, const torch::Tensor& mask,
+                                                const torch::Tensor& rows) {
+  const auto b = x.size(0), s = x.size(1), inner = heads_ * head_dim_;
+  const auto batch = torch::arange(b, rows.options());
+  auto y = ln1_->forward(x);
+  const auto& w = qkv_->weight;  // (3 * inner, E): q, k, v
+  auto kv = torch::nn::functional::linear(y, w.narrow(0, inner, 2 * inner)).reshape({b, s, 2, heads_, head_dim_});
+  kv = kv.permute({2, 0, 3, 1, 4});  // (2, B, H, S, D)
+  auto q = torch::nn::functional::linear(y.index({batch, rows}), w.narrow(0, 0, inner)).view({b, heads_, 1, head_dim_});
+  auto scores = torch::matmul(q, kv[0].transpose(-2, -1)) * (1.0 / std::sqrt(double(head_dim_))) +
+                mask.index_select(0, rows).view({b, 1, 1, s});
+  auto attn = torch::matmul(torch::softmax(scores, -1), kv[1]).reshape({b, inner});  // (B, H, 1, D) -> (B, inner)
+  auto h = x.index({batch, rows}) + torch::dropout(out_->forward(attn), dropout_, is_training());
+  auto m = fc2_->forward(torch::gelu(fc1_->forward(ln2_->forward(h))));
+  return h + torch::dropout(m, dropout_, is_training());
+}
+
 TemporalTransformerImpl::TemporalTransformerImpl(TransformerOptions o) : options(o) {
   if (options.embed_dim() % 2 != 0) throw Error("TemporalTransformer: embed_dim must be even (sinusoidal encoding)");
   for (int64_t i = 0; i < options.layers(); ++i)
@@ -62,6 +79,21 @@ torch::Tensor TemporalTransformerImpl::forward(const torch::Tensor& tokens) {
   auto mask = block_causal_mask(l, n, tokens.options());
   for (auto& blk : blocks_) x = blk->forward(x, mask);
   return final_ln_->forward(x).reshape({b, l, n, e});
+}
+
+torch::Tensor TemporalTransformerImpl::forward_at(const torch::Tensor& tokens, const torch::Tensor& steps, int64_t token) {
+  if (tokens.dim() != 4 || tokens.size(3) != options.embed_dim())
+    throw Error("TemporalTransformer: expected (B, L, n, " + std::to_string(options.embed_dim()) + ") tokens");
+  const auto b = tokens.size(0), l = tokens.size(1), n = tokens.size(2), e = tokens.size(3);
+  if (steps.dim() != 1 || steps.size(0) != b || token < 0 || token >= n)
+    throw Error("TemporalTransformer::forward_at: expected one step per batch row and a token below " + std::to_string(n));
+  auto pe = sinusoidal_time_encoding(l, e, options.time_base(), tokens.options());
+  auto x = (tokens + pe.view({1, l, 1, e})).reshape({b, l * n, e});
+  auto mask = block_causal_mask(l, n, tokens.options());
+  for (size_t i = 0; i + 1 < blocks_.size(); ++i) x = blocks_[i]->forward(x, mask);
+  auto rows = steps.to(torch::kLong) * n + token;
+  auto out = blocks_.empty() ? x.index({torch::arange(b, rows.options()), rows}) : blocks_.back()->forward_rows(x, mask, rows);
+  return final_ln_->forward(out);
 }
 
 }  // namespace lotus::nn

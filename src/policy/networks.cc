@@ -194,6 +194,12 @@ nn::GmmParams SkillPolicyImpl::decode(const torch::Tensor& tokens, const torch::
   return head_->forward(out.select(2, 0));
 }
 
+nn::GmmParams SkillPolicyImpl::decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at) {
+  const auto b = tokens.size(0), l = tokens.size(1), e = tokens.size(3);
+  auto g = subgoal_token_->forward(omega).view({b, 1, 1, e}).expand({b, l, 1, e});
+  return head_->forward(transformer_->forward_at(torch::cat({g, tokens}, 2), at, 0));
+}
+
 nn::GmmParams SkillPolicyImpl::forward(const StepBatch& window_steps, const StepBatch& subgoal_frames, int64_t history) {
   auto tokens = encode_steps(window_steps);
   const auto n = tokens.size(1), e = tokens.size(2);
@@ -233,6 +239,10 @@ torch::Tensor MetaControllerImpl::encode_steps(const StepBatch& steps, const tor
 
 torch::Tensor MetaControllerImpl::state(const torch::Tensor& tokens) { return transformer_->forward(tokens).select(2, 0); }
 
+torch::Tensor MetaControllerImpl::state_at(const torch::Tensor& tokens, const torch::Tensor& at) {
+  return transformer_->forward_at(tokens, at, 0);
+}
+
 MetaOutput MetaControllerImpl::heads(const torch::Tensor& state, const torch::Tensor& z) {
   auto h = torch::cat({state, z}, -1);
   MetaOutput out;
@@ -268,6 +278,10 @@ torch::Tensor FlatPolicyImpl::encode_steps(const StepBatch& steps, const torch::
 
 nn::GmmParams FlatPolicyImpl::decode(const torch::Tensor& tokens) {
   return head_->forward(transformer_->forward(tokens).select(2, 0));
+}
+
+nn::GmmParams FlatPolicyImpl::decode_at(const torch::Tensor& tokens, const torch::Tensor& at) {
+  return head_->forward(transformer_->forward_at(tokens, at, 0));
 }
 
 }  // namespace lotus::policy

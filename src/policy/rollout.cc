@@ -62,15 +62,6 @@ class TokenHistory {
   torch::Tensor buf_;
 };
 
-nn::GmmParams pick(const nn::GmmParams& p, const torch::Tensor& last) {
-  auto rows = torch::arange(last.size(0), last.options());
-  return {p.means.index({rows, last}), p.stds.index({rows, last}), p.logits.index({rows, last})};
-}
-
-torch::Tensor pick(const torch::Tensor& x, const torch::Tensor& last) {
-  return x.index({torch::arange(last.size(0), last.options()), last});
-}
-
 // Shared state of both rollout policies: device, observation conversion, sampling.
 class RolloutBase : public RolloutPolicy {
  public:
@@ -205,7 +196,8 @@ class HierarchicalRollout : public RolloutBase {
       const auto g = static_cast<int64_t>(query.size());
       meta_hist_.push(query, meta_->encode_steps(all.index(q), language(instruction, g)));
       torch::Tensor last;
-      auto st = pick(meta_->state(meta_hist_.gather(query, &last)), last);  // (G, E)
+      auto tokens = meta_hist_.gather(query, &last);
+      auto st = meta_->state_at(tokens, last);  // (G, E)
       const int64_t lat = meta_->spec.meta.latent_dim;
       torch::Tensor z = torch::zeros({g, lat});
       if (cfg_.meta.latent_eval == "sample") {
@@ -230,7 +222,7 @@ class HierarchicalRollout : public RolloutBase {
       skill_hist_.push(envs, net->encode_steps(all.index(idx)));
       torch::Tensor last;
       auto tokens = skill_hist_.gather(envs, &last);
-      emit(pick(net->decode(tokens, omega_.index_select(0, idx)), last), envs, out);
+      emit(net->decode_at(tokens, omega_.index_select(0, idx), last), envs, out);
     }
     for (auto& s : steps_) ++s;
     return out;
@@ -273,7 +265,8 @@ class FlatRollout : public RolloutBase {
     for (int e = 0; e < envs_; ++e) envs.push_back(e);
     hist_.push(envs, net_->encode_steps(steps(obs, net_->spec), language(instruction, envs_)));
     torch::Tensor last;
-    emit(pick(net_->decode(hist_.gather(envs, &last)), last), envs, out);
+    auto tokens = hist_.gather(envs, &last);
+    emit(net_->decode_at(tokens, last), envs, out);
     for (auto& s : steps_) ++s;
     return out;
   }

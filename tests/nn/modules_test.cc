@@ -64,6 +64,26 @@ TEST(Transformer, ShapesAndBlockCausality) {
   EXPECT_TRUE(torch::allclose(yp, y.narrow(1, 0, 2), 1e-5, 1e-5));
 }
 
+TEST(Transformer, ForwardAtEqualsTheFullForwardAtThoseRows) {
+  torch::manual_seed(5);
+  for (int64_t layers : {1, 3}) {
+    TemporalTransformer t(TransformerOptions(16).layers(layers).heads(2).head_dim(8).mlp_dim(32).dropout(0.0));
+    auto x = torch::randn({4, 6, 3, 16});
+    auto full = t->forward(x);
+    auto steps = torch::tensor(std::vector<int64_t>{5, 0, 3, 5}, torch::kLong);
+    for (int64_t token : {0, 2}) {
+      auto at = t->forward_at(x, steps, token);
+      ASSERT_EQ(at.sizes(), (std::vector<int64_t>{4, 16}));
+      for (int64_t b = 0; b < 4; ++b)
+        EXPECT_TRUE(torch::allclose(at[b], full[b][steps[b].item<int64_t>()][token], 1e-5, 1e-5))
+            << "layers " << layers << " row " << b << " token " << token;
+    }
+  }
+  TemporalTransformer t(TransformerOptions(16).layers(1).heads(2).head_dim(8).mlp_dim(32));
+  EXPECT_THROW(t->forward_at(torch::randn({2, 3, 2, 16}), torch::zeros({3}, torch::kLong), 0), Error);
+  EXPECT_THROW(t->forward_at(torch::randn({2, 3, 2, 16}), torch::zeros({2}, torch::kLong), 2), Error);
+}
+
 TEST(Transformer, MaskAndTimeEncoding) {
   auto m = block_causal_mask(3, 2, torch::TensorOptions());
   ASSERT_EQ(m.sizes(), (std::vector<int64_t>{6, 6}));

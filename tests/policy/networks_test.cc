@@ -55,6 +55,19 @@ TEST_P(PerModality, SkillPolicyShapes) {
   auto p = net->forward(random_steps(s, b * t), random_steps(s, b), t);
   EXPECT_EQ(p.means.sizes(), (std::vector<int64_t>{b, t, 5, 7}));
   EXPECT_EQ(p.logits.sizes(), (std::vector<int64_t>{b, t, 5}));
+  // decode_at (rollouts) gives the mixture of decode at the asked step of each row.
+  net->eval();
+  auto hist = tokens.view({b, t, tokens.size(1), 32});
+  auto full = net->decode(hist, omega);
+  auto at = torch::tensor(std::vector<int64_t>{3, 1, 0}, torch::kLong);
+  auto one = net->decode_at(hist, omega, at);
+  EXPECT_EQ(one.means.sizes(), (std::vector<int64_t>{b, 5, 7}));
+  for (int64_t i = 0; i < b; ++i) {
+    const int64_t k = at[i].item<int64_t>();
+    EXPECT_TRUE(torch::allclose(one.means[i], full.means[i][k], 1e-5, 1e-5));
+    EXPECT_TRUE(torch::allclose(one.stds[i], full.stds[i][k], 1e-5, 1e-5));
+    EXPECT_TRUE(torch::allclose(one.logits[i], full.logits[i][k], 1e-5, 1e-5));
+  }
 }
 
 TEST_P(PerModality, MetaControllerShapes) {
@@ -67,6 +80,12 @@ TEST_P(PerModality, MetaControllerShapes) {
   EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, n, 32}));
   auto st = net->state(tokens.view({b, t, n, 32}));
   EXPECT_EQ(st.sizes(), (std::vector<int64_t>{b, t, 32}));
+  net->eval();
+  auto at = torch::tensor(std::vector<int64_t>{2, 3}, torch::kLong);
+  auto st_at = net->state_at(tokens.view({b, t, n, 32}), at);
+  auto st_eval = net->state(tokens.view({b, t, n, 32}));
+  for (int64_t i = 0; i < b; ++i) EXPECT_TRUE(torch::allclose(st_at[i], st_eval[i][at[i].item<int64_t>()], 1e-5, 1e-5));
+  net->train();
   auto o = net->forward_train(st, torch::randn({b, t, 16}));
   EXPECT_EQ(o.logits.sizes(), (std::vector<int64_t>{b, t, 6}));
   EXPECT_EQ(o.subgoal.sizes(), (std::vector<int64_t>{b, t, 16}));
@@ -86,6 +105,12 @@ TEST_P(PerModality, FlatPolicyShapes) {
   EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, n, 32}));
   auto p = net->decode(tokens.view({b, t, n, 32}));
   EXPECT_EQ(p.means.sizes(), (std::vector<int64_t>{b, t, 5, 7}));
+  net->eval();
+  auto full = net->decode(tokens.view({b, t, n, 32}));
+  auto at = torch::tensor(std::vector<int64_t>{0, 3}, torch::kLong);
+  auto one = net->decode_at(tokens.view({b, t, n, 32}), at);
+  for (int64_t i = 0; i < b; ++i)
+    EXPECT_TRUE(torch::allclose(one.means[i], full.means[i][at[i].item<int64_t>()], 1e-5, 1e-5));
 }
 
 INSTANTIATE_TEST_SUITE_P(Modalities, PerModality, ::testing::Values("rgb", "features", "state"));

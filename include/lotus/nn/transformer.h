@@ -33,6 +33,9 @@ class TransformerBlockImpl : public torch::nn::Module {
  public:
   explicit TransformerBlockImpl(const TransformerOptions& o);
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask);
+  // The output of one token row per batch element only: rows (B) indexes x's S rows; (B, E). Equal
+  // to forward(x, mask) at those rows; keys and values still come from every row.
+  torch::Tensor forward_rows(const torch::Tensor& x, const torch::Tensor& mask, const torch::Tensor& rows);
 
  private:
   int64_t heads_, head_dim_;
@@ -47,6 +50,9 @@ class TemporalTransformerImpl : public torch::nn::Module {
  public:
   explicit TemporalTransformerImpl(TransformerOptions options);
   torch::Tensor forward(const torch::Tensor& tokens);
+  // forward(tokens)[b, steps[b], token] for every b, (B, E): what a rollout reads. The last block
+  // runs for those rows only (exactly the same values, about a quarter less work per call).
+  torch::Tensor forward_at(const torch::Tensor& tokens, const torch::Tensor& steps, int64_t token);
   TransformerOptions options;
 
  private:

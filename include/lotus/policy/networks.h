@@ -103,6 +103,8 @@ class SkillPolicyImpl : public torch::nn::Module {
   torch::Tensor encode_subgoal(const StepBatch& frames);
   // Action distribution at every step of (B, L, n, E) token histories with subgoal omega (B, subgoal_dim).
   nn::GmmParams decode(const torch::Tensor& tokens, const torch::Tensor& omega);
+  // The same at one step per row only, at (B): (B) mixtures, computed for those steps alone (rollouts).
+  nn::GmmParams decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at);
   // Training: window steps (B*L frames, window-major) and the subgoal frames (B).
   nn::GmmParams forward(const StepBatch& window_steps, const StepBatch& subgoal_frames, int64_t history);
   NetSpec spec;
@@ -129,6 +131,7 @@ class MetaControllerImpl : public torch::nn::Module {
   MetaControllerImpl(NetSpec spec, int64_t num_skills);
   torch::Tensor encode_steps(const StepBatch& steps, const torch::Tensor& language);  // (N, n, E)
   torch::Tensor state(const torch::Tensor& tokens);  // (B, L, n, E) -> (B, L, E) readout
+  torch::Tensor state_at(const torch::Tensor& tokens, const torch::Tensor& at);  // (B, E): step at[b] only
   // Training: q(z | state, subgoal target) -> heads.
   MetaOutput forward_train(const torch::Tensor& state, const torch::Tensor& subgoal_target);
   // Rollout / evaluation: heads with a given z (e.g. from the prior).
@@ -153,6 +156,7 @@ class FlatPolicyImpl : public torch::nn::Module {
   explicit FlatPolicyImpl(NetSpec spec);
   torch::Tensor encode_steps(const StepBatch& steps, const torch::Tensor& language);  // (N, n, E)
   nn::GmmParams decode(const torch::Tensor& tokens);                                 // (B, L) mixtures
+  nn::GmmParams decode_at(const torch::Tensor& tokens, const torch::Tensor& at);     // (B): step at[b] only
   NetSpec spec;
   ObservationEncoder obs{nullptr};
 
