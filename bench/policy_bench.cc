@@ -11,6 +11,11 @@
 // backward, gradient clip, AdamW. Peer step = a LIBERO/robomimic-style pipeline: a Dataset whose
 // __getitem__ slices one window from numpy arrays, DataLoader collation (num_workers=0), batched
 // augmentation, the same network, loss and optimiser.
+//
+// Rollout step = one act() for 20 envs: encode the newest frame, push it into the token history,
+// run the transformer, sample actions. lotus runs the last transformer block and the heads at the
+// newest step only (TemporalTransformer::forward_at; the same values); the peer, like the reference
+// and LIBERO's policies, runs them at every step of the history and keeps the newest.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
