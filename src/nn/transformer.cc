@@ -70,26 +70,32 @@ TemporalTransformerImpl::TemporalTransformerImpl(TransformerOptions o) : options
   final_ln_ = register_module("final_ln", torch::nn::LayerNorm(torch::nn::LayerNormOptions({options.embed_dim()})));
 }
 
-torch::Tensor TemporalTransformerImpl::forward(const torch::Tensor& tokens) {
-  if (tokens.dim() != 4 || tokens.size(3) != options.embed_dim())
-    throw Error("TemporalTransformer: expected (B, L, n, " + std::to_string(options.embed_dim()) + ") tokens");
+namespace {
+
+// The blocks' input: (B, L, n, E) tokens plus the time encoding as (B, L*n, E) rows, and the
+// block-causal mask.
+std::pair<torch::Tensor, torch::Tensor> block_input(const torch::Tensor& tokens, const TransformerOptions& o) {
+  if (tokens.dim() != 4 || tokens.size(3) != o.embed_dim())
+    throw Error("TemporalTransformer: expected (B, L, n, " + std::to_string(o.embed_dim()) + ") tokens");
   const auto b = tokens.size(0), l = tokens.size(1), n = tokens.size(2), e = tokens.size(3);
-  auto pe = sinusoidal_time_encoding(l, e, options.time_base(), tokens.options());
-  auto x = (tokens + pe.view({1, l, 1, e})).reshape({b, l * n, e});
-  auto mask = block_causal_mask(l, n, tokens.options());
+  auto pe = sinusoidal_time_encoding(l, e, o.time_base(), tokens.options());
+  return {(tokens + pe.view({1, l, 1, e})).reshape({b, l * n, e}), block_causal_mask(l, n, tokens.options())};
+}
+
+}  // namespace
+
+torch::Tensor TemporalTransformerImpl::forward(const torch::Tensor& tokens) {
+  auto [x, mask] = block_input(tokens, options);
+  const auto b = tokens.size(0), l = tokens.size(1), n = tokens.size(2), e = tokens.size(3);
   for (auto& blk : blocks_) x = blk->forward(x, mask);
   return final_ln_->forward(x).reshape({b, l, n, e});
 }
 
 torch::Tensor TemporalTransformerImpl::forward_at(const torch::Tensor& tokens, const torch::Tensor& steps, int64_t token) {
-  if (tokens.dim() != 4 || tokens.size(3) != options.embed_dim())
-    throw Error("TemporalTransformer: expected (B, L, n, " + std::to_string(options.embed_dim()) + ") tokens");
-  const auto b = tokens.size(0), l = tokens.size(1), n = tokens.size(2), e = tokens.size(3);
+  auto [x, mask] = block_input(tokens, options);
+  const auto b = tokens.size(0), n = tokens.size(2);
   if (steps.dim() != 1 || steps.size(0) != b || token < 0 || token >= n)
     throw Error("TemporalTransformer::forward_at: expected one step per batch row and a token below " + std::to_string(n));
-  auto pe = sinusoidal_time_encoding(l, e, options.time_base(), tokens.options());
-  auto x = (tokens + pe.view({1, l, 1, e})).reshape({b, l * n, e});
-  auto mask = block_causal_mask(l, n, tokens.options());
   for (size_t i = 0; i + 1 < blocks_.size(); ++i) x = blocks_[i]->forward(x, mask);
   auto rows = steps.to(torch::kLong) * n + token;
   auto out = blocks_.empty() ? x.index({torch::arange(b, rows.options()), rows}) : blocks_.back()->forward_rows(x, mask, rows);

@@ -187,17 +187,24 @@ torch::Tensor SkillPolicyImpl::encode_steps(const StepBatch& steps) { return obs
 
 torch::Tensor SkillPolicyImpl::encode_subgoal(const StepBatch& frames) { return subgoal_->forward(obs->normalize(frames)); }
 
-nn::GmmParams SkillPolicyImpl::decode(const torch::Tensor& tokens, const torch::Tensor& omega) {
+namespace {
+
+// (B, L, n, E) token histories with the subgoal token of omega (B, subgoal_dim) first at every step.
+torch::Tensor with_subgoal_token(torch::nn::Linear& subgoal_token, const torch::Tensor& tokens, const torch::Tensor& omega) {
   const auto b = tokens.size(0), l = tokens.size(1), e = tokens.size(3);
-  auto g = subgoal_token_->forward(omega).view({b, 1, 1, e}).expand({b, l, 1, e});
-  auto out = transformer_->forward(torch::cat({g, tokens}, 2));
+  auto g = subgoal_token->forward(omega).view({b, 1, 1, e}).expand({b, l, 1, e});
+  return torch::cat({g, tokens}, 2);
+}
+
+}  // namespace
+
+nn::GmmParams SkillPolicyImpl::decode(const torch::Tensor& tokens, const torch::Tensor& omega) {
+  auto out = transformer_->forward(with_subgoal_token(subgoal_token_, tokens, omega));
   return head_->forward(out.select(2, 0));
 }
 
 nn::GmmParams SkillPolicyImpl::decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at) {
-  const auto b = tokens.size(0), l = tokens.size(1), e = tokens.size(3);
-  auto g = subgoal_token_->forward(omega).view({b, 1, 1, e}).expand({b, l, 1, e});
-  return head_->forward(transformer_->forward_at(torch::cat({g, tokens}, 2), at, 0));
+  return head_->forward(transformer_->forward_at(with_subgoal_token(subgoal_token_, tokens, omega), at, 0));
 }
 
 nn::GmmParams SkillPolicyImpl::forward(const StepBatch& window_steps, const StepBatch& subgoal_frames, int64_t history) {
