@@ -5,7 +5,11 @@
   <!-- timestep is replaced by 0.05 s / sim.substeps (default 16) when the model is loaded -->
   <option timestep="0.003125" gravity="0 0 -9.81" cone="elliptic" impratio="10" solver="Newton"
           iterations="30" tolerance="1e-8"/>
-  <size njmax="3000" nconmax="600"/>
+  <!-- Constraint, contact and stack sizes: MuJoCo 2.2 preallocates all three per mjData, and its
+       automatic nstack grows with njmax squared (njmax 3000 gave 46M mjtNum, 370 MB per mjData; 20
+       evaluation environments held 5 GB). The scripted experts peak at about 45 contacts, 120
+       constraint rows and 25K mjtNum of stack (tests/sim/expert_test.cc checks the headroom). -->
+  <size njmax="1000" nconmax="300" nstack="1000000"/>
   <visual>
     <global offwidth="128" offheight="128" fovy="45"/>
     <quality shadowsize="1024" offsamples="0" numslices="16" numstacks="8" numquads="1"/>

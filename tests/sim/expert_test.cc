@@ -1,6 +1,7 @@
 // The scripted experts succeed on at least 95% of each task's fixed initial states (measured and
 // printed; physics only). LOTUS_EXPERT_STATES=50 measures all 50 (the default 20 keeps the test
-// short). Also: primitive ids are the shared vocabulary, and "turn" is new in turn_on_the_stove.
+// short), and MuJoCo's contact, constraint and stack high-water marks leave headroom below the
+// scenes' sizes. Also: primitive ids are the shared vocabulary, and "turn" is new in turn_on_the_stove.
 #include "lotus/sim/expert.h"
 
 #include <gtest/gtest.h>
@@ -25,6 +26,9 @@ struct Measured {
   double mean_length = 0;
   int max_length = 0;
   std::set<int> primitives;
+  // MuJoCo's high-water marks over the episodes (mjData::maxuse_*), against the model's limits.
+  int max_contacts = 0, max_constraints = 0, max_stack = 0;
+  int contact_limit = 0, constraint_limit = 0, stack_limit = 0;
 };
 
 Measured measure(const Task& task, int n) {
@@ -41,22 +45,38 @@ Measured measure(const Task& task, int n) {
     total += ep.length();
     m.max_length = std::max(m.max_length, ep.length());
     m.primitives.insert(ep.primitives.begin(), ep.primitives.end());
+    const mjData* d = env.world().data();
+    m.max_contacts = std::max(m.max_contacts, d->maxuse_con);
+    m.max_constraints = std::max(m.max_constraints, d->maxuse_efc);
+    m.max_stack = std::max(m.max_stack, d->maxuse_stack);
   }
+  m.contact_limit = env.world().model()->nconmax;
+  m.constraint_limit = env.world().model()->njmax;
+  m.stack_limit = env.world().data()->nstack;
   m.mean_length = total / n;
   return m;
 }
 
 void check_suite(const std::string& suite) {
   const int n = states_to_measure();
-  strings::Table table({"task", "success", "mean length", "max length", "horizon"});
+  strings::Table table({"task", "success", "mean length", "max length", "horizon", "contacts", "constraints",
+                        "stack (mjtNum)"});
   bool all_ok = true;
   for (const auto& t : get_suite(suite).tasks) {
     Measured m = measure(t, n);
     double rate = static_cast<double>(m.success) / m.episodes;
     table.add_row({t.name, strings::format("%d/%d (%.0f%%)", m.success, m.episodes, 100 * rate),
-                   strings::format("%.1f", m.mean_length), std::to_string(m.max_length), std::to_string(t.horizon)});
+                   strings::format("%.1f", m.mean_length), std::to_string(m.max_length), std::to_string(t.horizon),
+                   strings::format("%d of %d", m.max_contacts, m.contact_limit),
+                   strings::format("%d of %d", m.max_constraints, m.constraint_limit),
+                   strings::format("%d of %d", m.max_stack, m.stack_limit)});
     EXPECT_GE(rate, 0.95) << t.name;
     EXPECT_LT(m.max_length, t.horizon) << t.name << ": the expert needs nearly the whole horizon";
+    // Learned policies in evaluation push things around more than the expert: keep 4x headroom
+    // (sizes in assets/tabletop/common.xml; too small, MuJoCo drops contacts and warns).
+    EXPECT_LE(4 * m.max_contacts, m.contact_limit) << t.name << ": nconmax";
+    EXPECT_LE(4 * m.max_constraints, m.constraint_limit) << t.name << ": njmax";
+    EXPECT_LE(4 * m.max_stack, m.stack_limit) << t.name << ": nstack";
     all_ok = all_ok && rate >= 0.95;
   }
   std::cout << "scripted expert on " << n << " fixed initial states per task (" << suite << ")\n" << table.str();
