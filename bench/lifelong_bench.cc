@@ -1,7 +1,8 @@
 // Wall time of a whole `lotus run` (default: the demo preset, the README's main job) split into
 // datagen, discovery, training and evaluation, and the evaluation throughput in env steps/s next
 // to the simulator-only limit: the same VectorEnv (task with the most evaluation steps, as many
-// envs, threads and render setting) stepped with zero actions and no policy.
+// envs, threads and render setting) stepped with zero actions and no policy; and the process's peak
+// resident memory.
 //
 //   lifelong_bench [--preset demo] [--suite tabletop-goal] [--algo lotus] [--out DIR] [--repeats 1]
 //                  [--set key=value ...]
@@ -12,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <sys/resource.h>
 #include <string>
 #include <vector>
 
@@ -141,6 +143,9 @@ int main(int argc, char** argv) {
     double e = median(eval_rate), l = median(limit_rate);
     std::printf("\nevaluation: %.0f env steps/s (median); simulator alone (same VectorEnv, zero actions): %.0f env "
                 "steps/s; ratio %.2f\n", e, l, l > 0 ? e / l : 0.0);
+    struct rusage ru {};
+    getrusage(RUSAGE_SELF, &ru);
+    std::printf("peak resident memory: %.0f MB\n", ru.ru_maxrss / 1024.0);  // ru_maxrss is in KiB on Linux
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lifelong_bench: %s\n", e.what());
     return 1;
