@@ -1,9 +1,12 @@
 // Training loops on small in-memory data: the skill NLL falls well below its start, the
 // meta-controller reaches near-perfect skill-id accuracy, an interrupted unit resumes to the
-// same weights, fine-tuning copies untouched skills, and the trained policy runs batched.
+// same weights, fine-tuning copies untouched skills, train.windows_rule bounds an epoch at one pass, and the trained
+// policy runs batched.
 #include "lotus/policy/training.h"
 
 #include <gtest/gtest.h>
+
+#include <map>
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -146,6 +149,50 @@ TEST(RunUnit, InterruptedTrainingResumesToTheSameWeights) {
   EXPECT_TRUE(r.resumed);
   EXPECT_TRUE(torch::equal(la->weight, lc->weight));
   EXPECT_TRUE(torch::equal(la->bias, lc->bias));
+}
+
+// train.windows_per_epoch with train.windows_rule: "fixed" draws that many windows every epoch
+// (repeating a small training set), "at_most" never more than one pass over it.
+TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNot) {
+  auto drawn = [](const std::string& rule, int64_t train_windows) {
+    torch::manual_seed(0);
+    torch::nn::Linear lin(3, 1);
+    auto data = torch::randn({train_windows, 3});
+    std::map<int64_t, int> seen;
+    TrainConfig cfg;
+    cfg.batch_size = 8;
+    cfg.val_fraction = 0;
+    cfg.windows_per_epoch = 32;
+    cfg.windows_rule = rule;
+    lotus::test::TempDir dir;
+    TrainUnit u;
+    u.name = "unit";
+    u.dir = dir.path();
+    u.module = lin.ptr().get();
+    u.epochs = 2;
+    u.train_windows = train_windows;
+    u.seed = 1;
+    u.loss = [&](const torch::Tensor& ids, bool, Rng&) {
+      for (int64_t i = 0; i < ids.size(0); ++i) seen[ids[i].item<int64_t>()]++;
+      return lin->forward(data.index_select(0, ids)).pow(2).mean();
+    };
+    run_unit(u, cfg, "trained");
+    return seen;
+  };
+  auto total = [](const std::map<int64_t, int>& m) {
+    int n = 0;
+    for (const auto& [id, c] : m) n += c;
+    return n;
+  };
+  // 10 windows: fixed draws 32 per epoch (each window 6-7 times over 2 epochs), at_most 10 per epoch.
+  auto fixed = drawn("fixed", 10), at_most = drawn("at_most", 10);
+  EXPECT_EQ(total(fixed), 64);
+  EXPECT_EQ(total(at_most), 20);
+  ASSERT_EQ(at_most.size(), 10u);
+  for (const auto& [id, c] : at_most) EXPECT_EQ(c, 2) << "window " << id;
+  // 100 windows: both draw 32 per epoch.
+  EXPECT_EQ(total(drawn("fixed", 100)), 64);
+  EXPECT_EQ(total(drawn("at_most", 100)), 64);
 }
 
 TEST(Rollout, HierarchicalPolicyActsPerEnvironment) {

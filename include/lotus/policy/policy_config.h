@@ -141,6 +141,7 @@ struct TrainConfig : config::Section {
   int meta_epochs = 50;
   int flat_epochs = 50;
   int windows_per_epoch = 0;
+  std::string windows_rule = "fixed";
   int batch_size = 32;
   double lr = 1e-4;
   double lr_min = 1e-5;
@@ -161,6 +162,11 @@ struct TrainConfig : config::Section {
     v("meta_epochs", meta_epochs, "epochs of the meta-controller per stage", 0, 100000);
     v("flat_epochs", flat_epochs, "epochs of the flat (ResNet-T) policy per stage", 0, 100000);
     v("windows_per_epoch", windows_per_epoch, "windows drawn per epoch; 0 = every window once", 0, 100000000);
+    v("windows_rule", windows_rule,
+      "with windows_per_epoch > 0: fixed = that many windows every epoch (small training sets are repeated); "
+      "at_most = that many or every window once, whichever is fewer (an epoch never repeats a window, as a "
+      "PyTorch DataLoader epoch), so a lifelong stage's small partitions get fewer steps than the base stage's",
+      config::Choices{"fixed", "at_most"});
     v("batch_size", batch_size, "windows per batch", 1, 65536);
     v("lr", lr, "AdamW learning rate (start of the cosine schedule)", 0.0, 10.0);
     v("lr_min", lr_min, "learning rate at the end of the cosine schedule", 0.0, 10.0);
