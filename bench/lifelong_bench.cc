@@ -13,9 +13,10 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <sys/resource.h>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"

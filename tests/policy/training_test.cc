@@ -1,7 +1,7 @@
 // Training loops on small in-memory data: the skill NLL falls well below its start, the
 // meta-controller reaches near-perfect skill-id accuracy, an interrupted unit resumes to the
-// same weights, fine-tuning copies untouched skills, train.windows_rule bounds an epoch at one pass, and the trained
-// policy runs batched.
+// same weights, fine-tuning copies untouched skills, train.windows_rule bounds an epoch at one
+// pass, and the trained policy runs batched.
 #include "lotus/policy/training.h"
 
 #include <gtest/gtest.h>
