@@ -87,7 +87,8 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
   } else {
     const int64_t in = m == "state" ? s.object_dim : s.feature_dim;
     if (in <= 0) throw Error("ObservationEncoder: modality " + m + " needs a positive input width");
-    lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(in, s.policy.lowdim_hidden));
+    const int64_t mlp_in = in + (s.policy.lowdim_proprio ? s.proprio_dim : 0);
+    lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(mlp_in, s.policy.lowdim_hidden));
     lowdim_out_ = register_module("lowdim_out", torch::nn::Linear(s.policy.lowdim_hidden, e));
     if (cond > 0) lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
     if (m == "state") {
@@ -147,7 +148,9 @@ torch::Tensor ObservationEncoderImpl::forward(const StepBatch& raw, const torch:
     tokens.push_back(eye_->forward(x.eye_in_hand, cond));
   }
   if (lowdim_in_) {
-    auto h = torch::relu(lowdim_in_->forward(x.objects.defined() ? x.objects : x.features));
+    auto in = x.objects.defined() ? x.objects : x.features;
+    if (options.spec().policy.lowdim_proprio) in = torch::cat({in, x.proprio}, -1);
+    auto h = torch::relu(lowdim_in_->forward(in));
     if (lowdim_film_) h = lowdim_film_->forward(h, cond);
     tokens.push_back(lowdim_out_->forward(h));
   }
@@ -216,10 +219,38 @@ nn::GmmParams SkillPolicyImpl::forward(const StepBatch& window_steps, const Step
 
 // ---------------------------------------------------------------------------------------------
 
+LanguageNormImpl::LanguageNormImpl(int64_t dim, bool enabled) : enabled_(enabled) {
+  if (enabled_) {
+    mean_ = register_buffer("mean", torch::zeros({dim}));
+    scale_ = register_buffer("scale", torch::ones({1}));
+  }
+}
+
+torch::Tensor LanguageNormImpl::forward(const torch::Tensor& language) const {
+  return enabled_ ? (language - mean_) / scale_ : language;
+}
+
+void LanguageNormImpl::set_statistics(const torch::Tensor& table) {
+  if (!enabled_) return;
+  torch::NoGradGuard ng;
+  auto t = table.to(torch::kFloat32);
+  auto mean = t.mean(0);
+  // One instruction (or identical ones): nothing to centre on; scale the raw vectors instead, so
+  // an instruction met later arrives as its difference from this one at a bounded size.
+  double rms = (t - mean).pow(2).mean().sqrt().item<double>();
+  if (!(rms > 1e-6)) rms = t.pow(2).mean().sqrt().item<double>();
+  if (!(rms > 1e-12)) rms = 1.0;
+  mean_.copy_(mean);
+  scale_.fill_(rms);
+}
+
+// ---------------------------------------------------------------------------------------------
+
 MetaControllerImpl::MetaControllerImpl(NetSpec s, int64_t num_skills) : spec(std::move(s)), num_skills_(0) {
   const int64_t e = spec.policy.embed_dim, ld = spec.language_dim, lat = spec.meta.latent_dim, sd = spec.skill.subgoal_dim;
   if (ld <= 0) throw Error("MetaController: language_dim must be positive");
   obs = register_module("obs", ObservationEncoder(ObservationEncoderOptions(spec).eye_in_hand(false).cond_dim(ld)));
+  language_norm = register_module("language_norm", LanguageNorm(ld, spec.policy.language.normalize));
   language_token_ = register_module("language_token", torch::nn::Linear(ld, e));
   transformer_ = register_module("transformer", nn::TemporalTransformer(transformer_options(spec)));
   std::vector<int64_t> enc(spec.meta.encoder_hidden.begin(), spec.meta.encoder_hidden.end());
@@ -239,7 +270,8 @@ void MetaControllerImpl::set_num_skills(int64_t k) {
   num_skills_ = k;
 }
 
-torch::Tensor MetaControllerImpl::encode_steps(const StepBatch& steps, const torch::Tensor& language) {
+torch::Tensor MetaControllerImpl::encode_steps(const StepBatch& steps, const torch::Tensor& raw_language) {
+  const auto language = language_norm->forward(raw_language);
   auto obs_tokens = obs->forward(steps, language);
   return torch::cat({obs_tokens, language_token_->forward(language).unsqueeze(1)}, 1);
 }
@@ -273,12 +305,14 @@ FlatPolicyImpl::FlatPolicyImpl(NetSpec s) : spec(std::move(s)) {
   const int64_t e = spec.policy.embed_dim, ld = spec.language_dim;
   if (ld <= 0) throw Error("FlatPolicy: language_dim must be positive");
   obs = register_module("obs", ObservationEncoder(ObservationEncoderOptions(spec).cond_dim(ld)));
+  language_norm = register_module("language_norm", LanguageNorm(ld, spec.policy.language.normalize));
   language_token_ = register_module("language_token", torch::nn::Linear(ld, e));
   transformer_ = register_module("transformer", nn::TemporalTransformer(transformer_options(spec)));
   head_ = register_module("head", nn::GmmHead(gmm_options(spec)));
 }
 
-torch::Tensor FlatPolicyImpl::encode_steps(const StepBatch& steps, const torch::Tensor& language) {
+torch::Tensor FlatPolicyImpl::encode_steps(const StepBatch& steps, const torch::Tensor& raw_language) {
+  const auto language = language_norm->forward(raw_language);
   auto obs_tokens = obs->forward(steps, language);
   return torch::cat({language_token_->forward(language).unsqueeze(1), obs_tokens}, 1);
 }

@@ -260,6 +260,12 @@ double scalar(torch::serialize::InputArchive& a, const char* key) {
 
 }  // namespace
 
+double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs) {
+  const double lr_max = finetune && cfg.finetune_lr > 0 ? cfg.finetune_lr : cfg.lr;
+  const double lr_min = cfg.lr > 0 ? cfg.lr_min * lr_max / cfg.lr : cfg.lr_min;
+  return lr_min + (lr_max - lr_min) * 0.5 * (1 + std::cos(M_PI * epoch / std::max(1, epochs)));
+}
+
 UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::string& action) {
   const fs::path done = u.dir / "done.json", state = u.dir / "state.pt", model = u.dir / "model.pt";
   if (fs::exists(done) && fs::exists(model)) {
@@ -332,7 +338,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   };
 
   for (int epoch = start; epoch < u.epochs; ++epoch) {
-    const double lr = cfg.lr_min + (cfg.lr - cfg.lr_min) * 0.5 * (1 + std::cos(M_PI * epoch / u.epochs));
+    const double lr = epoch_lr(cfg, u.finetune, epoch, u.epochs);
     for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     torch::manual_seed(derive_seed(u.seed, "torch/epoch" + std::to_string(epoch)));
     Rng rng(derive_seed(u.seed, "epoch" + std::to_string(epoch)));

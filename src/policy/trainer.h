@@ -72,11 +72,16 @@ struct TrainUnit {
   int epochs = 0;
   int64_t train_windows = 0, val_windows = 0;
   uint64_t seed = 1;
+  bool finetune = false;  // fine-tuned from the previous stage's weights (train.finetune_lr applies)
   // Mean loss of a batch of window ids; `train` selects augmentation and train mode.
   std::function<torch::Tensor(const torch::Tensor& ids, bool train, Rng& rng)> loss;
   // Optional metric over all validation (or training) windows after training (meta accuracy).
   std::function<double()> final_metric;
 };
+
+// The learning rate of epoch `epoch` of `epochs`: cosine from lr (finetune_lr for a fine-tuned unit,
+// when set) down to lr_min (scaled by the same factor).
+double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs);
 
 // Runs (or resumes) the unit; writes model.pt and done.json; returns the report.
 UnitReport run_unit(const TrainUnit& unit, const TrainConfig& cfg, const std::string& action);

@@ -243,6 +243,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     u.train_windows = tw.size();
     u.val_windows = vw.size();
     u.seed = derive_seed(options.seed, name);
+    u.finetune = have_prev;
     u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
       return skill_loss(net, frames, is_train ? tw_frames : vw_frames, is_train ? tw_sub : vw_sub, ids, is_train,
                         cfg.train, rng);
@@ -323,6 +324,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
     load_weights(*net, prev / "model.pt", dev);
   } else {
     set_statistics(net->obs, frames, tw.frames);
+    net->language_norm->set_statistics(lt.table);
   }
   if (!fs::exists(out / "done.json")) write_net_json(spec, out);
 
@@ -337,6 +339,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   u.train_windows = tw.size();
   u.val_windows = vw.size();
   u.seed = derive_seed(options.seed, "meta");
+  u.finetune = have_prev;
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
     return meta_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };
@@ -389,6 +392,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
     load_weights(*net, prev / "model.pt", dev);
   } else {
     set_statistics(net->obs, frames, tw.frames);
+    net->language_norm->set_statistics(lt.table);
   }
   if (!fs::exists(out / "done.json")) write_net_json(spec, out);
 
@@ -403,6 +407,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
   u.train_windows = tw.size();
   u.val_windows = vw.size();
   u.seed = derive_seed(options.seed, "flat");
+  u.finetune = have_prev;
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
     return flat_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };

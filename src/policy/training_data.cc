@@ -203,7 +203,11 @@ std::vector<bool> split_validation(const DemoStore& store, double val_fraction, 
     std::sort(ids.begin(), ids.end(), [&](int a, int b) { return store.demos[a].demo < store.demos[b].demo; });
     Rng rng(derive_seed(seed, "validation/" + task));
     rng.shuffle(ids);
+    // At least one held-out demo per task that has two: a lifelong stage's replayed tasks (5 demos
+    // each in the cpu preset) would otherwise round down to none, and model selection would see
+    // the new task alone.
     int n_val = static_cast<int>(ids.size() * val_fraction);
+    if (val_fraction > 0 && ids.size() >= 2) n_val = std::max(n_val, 1);
     n_val = std::min(n_val, static_cast<int>(ids.size()) - 1);
     for (int j = 0; j < n_val; ++j) val[static_cast<size_t>(ids[static_cast<size_t>(j)])] = true;
   }

@@ -115,6 +115,76 @@ TEST_P(PerModality, FlatPolicyShapes) {
 
 INSTANTIATE_TEST_SUITE_P(Modalities, PerModality, ::testing::Values("rgb", "features", "state"));
 
+// policy.language.normalize: embeddings centred on the training instructions' mean and divided by
+// one scale, the RMS of the centred entries (values worked out by hand below).
+TEST(LanguageNorm, CentresOnTheTrainingInstructionsAndScalesToUnitRms) {
+  LanguageNorm norm(2, true);
+  // Rows (1, 0) and (0, 1): mean (0.5, 0.5); centred rows (+-0.5, -+0.5); RMS 0.5.
+  auto table = torch::tensor({1.0f, 0.0f, 0.0f, 1.0f}).view({2, 2});
+  norm->set_statistics(table);
+  auto out = norm->forward(table);
+  EXPECT_TRUE(torch::allclose(out, torch::tensor({1.0f, -1.0f, -1.0f, 1.0f}).view({2, 2})));
+  // An instruction met later: (0.6, 0.8) -> ((0.6 - 0.5) / 0.5, (0.8 - 0.5) / 0.5) = (0.2, 0.6).
+  EXPECT_TRUE(torch::allclose(norm->forward(torch::tensor({0.6f, 0.8f}).view({1, 2})),
+                              torch::tensor({0.2f, 0.6f}).view({1, 2})));
+  // One instruction: centring leaves nothing, so the scale is the raw RMS (|(3, 4)| / sqrt(2)).
+  LanguageNorm single(2, true);
+  auto one = torch::tensor({3.0f, 4.0f}).view({1, 2});
+  single->set_statistics(one);
+  EXPECT_TRUE(torch::allclose(single->forward(torch::tensor({3.0f, 4.0f + 5.0f / std::sqrt(2.0f)}).view({1, 2})),
+                              torch::tensor({0.0f, 1.0f}).view({1, 2})));
+  // Disabled: the raw vectors, and no buffers in the checkpoint.
+  LanguageNorm off(2, false);
+  off->set_statistics(table);
+  EXPECT_TRUE(torch::equal(off->forward(table), table));
+  EXPECT_TRUE(off->buffers().empty());
+}
+
+// The statistics travel with a flat policy's weights, and two instructions that differ in a few
+// entries of a unit vector of 768 reach the transformer as clearly different tokens.
+TEST(LanguageNorm, FlatPolicyTokensTellSimilarInstructionsApart) {
+  torch::manual_seed(3);
+  auto s = spec_for("state");
+  s.language_dim = 768;
+  auto table = torch::zeros({2, 768});
+  table.narrow(1, 0, 700).fill_(1.0);
+  table[0][700] = 3.0;
+  table[1][701] = 3.0;
+  table = table / table.norm(2, 1, true);  // cosine 0.99
+  auto spread = [&](bool normalize) {
+    s.policy.language.normalize = normalize;
+    torch::manual_seed(3);
+    FlatPolicy net(s);
+    net->language_norm->set_statistics(table);
+    net->eval();
+    auto steps = random_steps(s, 1);
+    auto a = net->encode_steps(steps, table.narrow(0, 0, 1)), b = net->encode_steps(steps, table.narrow(0, 1, 1));
+    return (a - b).abs().max().item<double>();
+  };
+  const double raw = spread(false), normalized = spread(true);
+  EXPECT_GT(normalized, 20 * raw);
+  EXPECT_GT(normalized, 0.1);
+}
+
+// policy.lowdim_proprio: the object token's MLP reads the proprioception too (it can form
+// object-to-gripper offsets); without it, only the proprio token changes with the proprioception.
+TEST(ObservationEncoder, LowdimProprioFeedsTheObjectToken) {
+  for (bool with : {false, true}) {
+    auto s = spec_for("state");
+    s.policy.lowdim_proprio = with;
+    torch::manual_seed(4);
+    ObservationEncoder enc{ObservationEncoderOptions(s)};
+    enc->eval();
+    auto a = random_steps(s, 2);
+    auto b = a;
+    b.proprio = a.proprio + 1.0;
+    auto ta = enc->forward(a), tb = enc->forward(b);
+    const bool object_token_moved = !torch::allclose(ta.select(1, 0), tb.select(1, 0));
+    EXPECT_EQ(object_token_moved, with);
+    EXPECT_FALSE(torch::allclose(ta.select(1, 1), tb.select(1, 1)));  // the proprio token always
+  }
+}
+
 TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
   torch::manual_seed(1);
   lotus::test::TempDir dir;

@@ -1,6 +1,9 @@
 // Windows, subgoal indices, validation split and frame labels.
 #include "lotus/policy/training_data.h"
 
+#include <algorithm>
+#include <map>
+
 #include <gtest/gtest.h>
 
 #include "lotus/core/error.h"
@@ -71,6 +74,21 @@ TEST(SplitValidation, HoldsOutPerTaskAndIsSeeded) {
   EXPECT_EQ(t1, 2);
   DemoStore one = test::synthetic_store(1, 1, 5, 3);
   EXPECT_EQ(split_validation(one, 0.9, 1), std::vector<bool>{false});  // a task keeps a training demo
+}
+
+// A lifelong stage's replayed tasks have few demos (5 x 0.1 rounds down to 0): each task with two
+// or more demos still gives one to validation, so model selection sees the old tasks too.
+TEST(SplitValidation, HoldsOutOneDemoOfEverySmallTask) {
+  DemoStore s = test::synthetic_store(3, 5, 5, 3);
+  auto v = split_validation(s, 0.1, 1);
+  std::map<std::string, int> held;
+  for (size_t i = 0; i < v.size(); ++i) held[s.demos[i].task] += v[i] ? 1 : 0;
+  ASSERT_EQ(held.size(), 3u);
+  for (const auto& [task, n] : held) EXPECT_EQ(n, 1) << task;
+  for (bool b : split_validation(s, 0.0, 1)) EXPECT_FALSE(b);  // 0: no validation at all
+  DemoStore two = test::synthetic_store(1, 2, 5, 3);
+  const auto v2 = split_validation(two, 0.1, 1);
+  EXPECT_EQ(std::count(v2.begin(), v2.end(), true), 1);
 }
 
 TEST(FrameLabels, LabelsEveryFrameAndRejectsGapsAndOverlaps) {

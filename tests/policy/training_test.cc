@@ -195,6 +195,46 @@ TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNot) {
   EXPECT_EQ(total(drawn("at_most", 100)), 64);
 }
 
+// train.finetune_lr: a unit fine-tuned from the previous stage restarts its cosine schedule at
+// finetune_lr (the paper's 1e-4) instead of lr, and ends at lr_min scaled alike.
+TEST(RunUnit, FineTunedUnitsUseTheFineTuneLearningRate) {
+  TrainConfig cfg;
+  cfg.lr = 1e-3;
+  cfg.lr_min = 1e-4;
+  cfg.finetune_lr = 1e-4;
+  EXPECT_DOUBLE_EQ(epoch_lr(cfg, false, 0, 10), 1e-3);
+  EXPECT_DOUBLE_EQ(epoch_lr(cfg, true, 0, 10), 1e-4);
+  EXPECT_NEAR(epoch_lr(cfg, false, 5, 10), 0.5 * (1e-3 + 1e-4), 1e-12);
+  EXPECT_NEAR(epoch_lr(cfg, true, 5, 10), 0.5 * (1e-4 + 1e-5), 1e-12);
+  cfg.finetune_lr = 0;  // 0: the same schedule as from scratch
+  EXPECT_DOUBLE_EQ(epoch_lr(cfg, true, 0, 10), 1e-3);
+  cfg.finetune_lr = 1e-4;
+  // One AdamW step moves every weight by about the learning rate: 10x less when fine-tuning.
+  auto step = [&](bool finetune) {
+    torch::manual_seed(0);
+    torch::nn::Linear lin(3, 1);
+    auto before = lin->weight.detach().clone();
+    auto data = torch::randn({8, 3});
+    cfg.batch_size = 8;
+    cfg.val_fraction = 0;
+    cfg.weight_decay = 0;
+    lotus::test::TempDir dir;
+    TrainUnit u;
+    u.name = "unit";
+    u.dir = dir.path();
+    u.module = lin.ptr().get();
+    u.epochs = 1;
+    u.train_windows = 8;
+    u.finetune = finetune;
+    u.loss = [&](const torch::Tensor& ids, bool, Rng&) { return lin->forward(data.index_select(0, ids)).pow(2).mean(); };
+    run_unit(u, cfg, "trained");
+    return (lin->weight.detach() - before).abs().max().item<double>();
+  };
+  const double scratch = step(false), tuned = step(true);
+  EXPECT_NEAR(scratch, 1e-3, 1e-4);
+  EXPECT_NEAR(tuned, 1e-4, 1e-5);
+}
+
 TEST(Rollout, HierarchicalPolicyActsPerEnvironment) {
   auto& t = trained();
   auto cfg = test::tiny_config();

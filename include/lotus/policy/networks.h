@@ -5,6 +5,7 @@
 //   MetaController  [obs... (FiLM), language]  -> cVAE -> masked K_max skill logits + subgoal embedding
 //   FlatPolicy      [language, obs... (FiLM)]  -> GMM action head      (ResNet-T, Sequential/ER baselines)
 // obs tokens: rgb [agentview, eye-in-hand, proprio]; features [features, proprio]; state [objects, proprio]
+// (with policy.lowdim_proprio the features / objects token's MLP also reads the proprioception)
 // (the meta-controller sees no eye-in-hand camera, as in the reference).
 #pragma once
 
@@ -125,6 +126,24 @@ struct MetaOutput {
   nn::Posterior posterior;  // training only
 };
 
+// Standardises task embeddings: (x - mean) / scale, with the mean over the first training stage's
+// instructions and one scale for all entries (their RMS after centring). Unit-norm embeddings of
+// 768 entries (the builtin one) reach a default-initialised Linear about 28x too small, and what
+// tells two instructions apart is the part that differs from the mean, which centring keeps. One
+// scalar, not one per entry, keeps an instruction seen later bounded (identity when disabled).
+class LanguageNormImpl : public torch::nn::Module {
+ public:
+  LanguageNormImpl(int64_t dim, bool enabled);
+  torch::Tensor forward(const torch::Tensor& language) const;
+  // table: (tasks, dim), one row per distinct instruction.
+  void set_statistics(const torch::Tensor& table);
+
+ private:
+  bool enabled_;
+  torch::Tensor mean_, scale_;
+};
+TORCH_MODULE(LanguageNorm);
+
 class MetaControllerImpl : public torch::nn::Module {
  public:
   // num_skills = K_c, the current library size: the mask is derived from it, never loaded.
@@ -140,6 +159,7 @@ class MetaControllerImpl : public torch::nn::Module {
   void set_num_skills(int64_t k);
   NetSpec spec;
   ObservationEncoder obs{nullptr};
+  LanguageNorm language_norm{nullptr};
 
  private:
   MetaOutput heads(const torch::Tensor& state, const torch::Tensor& z);
@@ -159,6 +179,7 @@ class FlatPolicyImpl : public torch::nn::Module {
   nn::GmmParams decode_at(const torch::Tensor& tokens, const torch::Tensor& at);     // (B): step at[b] only
   NetSpec spec;
   ObservationEncoder obs{nullptr};
+  LanguageNorm language_norm{nullptr};
 
  private:
   torch::nn::Linear language_token_{nullptr};

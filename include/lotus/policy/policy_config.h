@@ -52,6 +52,7 @@ struct LanguageConfig : config::Section {
   std::string source = "builtin";
   std::string file = "";
   int dim = 768;
+  bool normalize = true;
 
   template <class V>
   void visit(V& v) {
@@ -61,6 +62,9 @@ struct LanguageConfig : config::Section {
       config::Choices{"builtin", "file"});
     v("file", file, "JSON file of precomputed embeddings keyed by instruction (source = file)");
     v("dim", dim, "width of the builtin embedding (BERT: 768)", 8, 65536);
+    v("normalize", normalize,
+      "centre the embeddings on the mean of the first training stage's instructions and scale them to unit "
+      "RMS per entry before the networks see them (false: the raw vectors, as the reference feeds BERT's)");
   }
 };
 
@@ -71,6 +75,7 @@ struct PolicyConfig : config::Section {
   int keypoints = 32;
   int embed_dim = 64;
   int lowdim_hidden = 128;
+  bool lowdim_proprio = false;
   std::vector<std::string> proprio{"joint_states", "gripper_states"};
   int history = 10;
   TransformerConfig transformer;
@@ -89,6 +94,10 @@ struct PolicyConfig : config::Section {
     v("keypoints", keypoints, "spatial-softmax keypoints of the image encoders", 1, 1024);
     v("embed_dim", embed_dim, "token width of every policy", 8, 4096);
     v("lowdim_hidden", lowdim_hidden, "hidden width of the MLP token encoders (object states, features)", 8, 65536);
+    v("lowdim_proprio", lowdim_proprio,
+      "state / features: the MLP token encoder sees the proprioception beside the object states (or features), "
+      "so its first layer can form object-to-gripper offsets (robosuite's object observation holds them); "
+      "false: objects or features alone (the proprioception has its own token either way)");
     v("proprio", proprio, "proprioception keys, concatenated into one token",
       config::Choices{"joint_states", "gripper_states", "ee_pos", "ee_ori", "ee_states"});
     v("history", history, "time steps seen by the transformers (T)", 1, 256);
@@ -145,6 +154,7 @@ struct TrainConfig : config::Section {
   int batch_size = 32;
   double lr = 1e-4;
   double lr_min = 1e-5;
+  double finetune_lr = 0.0;
   double weight_decay = 1e-4;
   double grad_clip = 100.0;
   double val_fraction = 0.1;
@@ -170,10 +180,15 @@ struct TrainConfig : config::Section {
     v("batch_size", batch_size, "windows per batch", 1, 65536);
     v("lr", lr, "AdamW learning rate (start of the cosine schedule)", 0.0, 10.0);
     v("lr_min", lr_min, "learning rate at the end of the cosine schedule", 0.0, 10.0);
+    v("finetune_lr", finetune_lr,
+      "start of the cosine schedule of a unit fine-tuned from the previous stage (its end: lr_min scaled by "
+      "finetune_lr / lr); 0 = lr, as for a unit trained from scratch",
+      0.0, 10.0);
     v("weight_decay", weight_decay, "AdamW weight decay", 0.0, 10.0);
     v("grad_clip", grad_clip, "global gradient-norm clip; 0 = none", 0.0, 1e9);
     v("val_fraction", val_fraction,
-      "fraction of each task's demos held out for model selection (never evaluation rollouts); 0 = keep the last epoch",
+      "fraction of each task's demos held out for model selection (never evaluation rollouts), at least one per "
+      "task with two or more demos (so a lifelong stage also validates on its replayed tasks); 0 = keep the last epoch",
       0.0, 0.9);
     v("eval_every", eval_every, "epochs between validation losses (the best is kept)", 1, 100000);
     v("checkpoint_every", checkpoint_every, "epochs between resumable checkpoints", 1, 100000);
