@@ -185,11 +185,30 @@ TEST(ObservationEncoder, LowdimProprioFeedsTheObjectToken) {
   }
 }
 
+// A checkpoint of another architecture is refused by name (LibTorch's Module::load would take the
+// stored tensors whatever their shapes, and fail later in a matrix product).
+TEST(Checkpoint, LoadingIntoAnotherShapeIsAnError) {
+  lotus::test::TempDir dir;
+  auto s = spec_for("state");
+  s.policy.lowdim_proprio = true;
+  SkillPolicy wide(s);
+  save_weights(*wide, dir / "wide.pt");
+  s.policy.lowdim_proprio = false;
+  SkillPolicy narrow(s);
+  try {
+    load_weights(*narrow, dir / "wide.pt", torch::kCPU);
+    FAIL() << "loaded a checkpoint of another shape";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("obs.lowdim_in.weight"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
   torch::manual_seed(1);
   lotus::test::TempDir dir;
-  for (const std::string m : {"rgb", "state"}) {
-    auto s = spec_for(m);
+  for (const std::string m : {"rgb", "state", "state+proprio"}) {
+    auto s = spec_for(m == "rgb" ? "rgb" : "state");
+    s.policy.lowdim_proprio = m == "state+proprio";
     SkillPolicy a(s);
     // Non-default statistics must travel with the weights.
     auto stats = random_steps(s, 20);
@@ -197,6 +216,7 @@ TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
     save_weights(*a, dir / (m + ".pt"));
     write_net_json(s, dir.path());
     SkillPolicy b(read_net_json(dir.path()));
+    EXPECT_EQ(b->spec.policy.lowdim_proprio, s.policy.lowdim_proprio);
     load_weights(*b, dir / (m + ".pt"), torch::kCPU);
     a->eval();
     b->eval();
