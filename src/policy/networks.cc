@@ -117,6 +117,11 @@ StepBatch ObservationEncoderImpl::normalize(const StepBatch& x) const {
   } else {
     require(x.agentview, "agentview images", m);
   }
+  const double clip = options.spec().policy.input_clip;
+  if (clip > 0) {
+    for (auto* t : {&out.proprio, &out.objects, &out.features})
+      if (t->defined()) *t = t->clamp(-clip, clip);
+  }
   if (input_noise_ > 0 && is_training()) {
     for (auto* t : {&out.proprio, &out.objects, &out.features})
       if (t->defined()) *t = *t + input_noise_ * torch::randn_like(*t);
@@ -126,13 +131,14 @@ StepBatch ObservationEncoderImpl::normalize(const StepBatch& x) const {
 
 void ObservationEncoderImpl::set_statistics(const StepBatch& f) {
   torch::NoGradGuard ng;
-  auto set = [](torch::Tensor& mean, torch::Tensor& std, const torch::Tensor& x) {
+  const double floor = options.spec().policy.std_floor;
+  auto set = [floor](torch::Tensor& mean, torch::Tensor& std, const torch::Tensor& x) {
     if (!mean.defined() || !x.defined()) return;
     mean.copy_(x.mean(0));
-    // The std is floored at 0.01 (1 cm / 0.01 rad for states): dimensions that barely vary in the
-    // demos (a resting object) would otherwise turn a tiny deviation at rollout into hundreds of
-    // standard deviations.
-    std.copy_(x.std(0, /*unbiased=*/false).clamp_min(1e-2));
+    // The std is floored (policy.std_floor, default 0.01: 1 cm / 0.01 rad for states): dimensions
+    // that barely vary in the demos (a resting object) would otherwise turn a tiny deviation at
+    // rollout into hundreds of standard deviations.
+    std.copy_(x.std(0, /*unbiased=*/false).clamp_min(floor));
   };
   set(proprio_mean_, proprio_std_, f.proprio);
   set(objects_mean_, objects_std_, f.objects);

@@ -203,6 +203,42 @@ TEST(Checkpoint, LoadingIntoAnotherShapeIsAnError) {
   }
 }
 
+// policy.std_floor and policy.input_clip: a dimension that never varied gets the floor as its std,
+// and standardised inputs are clamped to +-input_clip (an object at rest in every base demo, moved
+// 0.5 later: 50 sigma with the 0.01 floor, 5 with a floor of 0.1, at most 3 with a clip of 3).
+TEST(ObservationEncoder, StdFloorAndInputClipBoundStandardisedInputs) {
+  auto s = spec_for("state");
+  auto at_rest = [&] {
+    StepBatch b;
+    b.proprio = torch::randn({50, s.proprio_dim});
+    b.objects = torch::randn({50, s.object_dim});
+    b.objects.select(1, 0).fill_(0.2);  // never moves
+    return b;
+  };
+  auto moved = [&](ObservationEncoder& enc) {
+    StepBatch b = at_rest();
+    b.objects.select(1, 0).fill_(0.7);
+    enc->eval();
+    return enc->normalize(b).objects.select(1, 0).mean().item<double>();
+  };
+  ObservationEncoder plain{ObservationEncoderOptions(s)};
+  plain->set_statistics(at_rest());
+  EXPECT_NEAR(moved(plain), 50.0, 1e-3);
+  s.policy.std_floor = 0.1;
+  ObservationEncoder floored{ObservationEncoderOptions(s)};
+  floored->set_statistics(at_rest());
+  EXPECT_NEAR(moved(floored), 5.0, 1e-4);
+  s.policy.std_floor = 0.01;
+  s.policy.input_clip = 3.0;
+  ObservationEncoder clipped{ObservationEncoderOptions(s)};
+  clipped->set_statistics(at_rest());
+  EXPECT_NEAR(moved(clipped), 3.0, 1e-6);
+  auto b = at_rest();
+  auto n = clipped->normalize(b);
+  EXPECT_LE(n.proprio.abs().max().item<double>(), 3.0);
+  EXPECT_LE(n.objects.abs().max().item<double>(), 3.0);
+}
+
 TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
   torch::manual_seed(1);
   lotus::test::TempDir dir;

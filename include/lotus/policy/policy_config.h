@@ -76,6 +76,8 @@ struct PolicyConfig : config::Section {
   int embed_dim = 64;
   int lowdim_hidden = 128;
   bool lowdim_proprio = false;
+  double std_floor = 0.01;
+  double input_clip = 0.0;
   std::vector<std::string> proprio{"joint_states", "gripper_states"};
   int history = 10;
   TransformerConfig transformer;
@@ -98,6 +100,15 @@ struct PolicyConfig : config::Section {
       "state / features: the MLP token encoder sees the proprioception beside the object states (or features), "
       "so its first layer can form object-to-gripper offsets (robosuite's object observation holds them); "
       "false: objects or features alone (the proprioception has its own token either way)");
+    v("std_floor", std_floor,
+      "smallest standard deviation of a low-dim input's statistics (m, rad or unitless as the input): an input "
+      "that barely varied in the first stage's demos (an object at rest) would otherwise turn a small deviation "
+      "later into hundreds of standard deviations",
+      1e-6, 1e6);
+    v("input_clip", input_clip,
+      "standardised low-dim inputs are clamped to +-input_clip standard deviations (0 = not clamped), so an "
+      "object that never moved while the statistics were taken cannot reach the networks at 50 sigma",
+      0.0, 1e6);
     v("proprio", proprio, "proprioception keys, concatenated into one token",
       config::Choices{"joint_states", "gripper_states", "ee_pos", "ee_ori", "ee_states"});
     v("history", history, "time steps seen by the transformers (T)", 1, 256);
