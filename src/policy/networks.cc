@@ -262,8 +262,9 @@ MetaControllerImpl::MetaControllerImpl(NetSpec s, int64_t num_skills) : spec(std
   std::vector<int64_t> enc(spec.meta.encoder_hidden.begin(), spec.meta.encoder_hidden.end());
   std::vector<int64_t> hh(spec.meta.head_hidden.begin(), spec.meta.head_hidden.end());
   posterior_ = register_module("posterior", nn::CvaeEncoder(nn::CvaeEncoderOptions(e, sd, lat).hidden(enc)));
+  const int64_t skill_in = spec.meta.skill_head_latent ? e + lat : e;
   skill_head_ = register_module(
-      "skill_head", nn::Mlp(nn::MlpOptions(e + lat, hh, spec.meta.k_max).activation(nn::Activation::leaky_relu)));
+      "skill_head", nn::Mlp(nn::MlpOptions(skill_in, hh, spec.meta.k_max).activation(nn::Activation::leaky_relu)));
   subgoal_head_ = register_module(
       "subgoal_head", nn::Mlp(nn::MlpOptions(e + lat, hh, sd).activation(nn::Activation::leaky_relu)));
   set_num_skills(num_skills);
@@ -291,7 +292,7 @@ torch::Tensor MetaControllerImpl::state_at(const torch::Tensor& tokens, const to
 MetaOutput MetaControllerImpl::heads(const torch::Tensor& state, const torch::Tensor& z) {
   auto h = torch::cat({state, z}, -1);
   MetaOutput out;
-  out.logits = nn::mask_logits(skill_head_->forward(h), num_skills_);
+  out.logits = nn::mask_logits(skill_head_->forward(spec.meta.skill_head_latent ? h : state), num_skills_);
   out.subgoal = subgoal_head_->forward(h);
   return out;
 }

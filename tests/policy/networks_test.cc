@@ -239,6 +239,24 @@ TEST(ObservationEncoder, StdFloorAndInputClipBoundStandardisedInputs) {
   EXPECT_LE(n.objects.abs().max().item<double>(), 3.0);
 }
 
+// meta.skill_head_latent = false (default, the reference): the skill logits come from the state
+// alone, so the posterior's z (which has seen the subgoal, hence the skill) cannot leak the label;
+// the subgoal head reads z either way.
+TEST(MetaController, SkillHeadReadsTheLatentOnlyWhenAsked) {
+  for (bool latent : {false, true}) {
+    auto s = spec_for("state");
+    s.meta.skill_head_latent = latent;
+    torch::manual_seed(5);
+    MetaController net(s, 3);
+    net->eval();
+    auto state = torch::randn({2, 4, s.policy.embed_dim});
+    auto z0 = torch::zeros({2, 4, s.meta.latent_dim}), z1 = torch::randn({2, 4, s.meta.latent_dim});
+    auto a = net->predict(state, z0), b = net->predict(state, z1);
+    EXPECT_EQ(torch::equal(a.logits, b.logits), !latent);
+    EXPECT_FALSE(torch::equal(a.subgoal, b.subgoal));
+  }
+}
+
 TEST(Checkpoint, SaveLoadGivesIdenticalOutputs) {
   torch::manual_seed(1);
   lotus::test::TempDir dir;

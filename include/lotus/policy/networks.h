@@ -2,7 +2,8 @@
 // training.h and rollout.h). Every policy reads one token set per time step from the observation
 // encoder of its modality, adds its own tokens, runs the temporal transformer and reads out slot 0:
 //   SkillPolicy     [subgoal, obs...]          -> GMM action head      (one per skill)
-//   MetaController  [obs... (FiLM), language]  -> cVAE -> masked K_max skill logits + subgoal embedding
+//   MetaController  [obs... (FiLM), language]  -> masked K_max skill logits (from the state; with
+//                                                 meta.skill_head_latent also from z) + cVAE subgoal embedding
 //   FlatPolicy      [language, obs... (FiLM)]  -> GMM action head      (ResNet-T, Sequential/ER baselines)
 // obs tokens: rgb [agentview, eye-in-hand, proprio]; features [features, proprio]; state [objects, proprio]
 // (with policy.lowdim_proprio the features / objects token's MLP also reads the proprioception)

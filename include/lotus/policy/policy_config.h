@@ -138,6 +138,7 @@ struct MetaConfig : config::Section {
   std::vector<int> encoder_hidden{256, 256};
   std::vector<int> head_hidden{300, 400};
   std::string latent_eval = "sample";
+  bool skill_head_latent = false;
 
   template <class V>
   void visit(V& v) {
@@ -153,6 +154,10 @@ struct MetaConfig : config::Section {
     v("head_hidden", head_hidden, "hidden widths of the skill and subgoal heads", 1, 65536);
     v("latent_eval", latent_eval, "z at rollout: sample the prior N(0,I), or its mean 0",
       config::Choices{"sample", "mean"});
+    v("skill_head_latent", skill_head_latent,
+      "the skill head also reads the cVAE latent z (false: the state alone, as the reference's MetaIdLayer). In "
+      "training z comes from q(z | state, subgoal), and the subgoal embedding names its skill, so a skill head "
+      "that reads z learns to copy the answer from it and fails at rollout, where z comes from the prior");
   }
 };
 
