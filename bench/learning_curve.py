@@ -13,6 +13,9 @@ curve can be completed over several sittings. Not part of the tests.
       --tag onehot --set policy.language.normalize=false       # one experiment: its own folder under --out
   bench/learning_curve.py --summary-only --tag base            # the table of what has finished
   bench/learning_curve.py --json curves.json                   # the table as JSON too
+  bench/learning_curve.py --summary-only --tag base --keep docs/results/learning
+                          # copies each finished run's small files (config, results, run info, training
+                          # reports) to docs/results/learning/<tag>/..., to be committed
 
 By default only the base stage runs (the first 6 tasks, the cpu preset's base stage); --tasks N keeps the
 first N tasks of the suite instead (e.g. 7: base + stage 1). Datasets go to <out>/datasets and are shared.
@@ -61,6 +64,7 @@ def main():
     p.add_argument("--set", action="append", default=[], help="extra --set for every run of this tag")
     p.add_argument("--summary-only", action="store_true")
     p.add_argument("--json", default="", help="also write the summary to this JSON file")
+    p.add_argument("--keep", default="", help="copy the small files of every finished run under this folder")
     a = p.parse_args()
     if not a.summary_only and not os.access(a.lotus, os.X_OK):
         sys.exit(f"learning_curve: {a.lotus} is not an executable; build first (make build)")
@@ -153,6 +157,22 @@ def main():
                 summary.append({"tag": a.tag, "suite": s, "algo": al, "epochs": int(e),
                                 "seeds": [sd for sd, _ in per], "success": [row for _, row in per],
                                 "mean": m, "se": se})
+    if a.keep:
+        import shutil
+        for job in jobs:
+            if not finished(job):
+                continue
+            src = run_dir(job)
+            dst = os.path.join(a.keep, os.path.relpath(src, a.out))
+            os.makedirs(dst, exist_ok=True)
+            for f in ["config.json", "results.json", "run_info.json", "plan.json"]:
+                shutil.copy(os.path.join(src, f), os.path.join(dst, f))
+            for stage in sorted(os.listdir(src)):
+                for f in ["training.json", "discovery.json"]:
+                    path = os.path.join(src, stage, f)
+                    if stage.startswith("stage_") and os.path.exists(path):
+                        os.makedirs(os.path.join(dst, stage), exist_ok=True)
+                        shutil.copy(path, os.path.join(dst, stage, f))
     if a.json:
         with open(a.json + ".tmp", "w") as f:
             json.dump(summary, f, indent=1)
