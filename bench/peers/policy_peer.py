@@ -215,15 +215,19 @@ class MetaController(nn.Module):
         self.lang = nn.Linear(768, E)
         self.tr = Transformer(E)
         self.post = mlp(E + 64, [256, 256], 2 * lat, nn.LeakyReLU)
-        self.skill = mlp(E + lat, [300, 400], 20, nn.LeakyReLU)
+        self.skill = mlp(E, [300, 400], 20, nn.LeakyReLU)  # the state alone (meta.skill_head_latent=false)
         self.subgoal = mlp(E + lat, [300, 400], 64, nn.LeakyReLU)
+        # policy.language.normalize: (x - mean) / scale before the FiLM layers and the language token
+        self.register_buffer('lang_mean', torch.zeros(768))
+        self.register_buffer('lang_scale', torch.ones(1))
 
     def encode(self, b, lang):
+        lang = (lang - self.lang_mean) / self.lang_scale
         return torch.cat([self.obs(b, lang), self.lang(lang)[:, None]], 1)
 
     def heads(self, st, z):
         h = torch.cat([st, z], -1)
-        lg = self.skill(h)
+        lg = self.skill(st)
         lg = lg.masked_fill(torch.arange(20) >= self.K, float('-inf'))
         return lg, self.subgoal(h)
 
