@@ -24,9 +24,10 @@ import argparse
 import json
 import math
 import os
-import subprocess
+import shutil
 import sys
-import time
+
+import lotus_runs
 
 
 def mean_se(xs):
@@ -78,15 +79,15 @@ def main():
         return os.path.join(a.out, a.tag, s, al, f"e{e}", f"seed{seed}")
 
     def finished(job):
-        return os.path.exists(os.path.join(run_dir(job), "results.json"))
+        return lotus_runs.finished(run_dir(job))
 
     def command(job, resume):
         s, al, e, seed = job
         cmd = [a.lotus, "run", "--preset", a.preset, "--suite", s, "--algo", al, "--seed", str(seed),
                "--out", run_dir(job), "--threads", str(a.threads), "--quiet",
                "--set", f"data.dir={data_dir}", "--set", "train.windows_per_epoch=0",
-               "--set", f"train.skill_epochs={e}", "--set", f"train.meta_epochs={e}", "--set", f"train.flat_epochs={e}"]
-        cmd += ["--set", f"lifelong.num_tasks={a.tasks}"]
+               "--set", f"train.skill_epochs={e}", "--set", f"train.meta_epochs={e}", "--set", f"train.flat_epochs={e}",
+               "--set", f"lifelong.num_tasks={a.tasks}"]
         for x in a.set:
             cmd += ["--set", x]
         if resume:
@@ -94,42 +95,7 @@ def main():
         return cmd
 
     if not a.summary_only:
-        pending = [j for j in jobs if not finished(j)]
-        print(f"learning_curve[{a.tag}]: {len(jobs)} runs, {len(jobs) - len(pending)} finished, "
-              f"{len(pending)} to go, {a.parallel} at a time", flush=True)
-        running, failed = {}, []
-        datasets_of = {}  # suite -> the job generating its datasets
-        while pending or running:
-            for job, (proc, log, t0) in list(running.items()):
-                if proc.poll() is not None:
-                    log.close()
-                    del running[job]
-                    if datasets_of.get(job[0]) == job:
-                        datasets_of[job[0]] = None
-                    ok = proc.returncode == 0
-                    if not ok:
-                        failed.append(job)
-                    print(f"  {job}: {'done' if ok else f'FAILED (exit {proc.returncode}, see run.log)'} "
-                          f"after {time.time() - t0:.0f} s", flush=True)
-            while pending and len(running) < a.parallel:
-                # The first run of a suite generates its datasets; the others wait for it.
-                ready = [j for j in pending if datasets_of.get(j[0], "none") is None or
-                         (j[0] not in datasets_of and not any(r[0] == j[0] for r in running))]
-                if not ready:
-                    break
-                job = ready[0]
-                pending.remove(job)
-                if job[0] not in datasets_of:
-                    datasets_of[job[0]] = job
-                d = run_dir(job)
-                os.makedirs(d, exist_ok=True)
-                cmd = command(job, os.path.exists(os.path.join(d, "state.json")))
-                log = open(os.path.join(d, "run.log"), "a")
-                log.write("$ " + " ".join(cmd) + "\n")
-                log.flush()
-                running[job] = (subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), log, time.time())
-                print(f"  {job}: started", flush=True)
-            time.sleep(2)
+        failed = lotus_runs.run_jobs(jobs, run_dir, command, a.parallel, f"learning_curve[{a.tag}]")
         if failed:
             print(f"learning_curve: {len(failed)} run(s) failed", file=sys.stderr)
 
@@ -158,7 +124,6 @@ def main():
                                 "seeds": [sd for sd, _ in per], "success": [row for _, row in per],
                                 "mean": m, "se": se})
     if a.keep:
-        import shutil
         for job in jobs:
             if not finished(job):
                 continue

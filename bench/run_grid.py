@@ -11,11 +11,11 @@ Each run gets --threads <cores / parallel> (or --threads N). Runs of one suite s
 dataset of a suite exists yet, only one run of that suite starts (it generates them).
 """
 import argparse
-import json
 import os
 import subprocess
 import sys
-import time
+
+import lotus_runs
 
 ALGOS = ["sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"]
 
@@ -44,57 +44,18 @@ def main():
         s, al, seed = job
         return os.path.join(a.out, s, al, f"seed{seed}")
 
-    def finished(job):
-        return os.path.exists(os.path.join(run_dir(job), "results.json"))
+    def command(job, resume):
+        cmd = [a.lotus, "run", "--preset", a.preset, "--suite", job[0], "--algo", job[1], "--seed", str(job[2]),
+               "--out", run_dir(job), "--threads", str(threads), "--quiet", "--set", f"data.dir={data_dir}"]
+        for s in a.set:
+            cmd += ["--set", s]
+        if resume:
+            cmd.append("--resume")
+        return cmd
 
-    def datasets_ready(suite):
-        for j in jobs:
-            st = os.path.join(run_dir(j), "state.json")
-            if j[0] == suite and os.path.exists(st):
-                try:
-                    if "datagen" in json.load(open(st))["units"]:
-                        return True
-                except (ValueError, KeyError):
-                    pass
-        return False
-
-    pending = [j for j in jobs if not finished(j)]
-    print(f"run_grid: {len(jobs)} runs, {len(jobs) - len(pending)} finished, {len(pending)} to go, "
-          f"{a.parallel} at a time with {threads} thread(s) each", flush=True)
-    running = {}
-    failed = []
-    while pending or running:
-        for job, (proc, log, t0) in list(running.items()):
-            if proc.poll() is not None:
-                log.close()
-                del running[job]
-                status = "done" if proc.returncode == 0 else f"FAILED (exit {proc.returncode}, see run.log)"
-                if proc.returncode != 0:
-                    failed.append(job)
-                print(f"  {job[0]} {job[1]} seed {job[2]}: {status} after {time.time() - t0:.0f} s", flush=True)
-        while pending and len(running) < a.parallel:
-            busy_suites = {j[0] for j in running}
-            ready = [j for j in pending if j[0] not in busy_suites or datasets_ready(j[0])]
-            if not ready:
-                break
-            job = ready[0]
-            pending.remove(job)
-            d = run_dir(job)
-            os.makedirs(d, exist_ok=True)
-            resume = os.path.exists(os.path.join(d, "state.json"))
-            cmd = [a.lotus, "run", "--preset", a.preset, "--suite", job[0], "--algo", job[1], "--seed", str(job[2]),
-                   "--out", d, "--threads", str(threads), "--quiet", "--set", f"data.dir={data_dir}"]
-            for s in a.set:
-                cmd += ["--set", s]
-            if resume:
-                cmd.append("--resume")
-            log = open(os.path.join(d, "run.log"), "a")
-            log.write("$ " + " ".join(cmd) + "\n")
-            log.flush()
-            running[job] = (subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), log, time.time())
-            print(f"  {job[0]} {job[1]} seed {job[2]}: {'resumed' if resume else 'started'}", flush=True)
-        time.sleep(2)
-    done = [run_dir(j) for j in jobs if finished(j)]
+    failed = lotus_runs.run_jobs(jobs, run_dir, command, a.parallel, "run_grid",
+                                 label=lambda j: f"{j[0]} {j[1]} seed {j[2]}")
+    done = [run_dir(j) for j in jobs if lotus_runs.finished(run_dir(j))]
     if done:
         subprocess.run([a.lotus, "compare", *done, "--out", a.out, "--quiet"], check=False)
     if failed:
