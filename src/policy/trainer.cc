@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -199,21 +200,20 @@ void load_weights(torch::nn::Module& module, const fs::path& path, torch::Device
     a.load_from(path.string(), device);
     // Module::load replaces each tensor with the stored one whatever its shape: check them, so a
     // checkpoint of another architecture is an error here, not a shape error deep in a rollout.
-    std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
-    for (const auto& p : module.named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
-    for (const auto& b : module.named_buffers()) shapes.emplace_back(b.key(), b.value().sizes().vec());
+    auto shapes = [&module] {
+      std::map<std::string, std::vector<int64_t>> m;
+      for (const auto& p : module.named_parameters()) m[p.key()] = p.value().sizes().vec();
+      for (const auto& b : module.named_buffers()) m[b.key()] = b.value().sizes().vec();
+      return m;
+    };
+    const auto network = shapes();
     module.load(a);
-    auto now = module.named_parameters();
-    auto bufs = module.named_buffers();
-    for (const auto& [name, shape] : shapes) {
-      const torch::Tensor* t = now.find(name);
-      if (!t) t = bufs.find(name);
-      if (t && t->sizes().vec() != shape)
+    for (const auto& [name, stored] : shapes())
+      if (stored != network.at(name))
         throw Error(strings::format("%s: cannot load into this network: %s has shape %s in the checkpoint, %s in the "
                                     "network (net.json and model.pt disagree)",
-                                    path.string().c_str(), name.c_str(), c10::str(t->sizes()).c_str(),
-                                    c10::str(c10::IntArrayRef(shape)).c_str()));
-    }
+                                    path.string().c_str(), name.c_str(), c10::str(c10::IntArrayRef(stored)).c_str(),
+                                    c10::str(c10::IntArrayRef(network.at(name))).c_str()));
   } catch (const c10::Error& e) {
     throw Error(path.string() + ": cannot load into this network (" + std::string(e.what_without_backtrace()) + ")");
   }

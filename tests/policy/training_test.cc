@@ -151,6 +151,24 @@ TEST(RunUnit, InterruptedTrainingResumesToTheSameWeights) {
   EXPECT_TRUE(torch::equal(la->bias, lc->bias));
 }
 
+// A unit training `lin` on the squared output over the rows of `data` (one window per row), with
+// `seen` told the window ids of every batch.
+TrainUnit linear_unit(const fs::path& dir, torch::nn::Linear& lin, const torch::Tensor& data, int epochs,
+                      std::function<void(const torch::Tensor&)> seen = {}) {
+  TrainUnit u;
+  u.name = "unit";
+  u.dir = dir;
+  u.module = lin.ptr().get();
+  u.epochs = epochs;
+  u.train_windows = data.size(0);
+  u.seed = 1;
+  u.loss = [lin, data, seen](const torch::Tensor& ids, bool, Rng&) mutable {
+    if (seen) seen(ids);
+    return lin->forward(data.index_select(0, ids)).pow(2).mean();
+  };
+  return u;
+}
+
 // train.windows_per_epoch with train.windows_rule: "fixed" draws that many windows every epoch
 // (repeating a small training set), "at_most" never more than one pass over it.
 TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNot) {
@@ -165,17 +183,9 @@ TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNot) {
     cfg.windows_per_epoch = 32;
     cfg.windows_rule = rule;
     lotus::test::TempDir dir;
-    TrainUnit u;
-    u.name = "unit";
-    u.dir = dir.path();
-    u.module = lin.ptr().get();
-    u.epochs = 2;
-    u.train_windows = train_windows;
-    u.seed = 1;
-    u.loss = [&](const torch::Tensor& ids, bool, Rng&) {
+    TrainUnit u = linear_unit(dir.path(), lin, data, 2, [&](const torch::Tensor& ids) {
       for (int64_t i = 0; i < ids.size(0); ++i) seen[ids[i].item<int64_t>()]++;
-      return lin->forward(data.index_select(0, ids)).pow(2).mean();
-    };
+    });
     run_unit(u, cfg, "trained");
     return seen;
   };
@@ -219,14 +229,8 @@ TEST(RunUnit, FineTunedUnitsUseTheFineTuneLearningRate) {
     cfg.val_fraction = 0;
     cfg.weight_decay = 0;
     lotus::test::TempDir dir;
-    TrainUnit u;
-    u.name = "unit";
-    u.dir = dir.path();
-    u.module = lin.ptr().get();
-    u.epochs = 1;
-    u.train_windows = 8;
+    TrainUnit u = linear_unit(dir.path(), lin, data, 1);
     u.finetune = finetune;
-    u.loss = [&](const torch::Tensor& ids, bool, Rng&) { return lin->forward(data.index_select(0, ids)).pow(2).mean(); };
     run_unit(u, cfg, "trained");
     return (lin->weight.detach() - before).abs().max().item<double>();
   };
