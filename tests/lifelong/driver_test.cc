@@ -106,12 +106,13 @@ TEST(Resume, KilledRunsResumeToTheSameResults) {
   auto ref = test::run_lotus(tiny_args("lotus", d / "reference"));
   ASSERT_EQ(ref.exit_code, 0) << ref.err;
   // Kill the same run again and again at growing delays (SIGKILL: no clean-up runs), resuming
-  // each time, until one sitting finishes.
+  // each time, until one sitting finishes. The first delay is short: on an idle machine the whole
+  // tiny run takes under 3 s, and a sitting that starts at 2 s can finish after a single kill.
   auto args = tiny_args("lotus", d / "killed");
   std::string cmd;
   for (const auto& a : args) cmd += " '" + a + "'";
   int sittings = 0, kills = 0;
-  for (double delay = 2; sittings < 30; delay *= 1.5) {
+  for (double delay = 0.5; sittings < 30; delay *= 1.5) {
     ++sittings;
     auto r = test::run_shell("timeout -s KILL " + std::to_string(delay) + " '" + std::string(LOTUS_BINARY) + "'" + cmd +
                              (sittings > 1 ? " --resume" : ""));
