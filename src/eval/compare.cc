@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -51,11 +52,23 @@ RunResult read_run(const std::filesystem::path& dir) {
   } catch (const config::Json::exception&) {
     throw Error((dir / "results.json").string() + ": lacks fwt, nbt or auc");
   }
+  // Success rates are fractions: FWT and AUC in [0, 1], NBT (a difference of two rates) in [-1, 1].
+  // A value outside is not a lotus result (a percentage written by hand would show as 700%).
+  const struct {
+    const char* key;
+    double value, lo;
+  } checks[] = {{"fwt", r.fwt, 0.0}, {"nbt", r.nbt, -1.0}, {"auc", r.auc, 0.0}};
+  for (const auto& c : checks)
+    if (!(c.value >= c.lo && c.value <= 1.0))
+      throw Error(strings::format("%s: %s = %g is outside [%g, 1] (success rates are fractions, not percent)",
+                                  (dir / "results.json").string().c_str(), c.key, c.value, c.lo));
   return r;
 }
 
 std::vector<RunResult> read_runs(const std::vector<std::filesystem::path>& dirs, std::vector<std::string>* skipped) {
   std::vector<RunResult> out;
+  std::map<std::filesystem::path, std::filesystem::path> seen;  // canonical folder -> as given
+  std::map<std::tuple<std::string, std::string, uint64_t>, std::filesystem::path> by_seed;
   for (const auto& d : dirs) {
     if (!std::filesystem::is_directory(d)) {
       if (skipped) skipped->push_back(d.string() + ": not a folder");
@@ -65,7 +78,23 @@ std::vector<RunResult> read_runs(const std::vector<std::filesystem::path>& dirs,
       if (skipped) skipped->push_back(d.string() + ": no results.json (unfinished run?)");
       continue;
     }
-    out.push_back(read_run(d));
+    // The same folder given twice (A and ./A/, or a link to it) is one run.
+    const auto canon = std::filesystem::canonical(d);
+    if (auto it = seen.find(canon); it != seen.end()) {
+      if (skipped) skipped->push_back(d.string() + ": the same run folder as " + it->second.string());
+      continue;
+    }
+    seen.emplace(canon, d);
+    RunResult r = read_run(d);
+    // Two folders of one (suite, algorithm, seed) are not two seeds: the mean and its standard error
+    // would count one seed twice.
+    auto key = std::make_tuple(r.suite, r.algo, r.seed);
+    if (auto it = by_seed.find(key); it != by_seed.end())
+      throw Error(strings::format("%s and %s are both %s / %s seed %llu: give one folder per seed",
+                                  it->second.string().c_str(), d.string().c_str(), r.suite.c_str(), r.algo.c_str(),
+                                  static_cast<unsigned long long>(r.seed)));
+    by_seed.emplace(key, d);
+    out.push_back(std::move(r));
   }
   return out;
 }

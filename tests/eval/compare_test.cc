@@ -56,6 +56,50 @@ TEST(Compare, MalformedRunIsAnErrorNamingTheFile) {
   }
 }
 
+TEST(Compare, TheSameFolderTwiceCountsOnce) {
+  test::TempDir d;
+  write_run(d / "a", "tabletop-goal", "er", 1, 0.5, 0.2, 0.4);
+  write_run(d / "b", "tabletop-goal", "er", 2, 0.7, 0.2, 0.4);
+  std::vector<std::string> skipped;
+  auto runs = read_runs({d / "a", d / "b", d / "./a/", d / "b" / ".." / "a"}, &skipped);
+  ASSERT_EQ(runs.size(), 2u);
+  ASSERT_EQ(skipped.size(), 2u);
+  EXPECT_NE(skipped[0].find("the same run folder as"), std::string::npos) << skipped[0];
+  EXPECT_EQ(aggregate(runs)[0].runs, 2);
+}
+
+TEST(Compare, TwoFoldersOfOneSeedAreAnError) {
+  test::TempDir d;
+  write_run(d / "a", "tabletop-goal", "er", 1, 0.5, 0.2, 0.4);
+  write_run(d / "copy", "tabletop-goal", "er", 1, 0.5, 0.2, 0.4);
+  try {
+    read_runs({d / "a", d / "copy"});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("seed 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("copy"), std::string::npos) << e.what();
+  }
+  write_run(d / "other", "tabletop-goal", "lotus", 1, 0.5, 0.2, 0.4);  // another algorithm: fine
+  EXPECT_EQ(read_runs({d / "a", d / "other"}).size(), 2u);
+}
+
+TEST(Compare, RatesOutsideTheirRangeAreAnError) {
+  test::TempDir d;
+  write_run(d / "pct", "tabletop-goal", "er", 1, 7.0, 0.2, 0.4);  // FWT 7.0 would show as 700%
+  write_run(d / "nbt", "tabletop-goal", "er", 1, 0.5, -1.5, 0.4);
+  write_run(d / "neg", "tabletop-goal", "er", 1, 0.5, -0.3, 0.4);  // negative NBT: backward transfer
+  for (const char* bad : {"pct", "nbt"}) {
+    try {
+      read_run(d / bad);
+      FAIL() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("results.json"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("outside"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NEAR(read_run(d / "neg").nbt, -0.3, 1e-12);
+}
+
 TEST(Compare, CommandPrintsTable) {
   test::TempDir d;
   write_run(d / "x", "tabletop-object", "lotus", 4, 0.8, 0.1, 0.7);
