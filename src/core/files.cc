@@ -57,6 +57,32 @@ std::string read_text(const fs::path& path) {
   return ss.str();
 }
 
+void check_file_name(std::string_view name, std::string_view where) {
+  auto bad = [&](const std::string& why) {
+    throw Error(std::string(where) + ": name '" + std::string(name.substr(0, 200)) + "' " + why +
+                " (it becomes a file name)");
+  };
+  if (name.empty()) bad("is empty");
+  if (name == "." || name == "..") bad("is a relative folder");
+  if (name.size() > 200) bad("is longer than 200 characters");
+  for (char c : name) {
+    if (c == '/' || c == '\\') bad("holds a path separator");
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) bad("holds a control character");
+  }
+}
+
+bool is_inside(const fs::path& path, const fs::path& root) {
+  std::error_code ec;
+  const fs::path p = fs::canonical(path, ec);
+  if (ec) return false;
+  const fs::path r = fs::canonical(root, ec);
+  if (ec) return false;
+  auto pi = p.begin(), ri = r.begin();
+  for (; ri != r.end(); ++ri, ++pi)
+    if (pi == p.end() || *pi != *ri) return false;
+  return true;
+}
+
 void ensure_dir(const fs::path& dir) {
   if (dir.empty()) return;
   std::error_code ec;

@@ -161,6 +161,10 @@ Run load_run(const fs::path& dir, const ReportConfig& cfg) {
     if (r.matrix.task_stage[j] < 0 || r.matrix.task_stage[j] >= r.matrix.num_stages())
       throw Error(format("%s: task_stage[%zu] = %d is outside the %d stages of success_matrix", results_path.c_str(), j,
                          r.matrix.task_stage[j], r.matrix.num_stages()));
+  // Task names become file names (stage_<c>/eval/<task>.json): a name that could reach outside the
+  // run folder is refused before any path is formed from it.
+  for (size_t j = 0; j < r.matrix.tasks.size(); ++j)
+    files::check_file_name(r.matrix.tasks[j], format("%s: tasks[%zu]", results_path.c_str(), j));
   r.variant = str_or(r.results, "metric_variant", "paper");
 
   if (r.plan.ok()) {
@@ -420,8 +424,28 @@ std::unique_ptr<data::DatasetReader> open_dataset(Run& r, const TaskInfo& t, std
   }
   fs::path p(t.dataset);
   std::vector<fs::path> tries = p.is_absolute() ? std::vector<fs::path>{p} : std::vector<fs::path>{r.dir / p, p};
+  // The report reads inside the run folder and the run's dataset folder (data.dir of its
+  // config.json) only, and only HDF5 files: plan.json is not trusted to name any file.
+  std::vector<fs::path> roots{r.dir};
+  if (r.config.ok())
+    if (const Json* dd = find_path(r.config.json, {"data", "dir"}); dd && dd->is_string()) {
+      const fs::path d = dd->get<std::string>().empty() ? fs::path("datasets") : fs::path(dd->get<std::string>());
+      roots.push_back(d);
+      if (d.is_relative()) roots.push_back(r.dir / d);
+    }
+  const std::string ext = p.extension().string();
+  if (ext != ".hdf5" && ext != ".h5") {
+    problem = "plan.json names " + t.dataset + " as the dataset of task " + t.name +
+              ", not an .hdf5 / .h5 file: it is not opened and keyframe thumbnails are not shown.";
+    return nullptr;
+  }
   for (const auto& candidate : tries) {
     if (!fs::exists(candidate)) continue;
+    if (std::none_of(roots.begin(), roots.end(), [&](const fs::path& root) { return files::is_inside(candidate, root); })) {
+      problem = "dataset " + t.dataset + " of task " + t.name +
+                " lies outside the run folder and the run's data.dir: it is not opened and keyframe thumbnails are not shown.";
+      return nullptr;
+    }
     try {
       return std::make_unique<data::DatasetReader>(candidate);
     } catch (const Error& e) {

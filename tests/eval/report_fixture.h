@@ -145,7 +145,8 @@ inline void write_run(const fs::path& dir, const Options& opt = {}) {
     if (!fs::exists(ds_dir / (kTasks[j] + ".hdf5"))) write_dataset(ds_dir / (kTasks[j] + ".hdf5"), j);
   config::Json cfg = {{"seed", 3},
                       {"lifelong", {{"suite", "tabletop-test"}, {"algo", opt.algo}, {"base_tasks", 2}}},
-                      {"eval", {{"episodes", kEpisodes}}}};
+                      {"eval", {{"episodes", kEpisodes}}},
+                      {"data", {{"dir", fs::absolute(ds_dir).string()}}}};
   files::write_text_atomic(dir / "config.json", cfg.dump(2));
   files::write_text_atomic(dir / "run_info.json",
                            config::Json({{"git_revision", "0123abcd4567"}, {"seed", 3}, {"command_line", {"lotus", "run", "--preset", "tiny"}},

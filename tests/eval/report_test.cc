@@ -301,6 +301,42 @@ TEST_F(ReportTest, NotARunIsAnError) {
   expect_error(run_, (run_ / "results.json").string() + ": missing; the run has not finished (state.json lists");
 }
 
+TEST_F(ReportTest, TaskNamesThatAreNotFileNamesAreRefused) {
+  // results.json's task names become stage_<c>/eval/<task>.json: a crafted name must not open a
+  // file outside the run folder.
+  files::write_text_atomic(tmp_ / "outside/secret.json", "{\"episodes\": []}");
+  config::Json res = config::Json::parse(files::read_text(run_ / "results.json"));
+  for (const std::string bad : {"../../outside/secret", "a/b", "..", ""}) {
+    res["tasks"][1] = bad;
+    files::write_text_atomic(run_ / "results.json", res.dump());
+    try {
+      render_report(run_, cfg_);
+      ADD_FAILURE() << "no error for task name '" << bad << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("results.json: tasks[1]: name"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST_F(ReportTest, PlanDatasetsOutsideTheRunAndItsDataDirAreNotOpened) {
+  config::Json plan = config::Json::parse(files::read_text(run_ / "plan.json"));
+  plan["tasks"][0]["dataset"] = "/etc/passwd";
+  fs::copy_file(tmp_ / "datasets/open_the_drawer.hdf5", tmp_ / "elsewhere.hdf5");
+  plan["tasks"][1]["dataset"] = (tmp_ / "elsewhere.hdf5").string();  // a real dataset, outside both folders
+  files::write_text_atomic(run_ / "plan.json", plan.dump());
+  std::vector<std::string> notes;
+  std::string page = render_report(run_, cfg_, &notes);
+  auto noted = [&](const std::string& what) {
+    for (const auto& n : notes)
+      if (n.find(what) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(noted("plan.json names /etc/passwd as the dataset of task pick_up_the_bowl, not an .hdf5 / .h5 file"));
+  EXPECT_TRUE(noted("elsewhere.hdf5 of task open_the_drawer lies outside the run folder and the run's data.dir"));
+  // The third task's dataset (relative, inside data.dir) still gives thumbnails.
+  EXPECT_GT(count(section(page, "skills"), "<image class=\"keyframe\""), 0u);
+}
+
 TEST_F(ReportTest, WriteReportIsAtomic) {
   ReportResult res = write_report(run_, cfg_);
   EXPECT_EQ(res.path, run_ / "report.html");

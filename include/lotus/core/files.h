@@ -41,6 +41,15 @@ std::string read_text(const fs::path& path);
 // Creates a folder and its parents; the error names the folder.
 void ensure_dir(const fs::path& dir);
 
+// Throws lotus::Error unless `name` can be one component of a path: not empty, not "." or "..", no
+// '/', '\\', NUL or other control character. Names read from files (task names, skill names) pass
+// through it before they become paths. `where` says which file and key the name came from.
+void check_file_name(std::string_view name, std::string_view where);
+
+// Whether `path` lies inside the folder `root` once both are resolved (symbolic links and "..").
+// False when either does not exist.
+bool is_inside(const fs::path& path, const fs::path& root);
+
 // Removes stale temporaries (from killed runs) matching "*.lotus-tmp-*" in `dir`.
 void remove_stale_temporaries(const fs::path& dir);
 
