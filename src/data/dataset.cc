@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "hdf5_util.h"
+#include "lotus/data/hdf5_probe.h"
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
@@ -230,6 +231,7 @@ void check_openable(const fs::path& path) {
     hdf5 = false;
   }
   if (!hdf5) throw Error(path.string() + ": not an HDF5 file");
+  probe_hdf5_file(path);
 }
 }  // namespace
 

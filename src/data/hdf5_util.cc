@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "lotus/core/error.h"
+#include "lotus/data/hdf5_probe.h"
 
 namespace lotus::data::h5 {
 
@@ -119,15 +120,7 @@ void write_f64_array_attr(H5::H5Object& obj, const std::string& name, const std:
 }
 
 std::string read_string_attr(const H5::H5Object& obj, const std::string& name) {
-  if (!obj.attrExists(name)) return "";
-  H5::Attribute a = obj.openAttribute(name);
-  if (a.getTypeClass() != H5T_STRING) return "";
-  H5::StrType t = a.getStrType();
-  std::string out;
-  a.read(t, out);
-  // Fixed-length strings may carry trailing NULs.
-  while (!out.empty() && out.back() == '\0') out.pop_back();
-  return out;
+  return read_string_attribute(obj, name);
 }
 
 int64_t read_int_attr(const H5::H5Object& obj, const std::string& name, int64_t fallback) {

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "lotus/data/hdf5_lock.h"
+#include "lotus/data/hdf5_probe.h"
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
@@ -49,13 +50,7 @@ void write_attr(H5::H5Object& o, const char* name, const std::string& v) {
 void write_attr(H5::H5Object& o, const char* name, int64_t v) {
   o.createAttribute(name, H5::PredType::NATIVE_INT64, H5::DataSpace(H5S_SCALAR)).write(H5::PredType::NATIVE_INT64, &v);
 }
-std::string read_str(const H5::H5Object& o, const char* name) {
-  if (!o.attrExists(name)) return "";
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
-  std::string v;
-  o.openAttribute(name).read(t, v);
-  return v;
-}
+std::string read_str(const H5::H5Object& o, const char* name) { return data::read_string_attribute(o, name); }
 int64_t read_int(const H5::H5Object& o, const char* name) {
   if (!o.attrExists(name)) return -1;
   int64_t v = -1;
@@ -70,6 +65,12 @@ bool read_cache(const fs::path& cache, const std::string& id, int dim, const Fin
     auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
     H5::Exception::dontPrint();
     if (!H5::H5File::isHdf5(cache.string())) return false;
+    try {
+      data::probe_hdf5_file(cache);
+    } catch (const Error& e) {
+      LOTUS_LOG(warn) << e.what() << " (a feature cache: the features are computed again)";
+      return false;
+    }
     H5::H5File f(cache.string(), H5F_ACC_RDONLY);
     if (read_str(f, "extractor") != id || read_int(f, "dim") != dim || read_int(f, "dataset_size") != fp.size ||
         read_int(f, "dataset_mtime_ns") != fp.mtime_ns)

@@ -1,4 +1,5 @@
 #include "lotus/data/hdf5_lock.h"
+#include "lotus/data/hdf5_probe.h"
 #include "lotus/skills/skill_library.h"
 
 #include <H5Cpp.h>
@@ -39,14 +40,7 @@ void write_string_attr(H5::H5Object& obj, const char* name, const std::string& v
   a.write(type, value);
 }
 
-std::string read_string_attr(const H5::H5Object& obj, const char* name) {
-  if (!obj.attrExists(name)) return "";
-  H5::Attribute a = obj.openAttribute(name);
-  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
-  std::string v;
-  a.read(type, v);
-  return v;
-}
+std::string read_string_attr(const H5::H5Object& obj, const char* name) { return data::read_string_attribute(obj, name); }
 
 config::Json to_json(const LibraryProvenance& p) {
   return {{"suite", p.suite}, {"extractor", p.extractor}, {"frame_dim", p.frame_dim},

@@ -1,0 +1,32 @@
+// Reading the string attributes of an untrusted HDF5 file without letting a corrupt one crash
+// the process.
+//
+// libhdf5 1.10 (Debian 12's) does not bounds-check the global-heap reference of a variable-length
+// string (H5HG_read): one changed byte of a dataset file (a heap index of 0x76000002 instead of 2)
+// makes H5Aread read wild memory; whether that segfaults depends on the memory layout, and no
+// exception handler can catch it. So lotus never reads a variable-length string attribute in its
+// own process: a forked child reads all of a file's variable-length string attributes and sends
+// their values back through a pipe. If the child crashes, hangs or fails, the file is reported as
+// corrupt. The values are kept per file (path, size, modification time), so each file is read by
+// one child per process at most. Fixed-length strings hold no heap reference and are read directly.
+#pragma once
+
+#include <H5Cpp.h>
+
+#include <filesystem>
+#include <string>
+
+namespace lotus::data {
+
+// Reads the variable-length string attributes of `path` in a child process (if not done yet for
+// the file as it is now). Throws lotus::Error naming `path` when the child crashes, takes longer
+// than `timeout_seconds`, an attribute fails to read, or the values exceed 256 MB. Files that
+// libhdf5 cannot open at all are left to the caller's own open, which names the problem.
+void probe_hdf5_file(const std::filesystem::path& path, double timeout_seconds = 60.0);
+
+// The string attribute `name` of `obj` ("" when absent or not a single string): fixed-length
+// strings read directly, variable-length ones from the child's reading of the file. Every string
+// attribute lotus reads goes through here.
+std::string read_string_attribute(const H5::H5Object& obj, const std::string& name);
+
+}  // namespace lotus::data

@@ -1,0 +1,278 @@
+#include "lotus/data/hdf5_probe.h"
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "lotus/core/error.h"
+#include "lotus/data/hdf5_lock.h"
+
+namespace lotus::data {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr size_t kMaxBytes = size_t{256} << 20;  // all variable-length strings of one file
+constexpr hssize_t kMaxStrings = 1000000;         // elements of one attribute
+
+// Exit codes of the child.
+constexpr int kChildOk = 0, kChildCannotOpen = 2, kChildReadFailed = 3, kChildTooLarge = 4, kChildPipe = 5;
+
+// Values of one file: (object path, attribute name) -> value; attributes that are not a single
+// variable-length string are absent.
+using Strings = std::map<std::pair<std::string, std::string>, std::string>;
+
+// --- child ---
+
+int g_out = -1;
+int g_status = kChildOk;
+size_t g_bytes = 0;
+
+void put(const void* p, size_t n) {
+  const char* c = static_cast<const char*>(p);
+  while (n > 0) {
+    ssize_t w = ::write(g_out, c, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) _exit(kChildPipe);
+    c += w;
+    n -= static_cast<size_t>(w);
+  }
+}
+void put_string(const std::string& s) {
+  const uint64_t n = s.size();
+  put(&n, sizeof n);
+  put(s.data(), s.size());
+}
+
+struct Visit {
+  std::string object;
+};
+
+herr_t read_attribute(hid_t loc, const char* name, const H5A_info_t*, void* data) {
+  const auto* v = static_cast<const Visit*>(data);
+  hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
+  if (a < 0) {
+    g_status = kChildReadFailed;
+    return -1;
+  }
+  hid_t t = H5Aget_type(a), s = H5Aget_space(a);
+  herr_t rc = 0;
+  if (t < 0 || s < 0) {
+    g_status = kChildReadFailed;
+    rc = -1;
+  } else if (H5Tget_class(t) == H5T_STRING && H5Tis_variable_str(t) > 0) {
+    const hssize_t n = H5Sget_simple_extent_npoints(s);
+    if (n < 0 || n > kMaxStrings) {
+      g_status = kChildTooLarge;
+      rc = -1;
+    } else if (n > 0) {
+      std::vector<char*> buf(static_cast<size_t>(n), nullptr);
+      hid_t mt = H5Tcopy(t);  // the file's character set (UTF-8 or ASCII): no conversion between the two
+      if (H5Aread(a, mt, buf.data()) < 0) {
+        g_status = kChildReadFailed;
+        rc = -1;
+      } else {
+        if (n == 1) {  // only single strings are values lotus reads
+          std::string value = buf[0] ? std::string(buf[0]) : std::string();
+          g_bytes += value.size() + v->object.size() + std::strlen(name);
+          if (g_bytes > kMaxBytes) {
+            g_status = kChildTooLarge;
+            rc = -1;
+          } else {
+            put_string(v->object);
+            put_string(name);
+            put_string(value);
+          }
+        }
+        H5Dvlen_reclaim(mt, s, H5P_DEFAULT, buf.data());
+      }
+      H5Tclose(mt);
+    }
+  }
+  if (s >= 0) H5Sclose(s);
+  if (t >= 0) H5Tclose(t);
+  H5Aclose(a);
+  return rc;
+}
+
+herr_t visit_object(hid_t root, const char* name, const H5O_info_t*, void*) {
+  Visit v{std::strcmp(name, ".") == 0 ? std::string("/") : "/" + std::string(name)};
+  hsize_t idx = 0;
+  if (H5Aiterate_by_name(root, name, H5_INDEX_NAME, H5_ITER_NATIVE, &idx, read_attribute, &v, H5P_DEFAULT) < 0) {
+    if (g_status == kChildOk) g_status = kChildReadFailed;
+    return -1;
+  }
+  return 0;
+}
+
+[[noreturn]] void child(const std::string& path, int out) {
+  g_out = out;
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) _exit(kChildCannotOpen);
+  if (H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, visit_object, nullptr) < 0 && g_status == kChildOk)
+    g_status = kChildReadFailed;
+  ::close(g_out);
+  _exit(g_status);  // no destructors, no atexit handlers, no stdio flush of the parent's buffers
+}
+
+// --- parent ---
+
+bool take(const std::string& b, size_t& at, std::string& s) {
+  uint64_t n = 0;
+  if (at + sizeof n > b.size()) return false;
+  std::memcpy(&n, b.data() + at, sizeof n);
+  at += sizeof n;
+  if (n > b.size() - at) return false;
+  s.assign(b, at, n);
+  at += n;
+  return true;
+}
+
+using Key = std::tuple<std::string, uintmax_t, int64_t>;
+std::mutex g_mutex;
+std::map<Key, std::shared_ptr<const Strings>>& cache() {
+  static std::map<Key, std::shared_ptr<const Strings>> c;
+  return c;
+}
+
+// The file's strings; null when libhdf5 cannot open it (left to the caller).
+std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_seconds) {
+  std::error_code ec;
+  const fs::path canon = fs::canonical(path, ec);
+  if (ec) return nullptr;
+  const uintmax_t size = fs::file_size(canon, ec);
+  if (ec) return nullptr;
+  const auto mtime = fs::last_write_time(canon, ec);
+  if (ec) return nullptr;
+  const Key key{canon.string(), size, static_cast<int64_t>(mtime.time_since_epoch().count())};
+  std::lock_guard<std::mutex> lock(g_mutex);
+  if (auto it = cache().find(key); it != cache().end()) return it->second;
+
+  int fds[2];
+  if (::pipe(fds) != 0) throw Error(path.string() + ": cannot read its attributes (pipe: " + std::strerror(errno) + ")");
+  pid_t pid;
+  {
+    // No other thread may be inside libhdf5 while this one forks.
+    auto hdf5 = hdf5_lock();
+    pid = ::fork();
+  }
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw Error(path.string() + ": cannot read its attributes (fork: " + std::strerror(errno) + ")");
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    child(canon.string(), fds[1]);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  const auto start = std::chrono::steady_clock::now();
+  bool timed_out = false;
+  for (;;) {
+    const double left =
+        timeout_seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (left <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int r = ::poll(&p, 1, static_cast<int>(std::min(left, 1.0) * 1000) + 1);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) continue;
+    char buf[65536];
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // end of file: the child closed its end or exited
+    bytes.append(buf, static_cast<size_t>(n));
+    if (bytes.size() > kMaxBytes + (size_t{1} << 20)) {
+      timed_out = false;
+      break;
+    }
+  }
+  ::close(fds[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const std::string what = path.string() + ": corrupt HDF5 file: ";
+  if (timed_out)
+    throw Error(what + "reading its string attributes did not finish within " +
+                std::to_string(static_cast<int>(timeout_seconds)) + " s; the file is not read");
+  if (WIFSIGNALED(status))
+    throw Error(what + "the HDF5 library crashed (signal " + std::to_string(WTERMSIG(status)) + ", " +
+                strsignal(WTERMSIG(status)) + ") reading its string attributes; the file is not read");
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == kChildCannotOpen) return nullptr;
+  if (code == kChildTooLarge)
+    throw Error(what + "its string attributes declare more than " + std::to_string(kMaxStrings) +
+                " strings in one attribute or more than 256 MB in all; the file is not read");
+  if (code != kChildOk)
+    throw Error(what + "a string attribute could not be read (the reading process ended with code " +
+                std::to_string(code) + "); the file is not read");
+  auto strings = std::make_shared<Strings>();
+  for (size_t at = 0; at < bytes.size();) {
+    std::string obj, name, value;
+    if (!take(bytes, at, obj) || !take(bytes, at, name) || !take(bytes, at, value))
+      throw Error(what + "its string attributes came back garbled");
+    (*strings)[{std::move(obj), std::move(name)}] = std::move(value);
+  }
+  cache()[key] = strings;
+  return strings;
+}
+
+std::string object_name(hid_t id) {
+  const ssize_t n = H5Iget_name(id, nullptr, 0);
+  if (n <= 0) return "";
+  std::string s(static_cast<size_t>(n) + 1, '\0');
+  H5Iget_name(id, s.data(), s.size());
+  s.resize(static_cast<size_t>(n));
+  return s;
+}
+
+std::string file_name(hid_t id) {
+  const ssize_t n = H5Fget_name(id, nullptr, 0);
+  if (n <= 0) return "";
+  std::string s(static_cast<size_t>(n) + 1, '\0');
+  H5Fget_name(id, s.data(), s.size());
+  s.resize(static_cast<size_t>(n));
+  return s;
+}
+
+}  // namespace
+
+void probe_hdf5_file(const fs::path& path, double timeout_seconds) { strings_of(path, timeout_seconds); }
+
+std::string read_string_attribute(const H5::H5Object& obj, const std::string& name) {
+  auto hdf5 = hdf5_lock();
+  if (!obj.attrExists(name)) return "";
+  H5::Attribute a = obj.openAttribute(name);
+  if (a.getTypeClass() != H5T_STRING) return "";
+  H5::StrType t = a.getStrType();
+  if (!t.isVariableStr()) {
+    if (a.getSpace().getSimpleExtentNpoints() != 1) return "";
+    std::string out;
+    a.read(t, out);
+    while (!out.empty() && out.back() == '\0') out.pop_back();  // fixed-length strings may carry NULs
+    return out;
+  }
+  const std::string file = file_name(obj.getId());
+  auto strings = strings_of(file, 60.0);
+  if (!strings) throw Error(file + ": cannot read attribute " + name + " (the file cannot be opened again)");
+  auto it = strings->find({object_name(obj.getId()), name});
+  return it == strings->end() ? std::string() : it->second;
+}
+
+}  // namespace lotus::data
