@@ -4,6 +4,7 @@
 #include <cmath>
 #include <mutex>
 #include <optional>
+#include <set>
 
 #include "hdf5_util.h"
 #include "lotus/data/hdf5_probe.h"
@@ -331,22 +332,47 @@ std::vector<std::string> DatasetReader::obs_keys(int k) const {
   return out;
 }
 
+namespace {
+// Runs `f`, turning an HDF5 exception or an error that does not name the file into an error
+// naming the file, demo and key.
+template <class F>
+auto naming(const std::string& where, const fs::path& file, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const H5::Exception& e) {
+    throw Error(where + ": " + describe_h5(e));
+  } catch (const Error& e) {
+    if (std::string(e.what()).rfind(file.string(), 0) == 0) throw;
+    throw Error(where + ": " + e.what());
+  }
+}
+
+// Actions must be (T, 7) with T >= 1: consumers read them as T x 7 doubles.
+void check_actions(const ArrayF64& a, const std::string& where) {
+  if (a.rank() != 2 || a.dim(1) != kActionDim || a.dim(0) < 1)
+    throw Error(where + ": expected shape (T, 7) with T >= 1, found " + shape_str(a.shape));
+}
+void check_rows(int64_t rows, int64_t T, const std::string& where) {
+  if (rows != T)
+    throw Error(where + ": " + std::to_string(rows) + " rows, but actions has " + std::to_string(T));
+}
+}  // namespace
+
 ArrayF64 DatasetReader::read_actions(int k) const {
   h5::Guard guard;
-  try {
-    return h5::read_f64(impl_->dataset(k, "actions"));
-  } catch (const H5::Exception& e) {
-    throw Error(impl_->where(k, "actions") + ": " + describe_h5(e));
-  }
+  const std::string where = impl_->where(k, "actions");
+  ArrayF64 a = naming(where, impl_->path, [&] { return h5::read_f64(impl_->dataset(k, "actions")); });
+  check_actions(a, where);
+  return a;
 }
 
 ArrayF64 DatasetReader::read_lowdim(int k, const std::string& key) const {
   h5::Guard guard;
-  try {
-    return h5::read_f64(impl_->dataset(k, "obs/" + key));
-  } catch (const H5::Exception& e) {
-    throw Error(impl_->where(k, "obs/" + key) + ": " + describe_h5(e));
-  }
+  const std::string where = impl_->where(k, "obs/" + key);
+  ArrayF64 a = naming(where, impl_->path, [&] { return h5::read_f64(impl_->dataset(k, "obs/" + key)); });
+  if (a.rank() < 1) throw Error(where + ": a scalar, expected one row per frame");
+  check_rows(a.dim(0), demo_length(k), where);
+  return a;
 }
 
 std::vector<int32_t> DatasetReader::read_primitive_ids(int k) const {
@@ -386,6 +412,7 @@ Demo DatasetReader::read_demo(int k, const ReadOptions& opt) const {
   try {
     H5::Group g = impl_->demo(k);
     d.actions = h5::read_f64(impl_->dataset(k, "actions"));
+    check_actions(d.actions, impl_->where(k, "actions"));
     if (opt.states) {
       key = "states";
       if (g.nameExists("states")) d.states = h5::read_f64(g.openDataSet("states"));
@@ -421,6 +448,26 @@ Demo DatasetReader::read_demo(int k, const ReadOptions& opt) const {
     }
   } catch (const H5::Exception& e) {
     throw Error(impl_->where(k, key) + ": " + describe_h5(e));
+  } catch (const Error& e) {
+    if (std::string(e.what()).rfind(impl_->path.string(), 0) == 0) throw;
+    throw Error(impl_->where(k, key) + ": " + e.what());
+  }
+  // Every per-frame array has one row per action (consumers index them by frame).
+  const int64_t T = d.actions.dim(0);
+  if (d.states.rank() > 0) check_rows(d.states.dim(0), T, impl_->where(k, "states"));
+  if (d.robot_states.rank() > 0) check_rows(d.robot_states.dim(0), T, impl_->where(k, "robot_states"));
+  if (!d.rewards.empty()) check_rows(static_cast<int64_t>(d.rewards.size()), T, impl_->where(k, "rewards"));
+  if (!d.dones.empty()) check_rows(static_cast<int64_t>(d.dones.size()), T, impl_->where(k, "dones"));
+  if (!d.primitive_ids.empty())
+    check_rows(static_cast<int64_t>(d.primitive_ids.size()), T, impl_->where(k, kPrimitiveIds));
+  for (const auto& [name, a] : d.lowdim) {
+    if (a.rank() < 1) throw Error(impl_->where(k, "obs/" + name) + ": a scalar, expected one row per frame");
+    check_rows(a.dim(0), T, impl_->where(k, "obs/" + name));
+  }
+  for (const auto& [name, a] : d.images) {
+    if (a.rank() != 4 || a.dim(3) != 3)
+      throw Error(impl_->where(k, "obs/" + name) + ": expected images of shape (T, H, W, 3), found " + shape_str(a.shape));
+    check_rows(a.dim(0), T, impl_->where(k, "obs/" + name));
   }
   return d;
 }
@@ -449,6 +496,24 @@ const ExpectedObs kExpected[] = {
     {kEePos, 2, 3, false, false},          {kEeOri, 2, 3, false, false},
     {kEeStates, 2, 6, false, false},       {kObjectStates, 2, -1, false, false},
 };
+
+// The datasets of a demo group and of its obs group ("actions", "obs/agentview_rgb", ...).
+std::set<std::string> dataset_keys(const H5::Group& g) {
+  std::set<std::string> out;
+  for (hsize_t i = 0; i < g.getNumObjs(); ++i) {
+    const std::string name = g.getObjnameByIdx(i);
+    const H5O_type_t type = g.childObjType(name);
+    if (type == H5O_TYPE_DATASET) out.insert(name);
+    if (type == H5O_TYPE_GROUP && name == "obs") {
+      H5::Group obs = g.openGroup(name);
+      for (hsize_t j = 0; j < obs.getNumObjs(); ++j) {
+        const std::string o = obs.getObjnameByIdx(j);
+        if (obs.childObjType(o) == H5O_TYPE_DATASET) out.insert("obs/" + o);
+      }
+    }
+  }
+  return out;
+}
 
 class Validator {
  public:
@@ -487,7 +552,13 @@ void Validator::check_float(const H5::DataSet& ds, const std::string& demo, cons
     add(demo, key, "length " + std::to_string(s[0]) + " does not match actions length " + std::to_string(T));
     return;
   }
-  ArrayF64 a = h5::read_f64(ds);
+  ArrayF64 a;
+  try {
+    a = h5::read_f64(ds);
+  } catch (const Error& e) {  // a declared size the file cannot hold
+    add(demo, key, e.what());
+    return;
+  }
   int64_t bad = 0;
   double lo = INFINITY, hi = -INFINITY;
   for (double v : a.data) {
@@ -602,8 +673,21 @@ ValidationReport Validator::run(const fs::path& p) {
     if (nd >= 0 && nd != static_cast<int64_t>(demos.size()))
       add("", "data", "attribute num_demos = " + std::to_string(nd) + " but the file has " + std::to_string(demos.size()) + " demos");
     int64_t total = 0;
+    std::set<std::string> first_keys;
+    std::string first_demo;
     for (const auto& [idx, name] : demos) {
       try {
+        // Every demo holds the same keys: consumers take the first demo's keys as the file's.
+        std::set<std::string> keys = dataset_keys(data.openGroup(name));
+        if (first_demo.empty()) {
+          first_keys = keys;
+          first_demo = name;
+        } else {
+          for (const auto& key : first_keys)
+            if (!keys.count(key)) add(name, key, "missing (" + first_demo + " has it)");
+          for (const auto& key : keys)
+            if (!first_keys.count(key)) add(name, key, "not in " + first_demo + " (every demo should hold the same keys)");
+        }
         check_demo(data.openGroup(name), name);
         H5::Group g = data.openGroup(name);
         if (g.nameExists("actions")) {
@@ -612,6 +696,8 @@ ValidationReport Validator::run(const fs::path& p) {
         }
       } catch (const H5::Exception& e) {
         add(name, "", "unreadable (truncated or corrupted?): " + describe_h5(e));
+      } catch (const Error& e) {
+        add(name, "", e.what());
       }
     }
     int64_t tot_attr = h5::read_int_attr(data, "total", -1);

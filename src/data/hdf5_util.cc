@@ -1,8 +1,10 @@
 #include "hdf5_util.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "lotus/core/error.h"
+#include "lotus/core/strings.h"
 #include "lotus/data/hdf5_probe.h"
 
 namespace lotus::data::h5 {
@@ -53,10 +55,34 @@ H5::PredType mem_type<uint8_t>() { return H5::PredType::NATIVE_UINT8; }
 template <>
 H5::PredType mem_type<int32_t>() { return H5::PredType::NATIVE_INT32; }
 
+void check_read_size(const H5::DataSet& ds, const std::vector<int64_t>& shape, size_t mem_elem_size) {
+  // Elements, with overflow checked: a crafted dataspace can declare 2^40 x 7.
+  uint64_t n = 1;
+  for (int64_t d : shape) {
+    if (d < 0) throw Error("negative dimension in the declared shape");
+    if (d != 0 && n > std::numeric_limits<uint64_t>::max() / static_cast<uint64_t>(d))
+      throw Error("declared shape overflows");
+    n *= static_cast<uint64_t>(d);
+  }
+  if (n == 0) return;
+  const uint64_t file_elem = ds.getDataType().getSize();
+  const uint64_t stored = H5Dget_storage_size(ds.getId());
+  const auto mb = [](double b) { return strings::format("%.1f MB", b / 1e6); };
+  if (n > kMaxReadBytes / std::max<uint64_t>(mem_elem_size, 1))
+    throw Error(strings::format("declares %llu elements (%s in memory), more than the %s one read may take",
+                                static_cast<unsigned long long>(n), mb(double(n) * double(mem_elem_size)).c_str(),
+                                mb(double(kMaxReadBytes)).c_str()));
+  if (file_elem > 0 && n > (stored * kMaxCompression + (uint64_t{1} << 16)) / file_elem)
+    throw Error(strings::format("declares %s of data but the file stores %llu bytes for it (truncated or corrupted?)",
+                                mb(double(n) * double(file_elem)).c_str(), static_cast<unsigned long long>(stored)));
+}
+
 namespace {
 template <class T>
 Array<T> read_all(const H5::DataSet& ds) {
-  Array<T> a(shape_of(ds));
+  const auto shape = shape_of(ds);
+  check_read_size(ds, shape, sizeof(T));
+  Array<T> a(shape);
   if (!a.data.empty()) ds.read(a.data.data(), mem_type<T>());
   return a;
 }
@@ -73,6 +99,7 @@ ArrayU8 read_u8_rows(const H5::DataSet& ds, int64_t start, int64_t count) {
     throw Error("frames [" + std::to_string(start) + ", " + std::to_string(start + count) + ") out of range (length " +
                 std::to_string(shape.empty() ? 0 : shape[0]) + ")");
   shape[0] = count;
+  check_read_size(ds, shape, 1);
   ArrayU8 a(shape);
   if (count == 0) return a;
   H5::DataSpace file_space = ds.getSpace();

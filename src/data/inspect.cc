@@ -72,8 +72,12 @@ config::Json summarize(const std::filesystem::path& path) {
     s["extras"] = extras;
     std::vector<double> lo(kActionDim, INFINITY), hi(kActionDim, -INFINITY);
     for (int k = 0; k < r.num_demos(); ++k) {
-      ArrayF64 a = r.read_actions(k);
-      if (a.rank() != 2 || a.dim(1) != kActionDim) continue;
+      ArrayF64 a;
+      try {
+        a = r.read_actions(k);  // refuses anything but (T, 7)
+      } catch (const Error&) {
+        continue;  // listed among the problems by validate()
+      }
       for (int64_t t = 0; t < a.rows(); ++t)
         for (int j = 0; j < kActionDim; ++j) {
           double v = a.row(t)[j];

@@ -10,6 +10,8 @@
 #include <fstream>
 
 #include "dataset_fixtures.h"
+#include "lotus/core/error.h"
+#include "lotus/data/dataset.h"
 #include "support/test_support.h"
 
 namespace lotus::data {
@@ -135,6 +137,80 @@ TEST(Inspect, ActionsOutOfRange) {
   Broken b;
   replace(b.path, "data/demo_0/actions", {12, 7}, H5::PredType::IEEE_F64LE, 1.5);
   expect_problem(b.inspect(), b.path.string() + ": data/demo_0/actions: actions outside [-1, 1]");
+}
+
+TEST(Inspect, KeyMissingFromALaterDemo) {
+  // The summary lists the first demo's keys; a key that only some demos hold is a problem.
+  Broken b;
+  remove(b.path, "data/demo_1/obs/ee_pos");
+  expect_problem(b.inspect(), b.path.string() + ": data/demo_1/obs/ee_pos: missing (demo_0 has it)");
+  Broken c;
+  replace(c.path, "data/demo_2/obs/extra", {14, 2}, H5::PredType::IEEE_F64LE, 0.0);
+  expect_problem(c.inspect(), c.path.string() + ": data/demo_2/obs/extra: not in demo_0");
+}
+
+// Declares `dims` for `name` in a chunked dataset whose chunks are never written: a few hundred
+// bytes in the file, however large the declared shape.
+void declare_only(const fs::path& file, const std::string& name, const std::vector<hsize_t>& dims) {
+  H5::H5File f(file.string(), H5F_ACC_RDWR);
+  if (f.nameExists(name)) H5Ldelete(f.getId(), name.c_str(), H5P_DEFAULT);
+  H5::DataSpace sp(static_cast<int>(dims.size()), dims.data());
+  H5::DSetCreatPropList plist;
+  std::vector<hsize_t> chunk(dims.size(), 1);
+  chunk.back() = dims.back();
+  plist.setChunk(static_cast<int>(chunk.size()), chunk.data());
+  f.createDataSet(name, H5::PredType::IEEE_F64LE, sp, plist);
+}
+
+TEST(Inspect, DeclaredSizesAreBoundedBeforeAllocating) {
+  Broken b;
+  declare_only(b.path, "data/demo_1/actions", {hsize_t{1} << 24, 7});  // 940 MB declared, nothing stored
+  EXPECT_LT(fs::file_size(b.path), 1u << 20);
+  auto r = b.inspect();
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find(b.path.string() + ": data/demo_1/actions: declares 939.5 MB of data but the file stores 0 bytes"),
+            std::string::npos)
+      << r.out;
+  Broken c;
+  declare_only(c.path, "data/demo_1/actions", {hsize_t{1} << 40, 7});  // more than any read may take
+  r = c.inspect();
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find(c.path.string() + ": data/demo_1/actions: declares 7696581394432 elements"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.err.find("bad_alloc"), std::string::npos) << r.err;
+  // The reader refuses likewise, naming file, demo and key.
+  try {
+    DatasetReader(c.path).read_actions(1);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(c.path.string() + ": data/demo_1/actions: declares"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Inspect, ActionsOfTheWrongWidthAreRefusedByTheReader) {
+  // train-skills read (T, 1) actions as T x 7 and ran past the buffer; the reader refuses them.
+  Broken b;
+  replace(b.path, "data/demo_1/actions", {13, 1}, H5::PredType::IEEE_F64LE, 0.0);
+  DatasetReader r(b.path);
+  for (int read = 0; read < 2; ++read) {
+    try {
+      if (read == 0) r.read_actions(1);
+      else r.read_demo(1);
+      ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(b.path.string() + ": data/demo_1/actions: expected shape (T, 7) with T >= 1, found (13, 1)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  Broken c;
+  replace(c.path, "data/demo_0/obs/joint_states", {11, 4}, H5::PredType::IEEE_F64LE, 0.0);  // demo_0 has 12 frames
+  try {
+    DatasetReader(c.path).read_lowdim(0, "joint_states");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("data/demo_0/obs/joint_states: 11 rows, but actions has 12"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Inspect, TruncatedFile) {
