@@ -1,6 +1,14 @@
 #include "lotus/core/files.h"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
 
 #include <atomic>
 #include <fstream>
@@ -90,13 +98,55 @@ void ensure_dir(const fs::path& dir) {
   if (ec && !fs::is_directory(dir)) throw Error("cannot create folder " + dir.string() + ": " + ec.message());
 }
 
-void remove_stale_temporaries(const fs::path& dir) {
+namespace {
+// The pid in "<name>.lotus-tmp-<pid>-<n>", or -1.
+long temporary_owner(const std::string& name) {
+  const auto at = name.find(".lotus-tmp-");
+  if (at == std::string::npos) return -1;
+  const char* p = name.c_str() + at + 11;
+  char* end = nullptr;
+  const long pid = std::strtol(p, &end, 10);
+  return end != p && *end == '-' && pid > 0 ? pid : -1;
+}
+
+bool process_alive(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
+}  // namespace
+
+int remove_stale_temporaries(const fs::path& dir) {
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) return 0;
+  std::vector<fs::path> stale;
   for (auto it = fs::recursive_directory_iterator(dir, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (ec) break;
-    if (it->path().filename().string().find(".lotus-tmp-") != std::string::npos) fs::remove(it->path(), ec);
+    const std::string name = it->path().filename().string();
+    if (name.find(".lotus-tmp-") == std::string::npos) continue;
+    const long pid = temporary_owner(name);
+    if (pid > 0 && process_alive(pid)) continue;  // being written now (this process or another)
+    stale.push_back(it->path());
   }
+  int n = 0;
+  for (const auto& p : stale) n += fs::remove(p, ec) ? 1 : 0;
+  return n;
+}
+
+FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what) {
+  ensure_dir(dir);
+  const fs::path p = dir / name;
+  fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error("cannot lock " + what + " " + dir.string() + ": cannot open " + p.string() + ": " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw Error(dir.string() + ": another lotus process is working in this " + what +
+                  " (it holds " + p.string() + "); wait for it to finish, or choose another folder");
+    throw Error("cannot lock " + what + " " + dir.string() + ": " + std::strerror(err));
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing drops the lock
 }
 
 }  // namespace lotus::files

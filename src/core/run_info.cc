@@ -1,5 +1,7 @@
 #include "lotus/core/run_info.h"
 
+#include "lotus/core/error.h"
+
 #include <ctime>
 
 #include "lotus/core/files.h"
@@ -25,6 +27,27 @@ void write_run_info(const std::filesystem::path& dir, const config::Json& resolv
   info["threads"] = runtime::info().threads;
   info["blas"] = runtime::info().blas;
   files::write_text_atomic(dir / "run_info.json", info.dump(2) + "\n");
+}
+
+bool record_resume(const std::filesystem::path& dir, const std::vector<std::string>& command_line) {
+  const auto path = dir / "run_info.json";
+  config::Json info = std::filesystem::exists(path) ? config::read_json_file(path) : config::Json::object();
+  if (!info.is_object()) throw Error(path.string() + ": not a JSON object");
+  std::time_t t = std::time(nullptr);
+  char ts[32];
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  config::Json r = {{"utc", ts}, {"command_line", command_line}, {"git_revision", git_revision()},
+                    {"threads", runtime::info().threads}, {"blas", runtime::info().blas}};
+  if (!info.contains("resumed") || !info["resumed"].is_array()) info["resumed"] = config::Json::array();
+  info["resumed"].push_back(r);
+  files::write_text_atomic(path, info.dump(2) + "\n");
+  // Same numerics as the sitting before: the thread count (LibTorch's and OpenBLAS's reductions
+  // depend on it) and the build.
+  const config::Json& before = info["resumed"].size() > 1 ? info["resumed"][info["resumed"].size() - 2] : info;
+  return before.value("threads", r["threads"].get<int>()) == r["threads"].get<int>() &&
+         before.value("git_revision", std::string(git_revision())) == git_revision();
 }
 
 }  // namespace lotus

@@ -66,6 +66,11 @@ void open_run_folder(const LotusConfig& cfg, const RunOptions& opt) {
       throw Error(opt.out.string() + "/config.json: the run was started with other settings (" +
                   strings::join(diff, ", ") + "); resume with the same preset and --set values, or use another --out");
     }
+    if (!record_resume(opt.out, opt.command_line)) {
+      LOTUS_LOG(warn) << opt.out.string() << ": resumed with another thread count or build than the sitting before "
+                      << "(run_info.json lists each sitting); results may differ in the last digits from an "
+                      << "uninterrupted run";
+    }
   } else {
     write_run_info(opt.out, opt.resolved, cfg.seed, opt.command_line);
   }
@@ -82,6 +87,9 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
   if (cfg.eval.metric != "paper")
     throw Error("eval.metric = \"" + cfg.eval.metric +
                 "\": lotus run records the success matrix only (no per-epoch success curves); use eval.metric=paper");
+  // One process per run folder: a second `lotus run` into the same --out stops here, before it
+  // reads or writes anything there (the state.json check alone races).
+  files::FolderLock lock(opt.out, ".lock", "run folder");
   open_run_folder(cfg, opt);
   RunState state(opt.out);
   LOTUS_LOG(info) << "run " << opt.out.string() << ": " << algo->name() << " on " << suite.name << ", "

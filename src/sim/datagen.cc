@@ -290,6 +290,10 @@ TaskDatagenResult generate_task_dataset(const Task& task, const DatagenOptions& 
 std::vector<TaskDatagenResult> generate_datasets(const DatagenOptions& o, const SimConfig& cfg, int gzip_level) {
   std::vector<const Task*> tasks = selected_tasks(o);
   std::vector<TaskDatagenResult> results(tasks.size());
+  // Temporaries of a killed datagen (tens of MB each); a live process's are left alone.
+  if (const int n = files::remove_stale_temporaries(o.out_dir); n > 0) {
+    LOTUS_LOG(info) << o.out_dir.string() << ": removed " << n << " temporary file(s) of an interrupted datagen";
+  }
   int threads = o.threads > 0 ? o.threads : cfg.threads > 0 ? cfg.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(tasks.size())));
   std::unique_ptr<Progress> bar;

@@ -1,6 +1,8 @@
 #include "lotus/core/files.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "lotus/core/error.h"
 #include "support/test_support.h"
@@ -38,13 +40,52 @@ TEST(Files, ReadMissingNamesFile) {
   }
 }
 
+// The pid of a process that has ended.
+pid_t dead_pid() {
+  const pid_t pid = ::fork();
+  if (pid == 0) _exit(0);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return pid;
+}
+
 TEST(Files, RemovesStaleTemporaries) {
   test::TempDir d;
+  const std::string dead = ".lotus-tmp-" + std::to_string(dead_pid()) + "-0";
+  const std::string live = ".lotus-tmp-" + std::to_string(::getpid()) + "-7";  // this process: being written
   write_text_atomic(d / "keep.txt", "k");
-  write_text_atomic(d / "sub/x.h5.lotus-tmp-123-0", "junk");
-  remove_stale_temporaries(d.path());
+  write_text_atomic(d / ("sub/x.h5" + dead), "junk");
+  write_text_atomic(d / ("y.h5" + live), "in progress");
+  write_text_atomic(d / "z.h5.lotus-tmp-garbled", "junk");
+  EXPECT_EQ(remove_stale_temporaries(d.path()), 2);
   EXPECT_TRUE(fs::exists(d / "keep.txt"));
-  EXPECT_FALSE(fs::exists(d / "sub/x.h5.lotus-tmp-123-0"));
+  EXPECT_FALSE(fs::exists(d / ("sub/x.h5" + dead)));
+  EXPECT_FALSE(fs::exists(d / "z.h5.lotus-tmp-garbled"));
+  EXPECT_TRUE(fs::exists(d / ("y.h5" + live)));
+}
+
+TEST(Files, FolderLockIsExclusiveAcrossProcesses) {
+  test::TempDir d;
+  {
+    FolderLock lock(d / "run", ".lock", "run folder");
+    // Another process cannot take it (flock locks belong to the open file, so a child that opens
+    // the file again conflicts with this one).
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      try {
+        FolderLock again(d / "run", ".lock", "run folder");
+        _exit(0);
+      } catch (const Error& e) {
+        _exit(std::string(e.what()).find("another lotus process is working in this run folder") != std::string::npos ? 3 : 4);
+      }
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 3);
+  }
+  // Released with the object.
+  EXPECT_NO_THROW(FolderLock(d / "run", ".lock", "run folder"));
 }
 
 }  // namespace

@@ -163,6 +163,34 @@ TEST(Run, RefusesToOverwriteOrChangeSettings) {
   EXPECT_NE(changed.err.find("the run was started with other settings (train.lr)"), std::string::npos) << changed.err;
 }
 
+TEST(Run, OneProcessPerRunFolder) {
+  // Two runs into one --out raced past the state.json check; the run folder is locked instead.
+  test::TempDir d;
+  auto args = tiny_args("er", d / "run");
+  {
+    files::FolderLock held(d / "run", ".lock", "run folder");  // as a run in progress holds it
+    auto second = test::run_lotus(args);
+    EXPECT_EQ(second.exit_code, 1);
+    EXPECT_NE(second.err.find("another lotus process is working in this run folder"), std::string::npos) << second.err;
+    EXPECT_FALSE(fs::exists(d / "run" / "config.json"));  // stopped before writing anything
+  }
+  auto first = test::run_lotus(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  // A resumption is recorded in run_info.json with its thread count; another thread count warns.
+  const int other = read_json(d / "run" / "run_info.json")["threads"].get<int>() == 1 ? 2 : 1;
+  auto resumed = test::run_lotus([&] {
+    auto a = args;
+    a.insert(a.end(), {"--resume", "--threads", std::to_string(other)});
+    return a;
+  }());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  config::Json info = read_json(d / "run" / "run_info.json");
+  ASSERT_TRUE(info.contains("resumed")) << info.dump();
+  ASSERT_EQ(info["resumed"].size(), 1u);
+  EXPECT_EQ(info["resumed"][0]["threads"], other);
+  EXPECT_NE(resumed.err.find("resumed with another thread count or build"), std::string::npos) << resumed.err;
+}
+
 TEST(Run, BadSettingsAreClearErrors) {
   test::TempDir d;
   auto args = tiny_args("lotus", d / "run");

@@ -50,7 +50,24 @@ void check_file_name(std::string_view name, std::string_view where);
 // False when either does not exist.
 bool is_inside(const fs::path& path, const fs::path& root);
 
-// Removes stale temporaries (from killed runs) matching "*.lotus-tmp-*" in `dir`.
-void remove_stale_temporaries(const fs::path& dir);
+// Removes stale temporaries ("*.lotus-tmp-<pid>-<n>", from killed processes) in `dir` and below:
+// those whose process is gone. A live process's temporaries (another run writing into a shared
+// dataset folder) are left alone. Returns how many were removed.
+int remove_stale_temporaries(const fs::path& dir);
+
+// An exclusive advisory lock (flock) on <dir>/<name>, held while the object lives, so that two
+// processes cannot work in one folder at once. Throws lotus::Error naming the folder when another
+// process holds it. The lock file stays (empty); the kernel drops the lock when the process ends,
+// however it ends.
+class FolderLock {
+ public:
+  explicit FolderLock(const fs::path& dir, const std::string& name = ".lock", const std::string& what = "folder");
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace lotus::files

@@ -19,4 +19,10 @@ const char* git_revision();
 void write_run_info(const std::filesystem::path& dir, const config::Json& resolved_config, uint64_t seed,
                     const std::vector<std::string>& command_line);
 
+// Appends this sitting to <dir>/run_info.json's "resumed" list (time, command line, git revision,
+// threads, BLAS), so a resumed run says how each part of it was computed. Returns false when the
+// thread count or the build differs from the sitting before (results may then differ in the last
+// digits from an uninterrupted run).
+bool record_resume(const std::filesystem::path& dir, const std::vector<std::string>& command_line);
+
 }  // namespace lotus
