@@ -100,8 +100,8 @@ void setup(CLI::App& sub) {
   auto o = std::make_shared<RenderOptions>();
   sub.add_option("--dataset", o->dataset, "render a demo of this dataset file")->check(CLI::ExistingFile);
   sub.add_option("--demo", o->demo, "demo number (k-th demo in the file)")->capture_default_str();
-  sub.add_option("--suite", o->suite, "suite of --task")->capture_default_str();
-  sub.add_option("--task", o->task, "render this task's fixed initial states (name or index)");
+  sub.add_option("--suite", o->suite, "suite of --task")->capture_default_str()->check(non_empty());
+  sub.add_option("--task", o->task, "render this task's fixed initial states (name or index)")->check(non_empty());
   sub.add_option("--init-states", o->init_states, "which initial states (default 0-4)")->delimiter(',');
   sub.add_option("--camera", o->camera, "agentview, eye_in_hand or both (side by side)")
       ->check(CLI::IsMember({"agentview", "eye_in_hand", "both"}))

@@ -1,5 +1,7 @@
 #include "command.h"
 
+#include <charconv>
+
 #include "lotus/core/log.h"
 #include "lotus/core/progress.h"
 #include "lotus/core/run_info.h"
@@ -18,6 +20,28 @@ std::vector<std::string> g_argv;
 const std::vector<std::string>& process_argv() { return g_argv; }
 void set_process_argv(int argc, char** argv) { g_argv.assign(argv, argv + argc); }
 
+const CLI::Validator& non_empty() {
+  static const CLI::Validator v(
+      [](std::string& s) { return s.empty() ? std::string("an empty value is not allowed") : std::string(); }, "");
+  return v;
+}
+
+namespace {
+// CLI11 saturates an unsigned value that overflows (2^64 became 2^64-1) and wraps a negative one.
+const CLI::Validator& uint64_value() {
+  static const CLI::Validator v(
+      [](std::string& s) {
+        uint64_t x = 0;
+        const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), x);
+        if (ec == std::errc::result_out_of_range) return std::string("larger than 2^64-1");
+        if (ec != std::errc() || end != s.data() + s.size()) return std::string("not a non-negative integer");
+        return std::string();
+      },
+      "UINT64");
+  return v;
+}
+}  // namespace
+
 std::shared_ptr<CommonOptions> add_common(CLI::App& sub, const std::string& default_preset) {
   auto c = std::make_shared<CommonOptions>();
   c->preset = default_preset;
@@ -25,13 +49,14 @@ std::shared_ptr<CommonOptions> add_common(CLI::App& sub, const std::string& defa
   sub.add_option("--preset", c->preset,
                  "settings preset: tiny, demo, cpu, paper, or a JSON file" +
                      std::string(default_preset.empty() ? "" : " (default " + default_preset + ")"))
-      ->group(g);
+      ->group(g)
+      ->check(non_empty());
   sub.add_option("--config", c->configs, "JSON config file applied over the preset (repeatable)")
       ->group(g)->check(CLI::ExistingFile);
   sub.add_option("--set", c->sets, "override one key: --set eval.episodes=10 (repeatable)")->group(g);
-  sub.add_option("--seed", c->seed, "seed of every random choice")->group(g);
-  sub.add_option("--out", c->out, "output folder")->group(g);
-  sub.add_option("--threads", c->threads, "LibTorch threads (default: all cores)")->group(g);
+  sub.add_option("--seed", c->seed, "seed of every random choice (0 to 2^64-1)")->group(g)->check(uint64_value());
+  sub.add_option("--out", c->out, "output folder")->group(g)->check(non_empty());
+  sub.add_option("--threads", c->threads, "LibTorch threads (default: all cores)")->group(g)->check(CLI::Range(0, 1024));
   sub.add_flag("-v,--verbose", c->verbose, "debug log lines and the runtime settings")->group(g);
   sub.add_flag("-q,--quiet", c->quiet, "warnings and errors only; no progress bars")->group(g);
   return c;

@@ -36,6 +36,9 @@ struct Context {
   void write_run_info(const std::string& dir) const;
 };
 
+// CLI11 check for options whose empty value would silently mean "not given" (--suite '').
+const CLI::Validator& non_empty();
+
 // Adds --help (CLI11), --config, --set, --seed, --out, --preset, --threads, --verbose, --quiet.
 // `default_preset` is used when --preset is not given ("" = the built-in paper defaults).
 std::shared_ptr<CommonOptions> add_common(CLI::App& sub, const std::string& default_preset = "");

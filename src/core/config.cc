@@ -27,6 +27,11 @@ void fail_type(const std::string& path, const char* expected, const Json& got) {
   throw ConfigError("config: " + path + ": expected " + expected + ", got " + type_name_of(got) + " " + got.dump());
 }
 
+void fail_int_range(const std::string& path, const Json& got, long long lo, unsigned long long hi) {
+  throw ConfigError("config: " + path + " = " + got.dump() + " is out of range; allowed range is [" +
+                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
 void fail_range(const std::string& path, const Json& value, const Json& lo, const Json& hi) {
   throw ConfigError("config: " + path + " = " + value.dump() + " is out of range; allowed range is [" + lo.dump() +
                     ", " + hi.dump() + "]");
@@ -70,17 +75,54 @@ void merge_patch(Json& base, const Json& patch) {
   }
 }
 
+namespace {
+// Configs nest a few levels; JSON nested tens of thousands deep overflowed the stack when an error
+// message printed it. Checked on the text, before parsing (outside strings).
+constexpr int kMaxNesting = 64;
+void check_nesting(const std::string& text, const std::string& source) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (!in_string && c == '/' && i + 1 < text.size() && (text[i + 1] == '/' || text[i + 1] == '*')) {
+      // Comments (presets have them): skip to their end.
+      const bool line = text[i + 1] == '/';
+      const size_t end = line ? text.find('\n', i) : text.find("*/", i + 2);
+      if (end == std::string::npos) break;
+      i = line ? end : end + 1;
+      continue;
+    }
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting)
+        throw ConfigError(source + ": nested more than " + std::to_string(kMaxNesting) + " levels deep");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+}  // namespace
+
 Json parse_assignment(const std::string& assignment) {
   size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ConfigError("--set '" + assignment + "': expected key.path=value, e.g. --set train.epochs=5");
   std::string key = strings::trim(assignment.substr(0, eq));
   std::string text = assignment.substr(eq + 1);
+  check_nesting(text, "--set " + key);
   Json value;
   try {
     value = Json::parse(text);
   } catch (const Json::parse_error&) {
     value = text;  // a bare word: a string
+  } catch (const Json::exception& e) {  // e.g. 1e400: a number out of range
+    throw ConfigError("--set " + key + ": " + std::string(e.what()));
   }
   auto parts = strings::split(key, '.');
   for (const auto& p : parts)
@@ -95,10 +137,13 @@ Json parse_assignment(const std::string& assignment) {
 }
 
 Json parse_text(const std::string& text, const std::string& source) {
+  check_nesting(text, source);
   try {
     return Json::parse(text, nullptr, true, /*ignore_comments=*/true);
   } catch (const Json::parse_error& e) {
     throw ConfigError(source + ": not valid JSON (" + std::string(e.what()) + ")");
+  } catch (const Json::exception& e) {  // e.g. 1e400: a number out of range
+    throw ConfigError(source + ": " + std::string(e.what()));
   }
 }
 

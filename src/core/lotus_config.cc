@@ -29,6 +29,10 @@ std::string preset_text(const std::string& name) {
 namespace {
 // Applies one layer and re-validates, so an error is attributed to the layer that caused it.
 void apply_layer(config::Json& merged, const config::Json& patch, const std::string& source) {
+  // A whole layer that is not an object would replace the merged config under RFC 7386 (a file
+  // holding `null` dropped --preset and started a full-size run).
+  if (!patch.is_object())
+    throw ConfigError(source + ": a config must be a JSON object ({...}), not " + std::string(patch.type_name()));
   config::merge_patch(merged, patch);
   LotusConfig probe;
   try {

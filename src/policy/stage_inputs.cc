@@ -22,14 +22,31 @@ std::vector<skills::Segment> load_segments(const std::string& path, int* num_ski
     throw Error(path + ": expected {\"num_skills\": K, \"segments\": [[task, demo, start, end, skill], ...]}");
   std::vector<skills::Segment> out;
   int max_skill = -1;
-  for (const auto& s : j["segments"]) {
+  // Integers within int's range (an end frame of 4294967348 must not become 52), frames ordered.
+  auto get_int = [&](const config::Json& v, const std::string& key) {
+    int x = 0;
+    try {
+      config::load_value(v, key, x);
+    } catch (const ConfigError& e) {
+      throw Error(path + ": " + std::string(e.what()).substr(std::string("config: ").size()));
+    }
+    return x;
+  };
+  for (size_t i = 0; i < j["segments"].size(); ++i) {
+    const auto& s = j["segments"][i];
     if (!s.is_array() || s.size() != 5 || !s[0].is_string() || !s[1].is_number_integer() ||
         !s[2].is_number_integer() || !s[3].is_number_integer() || !s[4].is_number_integer())
       throw Error(path + ": each segment is [task, demo, start, end, skill]");
-    out.push_back({s[0].get<std::string>(), s[1].get<int>(), s[2].get<int>(), s[3].get<int>(), s[4].get<int>()});
+    const std::string at = "segments[" + std::to_string(i) + "]";
+    skills::Segment seg{s[0].get<std::string>(), get_int(s[1], at + "[1] (demo)"), get_int(s[2], at + "[2] (start)"),
+                        get_int(s[3], at + "[3] (end)"), get_int(s[4], at + "[4] (skill)")};
+    if (seg.demo < 0 || seg.start < 0 || seg.end <= seg.start || seg.skill < 0)
+      throw Error(strings::format("%s: %s = [\"%s\", %d, %d, %d, %d]: needs demo >= 0, 0 <= start < end, skill >= 0",
+                                  path.c_str(), at.c_str(), seg.task.c_str(), seg.demo, seg.start, seg.end, seg.skill));
+    out.push_back(std::move(seg));
     max_skill = std::max(max_skill, out.back().skill);
   }
-  *num_skills = j.value("num_skills", max_skill + 1);
+  *num_skills = j.contains("num_skills") ? get_int(j["num_skills"], "num_skills") : max_skill + 1;
   if (*num_skills <= max_skill) throw Error(path + ": num_skills is smaller than the largest skill id + 1");
   return out;
 }

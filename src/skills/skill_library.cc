@@ -266,27 +266,44 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
   SkillLibrary lib;
   try {
     config::Json meta = config::Json::parse(text);
+    // Integers checked against int's range (an end frame of 4294967348 must not become 52).
+    auto get_int = [](const config::Json& j, const std::string& path) {
+      int v = 0;
+      config::load_value(j, path, v);
+      return v;
+    };
+    auto get_ints = [](const config::Json& j, const std::string& path) {
+      std::vector<int> v;
+      config::load_value(j, path, v);
+      return v;
+    };
     lib.provenance_.suite = meta.at("suite").get<std::string>();
     lib.provenance_.extractor = meta.at("extractor").get<std::string>();
-    lib.provenance_.frame_dim = meta.at("frame_dim").get<int>();
+    lib.provenance_.frame_dim = get_int(meta.at("frame_dim"), "frame_dim");
     lib.provenance_.segment_feature = meta.at("segment_feature").get<std::string>();
     for (const auto& s : meta.at("skills"))
-      lib.skills_.push_back({s.at("id").get<int>(), s.at("stage").get<int>(), s.at("first_task").get<std::string>()});
+      lib.skills_.push_back({get_int(s.at("id"), "skills[].id"), get_int(s.at("stage"), "skills[].stage"),
+                             s.at("first_task").get<std::string>()});
     for (const auto& t : meta.at("tasks")) {
       TaskRecord r;
       r.name = t.at("name").get<std::string>();
-      r.stage = t.at("stage").get<int>();
-      r.demos = t.at("demos").get<std::vector<int>>();
-      r.lengths = t.at("lengths").get<std::vector<int>>();
+      r.stage = get_int(t.at("stage"), "tasks[].stage");
+      r.demos = get_ints(t.at("demos"), "tasks[].demos");
+      r.lengths = get_ints(t.at("lengths"), "tasks[].lengths");
       lib.tasks_.push_back(std::move(r));
     }
     for (const auto& s : meta.at("segments")) {
-      size_t ti = s.at(0).get<size_t>();
-      if (ti >= lib.tasks_.size()) throw Error(where + ": corrupted skill library (segment names task " + std::to_string(ti) + ")");
-      lib.segments_.push_back({lib.tasks_[ti].name, s.at(1).get<int>(), s.at(2).get<int>(), s.at(3).get<int>(), s.at(4).get<int>()});
+      const int ti = get_int(s.at(0), "segments[][0]");
+      if (ti < 0 || ti >= static_cast<int>(lib.tasks_.size()))
+        throw Error(where + ": corrupted skill library (segment names task " + std::to_string(ti) + ")");
+      lib.segments_.push_back({lib.tasks_[static_cast<size_t>(ti)].name, get_int(s.at(1), "segments[][1] (demo)"),
+                               get_int(s.at(2), "segments[][2] (start)"), get_int(s.at(3), "segments[][3] (end)"),
+                               get_int(s.at(4), "segments[][4] (skill)")});
     }
     lib.stages_ = meta.at("stages");
   } catch (const config::Json::exception& e) {
+    throw Error(where + ": corrupted skill library (metadata: " + e.what() + ")");
+  } catch (const ConfigError& e) {
     throw Error(where + ": corrupted skill library (metadata: " + e.what() + ")");
   }
   lib.features_ = std::move(features);

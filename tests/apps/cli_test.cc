@@ -56,6 +56,20 @@ TEST(Cli, ConfigErrorsExitNonZeroWithMessage) {
   EXPECT_NE(r.err.find("unknown preset 'nope'"), std::string::npos) << r.err;
 }
 
+TEST(Cli, EmptyAndNegativeOptionValuesAreErrors) {
+  // --suite '' and friends were ignored, --seed -1 became 2^64-1, --threads -3 meant all cores.
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"run", "--suite", ""}, {"run", "--algo", ""}, {"config", "--preset", ""},
+        {"config", "--out", ""}, {"datagen", "--suite", ""}, {"config", "--seed", "-1"},
+        {"config", "--seed", "18446744073709551616"}, {"config", "--threads", "-3"}}) {
+    auto r = test::run_lotus(args);
+    std::string line;
+    for (const auto& a : args) line += "'" + a + "' ";
+    EXPECT_NE(r.exit_code, 0) << line << r.out;
+    EXPECT_FALSE(r.err.empty()) << line;
+  }
+}
+
 TEST(Cli, ConfigFileLayerIsNamedInErrors) {
   test::TempDir d;
   auto f = d / "bad.json";

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <functional>
+
 #include "lotus/lotus_config.h"
 
 namespace lotus {
@@ -109,6 +112,77 @@ TEST(Config, MergePatchIsRecursive) {
   auto base = config::Json::parse(R"({"a":{"b":1,"c":2},"d":[1]})");
   config::merge_patch(base, config::Json::parse(R"({"a":{"c":3},"d":[2,3]})"));
   EXPECT_EQ(base, config::Json::parse(R"({"a":{"b":1,"c":3},"d":[2,3]})"));
+}
+
+struct Ints : config::Section {
+  int epochs = 1;
+  uint64_t seed = 1;
+  template <class V>
+  void visit(V& v) {
+    v("epochs", epochs, "epochs", 1, 1000000);
+    v("seed", seed, "seed");
+  }
+};
+
+std::string int_error(const std::string& json) {
+  Ints o;
+  try {
+    config::load(config::Json::parse(json), o);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, IntegersOutsideTheirTypeAreErrorsNotWrapped) {
+  // 4294967298 wrapped to 2, -4294967294 to 2, 2^64 to 0 before.
+  EXPECT_NE(int_error(R"({"epochs": 4294967298})").find("epochs = 4294967298 is out of range; allowed range is [-2147483648, 2147483647]"),
+            std::string::npos)
+      << int_error(R"({"epochs": 4294967298})");
+  EXPECT_NE(int_error(R"({"epochs": -4294967294})").find("epochs = -4294967294 is out of range"), std::string::npos);
+  EXPECT_NE(int_error(R"({"epochs": 4294967298.0})").find("out of range"), std::string::npos);
+  EXPECT_NE(int_error(R"({"seed": 18446744073709551616})").find("seed = 1.8446744073709552e+19 is out of range; allowed range is [0, 18446744073709551615]"),
+            std::string::npos)
+      << int_error(R"({"seed": 18446744073709551616})");
+  EXPECT_NE(int_error(R"({"seed": -1})").find("seed: expected a non-negative integer"), std::string::npos);
+  Ints o;
+  config::load(config::Json::parse(R"({"epochs": 7, "seed": 18446744073709551615})"), o);
+  EXPECT_EQ(o.epochs, 7);
+  EXPECT_EQ(o.seed, 18446744073709551615ull);
+}
+
+TEST(Config, DeepNestingAndHugeNumbersAreErrors) {
+  const std::string deep = std::string(70000, '[') + std::string(70000, ']');
+  for (const auto& f : {std::function<void()>([&] { config::parse_text(deep, "deep.json"); }),
+                        std::function<void()>([&] { config::parse_assignment("train.lr=" + deep); })}) {
+    try {
+      f();
+      ADD_FAILURE() << "no error";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("nested more than 64 levels deep"), std::string::npos) << e.what();
+    }
+  }
+  // Brackets and quotes in comments do not count.
+  EXPECT_NO_THROW(config::parse_text("// \"[[[[\n{\"a\": [1, [2]]} /* ]]]] \" */", "c.json"));
+  EXPECT_THROW(config::parse_text(R"({"train": {"lr": 1e400}})", "big.json"), ConfigError);
+  EXPECT_THROW(config::parse_assignment("train.lr=1e400"), ConfigError);
+}
+
+TEST(LotusConfig, AConfigLayerMustBeAnObject) {
+  for (const char* text : {"null", "[1]", "3"}) {
+    ConfigLayers layers;
+    layers.sets = {};
+    layers.preset = "tiny";
+    const std::string path = testing::TempDir() + "/layer.json";
+    { std::ofstream(path) << text; }
+    layers.files = {path};
+    try {
+      resolve_config(layers);
+      ADD_FAILURE() << text;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("layer.json: a config must be a JSON object"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(LotusConfig, SetOverridesAndSeed) {

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <type_traits>
@@ -42,6 +43,7 @@ template <class T> constexpr bool is_int = std::is_integral_v<T> && !std::is_sam
 std::string join_path(const std::string& root, const std::string& key);
 std::string type_name_of(const Json& j);
 [[noreturn]] void fail_type(const std::string& path, const char* expected, const Json& got);
+[[noreturn]] void fail_int_range(const std::string& path, const Json& got, long long lo, unsigned long long hi);
 [[noreturn]] void fail_range(const std::string& path, const Json& value, const Json& lo, const Json& hi);
 [[noreturn]] void fail_choice(const std::string& path, const std::string& value, const Choices& c);
 void check_unknown(const Json& j, const std::string& path, const std::vector<std::string>& known);
@@ -107,17 +109,28 @@ void load_value(const Json& j, const std::string& path, T& out) {
     if (!j.is_boolean()) detail::fail_type(path, "true or false", j);
     out = j.get<bool>();
   } else if constexpr (detail::is_int<T>) {
-    if (j.is_number_integer()) {
-      if constexpr (std::is_unsigned_v<T>) {
-        if (j.is_number_unsigned() || j.get<long long>() >= 0) { out = j.get<T>(); return; }
-        detail::fail_type(path, "a non-negative integer", j);
-      } else {
-        out = j.get<T>();
-      }
+    // In T's range, or an error: 4294967298 must not become 2, nor 2^64 become 0.
+    using L = std::numeric_limits<T>;
+    const char* expected = std::is_unsigned_v<T> ? "a non-negative integer" : "an integer";
+    if (j.is_number_unsigned()) {
+      const auto v = j.get<unsigned long long>();
+      if (v > static_cast<unsigned long long>(L::max())) detail::fail_int_range(path, j, L::min(), L::max());
+      out = static_cast<T>(v);
+    } else if (j.is_number_integer()) {
+      const auto v = j.get<long long>();
+      if (std::is_unsigned_v<T> && v < 0) detail::fail_type(path, expected, j);
+      if (v < static_cast<long long>(L::min()) ||
+          (!std::is_unsigned_v<T> && v > static_cast<long long>(L::max())))
+        detail::fail_int_range(path, j, L::min(), L::max());
+      out = static_cast<T>(v);
     } else if (j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()) {
-      out = static_cast<T>(j.get<double>());
+      const double v = j.get<double>();
+      // 2^digits is exactly representable; the largest T is 2^digits - 1.
+      if (v < static_cast<double>(L::min()) || v >= std::ldexp(1.0, L::digits))
+        detail::fail_int_range(path, j, L::min(), L::max());
+      out = static_cast<T>(v);
     } else {
-      detail::fail_type(path, "an integer", j);
+      detail::fail_type(path, expected, j);
     }
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!j.is_number()) detail::fail_type(path, "a number", j);
