@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <map>
 
 #include "lotus/core/error.h"
@@ -293,7 +294,10 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   files::remove_stale_temporaries(u.dir);
   auto& module = *u.module;
   const auto params = module.parameters();
-  torch::optim::AdamW opt(params, torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
+  const auto make_optimizer = [&] {
+    return std::make_unique<torch::optim::AdamW>(params, torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
+  };
+  auto opt = make_optimizer();
 
   UnitReport r;
   r.unit = u.name;
@@ -306,22 +310,53 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   double seconds_before = 0;
   int64_t samples_before = 0;
   if (fs::exists(state)) {
-    torch::serialize::InputArchive a, am, ao;
-    const auto dev = params.empty() ? torch::Device(torch::kCPU) : params.front().device();
-    a.load_from(state.string(), dev);
-    a.read("model", am);
-    module.load(am);
-    a.read("optimizer", ao);
-    opt.load(ao);
-    start = static_cast<int>(scalar(a, "epoch"));
-    best = scalar(a, "best");
-    r.best_epoch = static_cast<int>(scalar(a, "best_epoch"));
-    r.first_loss = scalar(a, "first_loss");
-    r.train_loss = scalar(a, "train_loss");
-    seconds_before = scalar(a, "seconds");
-    samples_before = static_cast<int64_t>(scalar(a, "samples"));
-    r.resumed = true;
-    LOTUS_LOG(info) << u.name << ": resuming after epoch " << start << " of " << u.epochs;
+    // The weights as initialised, to go back to when the checkpoint turns out unreadable part-way.
+    std::vector<torch::Tensor> initial;
+    for (const auto& t : module.parameters()) initial.push_back(t.detach().clone());
+    for (const auto& t : module.buffers()) initial.push_back(t.detach().clone());
+    try {
+      torch::serialize::InputArchive a, am, ao;
+      const auto dev = params.empty() ? torch::Device(torch::kCPU) : params.front().device();
+      a.load_from(state.string(), dev);
+      a.read("model", am);
+      module.load(am);
+      a.read("optimizer", ao);
+      opt->load(ao);
+      start = static_cast<int>(scalar(a, "epoch"));
+      best = scalar(a, "best");
+      r.best_epoch = static_cast<int>(scalar(a, "best_epoch"));
+      r.first_loss = scalar(a, "first_loss");
+      r.train_loss = scalar(a, "train_loss");
+      seconds_before = scalar(a, "seconds");
+      samples_before = static_cast<int64_t>(scalar(a, "samples"));
+      if (start < 0 || start > u.epochs) throw Error("epoch " + std::to_string(start) + " is outside the unit's epochs");
+      r.resumed = true;
+      LOTUS_LOG(info) << u.name << ": resuming after epoch " << start << " of " << u.epochs;
+    } catch (const std::exception& e) {
+      // A truncated or damaged checkpoint of an unfinished unit: start the unit again (the same
+      // computation from its first epoch) rather than block the run until the file is deleted.
+      std::string what = e.what();
+      what = what.substr(0, what.find('\n'));  // LibTorch appends a backtrace
+      LOTUS_LOG(warn) << state.string() << ": unreadable checkpoint (" << what << "); " << u.name
+                      << " is trained again from its first epoch";
+      torch::NoGradGuard no_grad;
+      size_t i = 0;
+      for (auto& t : module.parameters()) t.copy_(initial[i++]);
+      for (auto& t : module.buffers()) t.copy_(initial[i++]);
+      opt = make_optimizer();
+      start = 0;
+      best = std::numeric_limits<double>::infinity();
+      r = UnitReport{};
+      r.unit = u.name;
+      r.action = action;
+      r.epochs = u.epochs;
+      r.train_windows = u.train_windows;
+      r.val_windows = u.val_windows;
+      seconds_before = 0;
+      samples_before = 0;
+      std::error_code ec;
+      fs::remove(state, ec);
+    }
   }
   if (u.train_windows == 0 && u.epochs > 0) throw Error(u.name + ": no training windows");
 
@@ -355,7 +390,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
 
   for (int epoch = start; epoch < u.epochs; ++epoch) {
     const double lr = epoch_lr(cfg, u.finetune, epoch, u.epochs);
-    for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    for (auto& g : opt->param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     torch::manual_seed(derive_seed(u.seed, "torch/epoch" + std::to_string(epoch)));
     Rng rng(derive_seed(u.seed, "epoch" + std::to_string(epoch)));
     std::vector<int64_t> order;
@@ -374,10 +409,10 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       const size_t e = std::min(order.size(), s + static_cast<size_t>(cfg.batch_size));
       auto ids = torch::tensor(std::vector<int64_t>(order.begin() + s, order.begin() + e), torch::kLong);
       auto loss = u.loss(ids, true, rng);
-      opt.zero_grad();
+      opt->zero_grad();
       loss.backward();
       if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params, cfg.grad_clip);
-      opt.step();
+      opt->step();
       const double l = loss.item<double>();
       if (!std::isfinite(l)) throw Error(u.name + ": the training loss became " + std::to_string(l));
       sum += l * double(e - s);
@@ -400,7 +435,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     if ((epoch + 1) % cfg.checkpoint_every == 0 || epoch + 1 == u.epochs) {
       torch::serialize::OutputArchive a, am, ao;
       module.save(am);
-      opt.save(ao);
+      opt->save(ao);
       a.write("model", am);
       a.write("optimizer", ao);
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

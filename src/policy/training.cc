@@ -47,6 +47,33 @@ void check_compatible(const NetSpec& prev, const DemoStore& s, const fs::path& w
 
 bool has_model(const fs::path& dir) { return fs::exists(dir / "model.pt") && fs::exists(dir / "net.json"); }
 
+// Whether a unit fine-tunes from `prev` (its folder in the previous stage's policy): true when its
+// model is there. When it should be there (its folder exists, or `expected`: the previous stage
+// trained it) but model.pt or net.json is missing, an error naming the file: a resumed stage must
+// not silently train from scratch what the previous stage learned.
+bool previous_model(const fs::path& prev, bool expected) {
+  if (prev.empty()) return false;
+  if (has_model(prev)) return true;
+  if (!expected && !fs::exists(prev)) return false;
+  const fs::path missing = fs::exists(prev / "net.json") ? prev / "model.pt" : prev / "net.json";
+  throw Error(missing.string() + ": missing; the previous stage's " + prev.filename().string() +
+              " cannot be fine-tuned. Restore it, or train the previous stage again (remove its units from state.json)");
+}
+
+// The largest k with a skill_<k> folder in `dir` (-1 when none): skills up to it existed there.
+int last_skill_folder(const fs::path& dir) {
+  int last = -1;
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return -1;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("skill_", 0) != 0 || n.size() == 6 || n.size() > 12) continue;
+    if (n.find_first_not_of("0123456789", 6) != std::string::npos) continue;
+    last = std::max(last, std::stoi(n.substr(6)));
+  }
+  return last;
+}
+
 torch::Tensor long_tensor(const std::vector<int64_t>& v, std::vector<int64_t> shape, torch::Device dev) {
   return torch::tensor(v, torch::kLong).view(shape).to(dev);
 }
@@ -192,10 +219,11 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
   const auto train = invert(val);
   const int T = cfg.policy.history, H = cfg.skill.subgoal_horizon;
   std::vector<UnitReport> reports;
+  const int last_prev = last_skill_folder(options.previous);
   for (int k = 0; k < num_skills; ++k) {
     const std::string name = "skill_" + std::to_string(k);
     const fs::path out = dir / name, prev = options.previous.empty() ? fs::path() : options.previous / name;
-    const bool have_prev = !prev.empty() && has_model(prev);
+    const bool have_prev = previous_model(prev, k <= last_prev);
     const WindowSet tw = skill_windows(data, segments, k, T, H, &train);
     const WindowSet vw = skill_windows(data, segments, k, T, H, &val);
     const bool selected = options.train_only.empty() ||
@@ -309,7 +337,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   const WindowSet tw = demo_windows(data, T, stride, &use_train), vw = demo_windows(data, T, stride, &use_val);
 
   const fs::path out = dir / "meta", prev = options.previous.empty() ? fs::path() : options.previous / "meta";
-  const bool have_prev = !prev.empty() && has_model(prev);
+  const bool have_prev = previous_model(prev, /*expected=*/true);
   NetSpec spec = make_spec(cfg, data, lang.get());
   if (have_prev) {
     spec = read_net_json(prev);
@@ -377,7 +405,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
   const WindowSet tw = demo_windows(data, T, 1, &train), vw = demo_windows(data, T, 1, &val);
 
   const fs::path out = dir / "flat", prev = options.previous.empty() ? fs::path() : options.previous / "flat";
-  const bool have_prev = !prev.empty() && has_model(prev);
+  const bool have_prev = previous_model(prev, /*expected=*/true);
   NetSpec spec = make_spec(cfg, data, lang.get());
   if (have_prev) {
     spec = read_net_json(prev);

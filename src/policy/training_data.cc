@@ -1,6 +1,7 @@
 #include "lotus/policy/training_data.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <numeric>
 
@@ -17,9 +18,24 @@ namespace lotus::policy {
 
 namespace {
 
+// NaN or Inf in a training input surfaced only as "the training loss became -nan" after minutes of
+// training; found here, before training, naming file, demo and key.
+void check_finite(const data::ArrayF64& a, const std::string& what) {
+  int64_t bad = 0, first = -1;
+  for (size_t i = 0; i < a.data.size(); ++i)
+    if (!std::isfinite(a.data[i])) {
+      if (first < 0) first = static_cast<int64_t>(i) / std::max<int64_t>(1, a.row_size());
+      ++bad;
+    }
+  if (bad)
+    throw Error(strings::format("%s: %lld NaN/Inf values (the first in frame %lld); fix the dataset or leave the demo out",
+                                what.c_str(), (long long)bad, (long long)first));
+}
+
 void append_rows(std::vector<float>& out, const data::ArrayF64& a, int64_t rows, const std::string& what) {
   if (a.rows() != rows) throw Error(strings::format("%s has %lld rows, the demo %lld frames", what.c_str(),
                                                     (long long)a.rows(), (long long)rows));
+  check_finite(a, what);
   for (double x : a.data) out.push_back(static_cast<float>(x));
 }
 
@@ -77,6 +93,7 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
       for (const auto& key : cfg.policy.proprio) {
         parts.push_back(reader.read_lowdim(k, key));
         if (parts.back().rows() != t) throw Error(where + "/obs/" + key + " has a different frame count");
+        check_finite(parts.back(), where + "/obs/" + key);
         pdim += static_cast<int>(parts.back().row_size());
       }
       for (int64_t f = 0; f < t; ++f)

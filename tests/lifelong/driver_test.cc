@@ -191,6 +191,30 @@ TEST(Run, OneProcessPerRunFolder) {
   EXPECT_NE(resumed.err.find("resumed with another thread count or build"), std::string::npos) << resumed.err;
 }
 
+TEST(Run, AMissingPreviousModelOnResumeIsAnError) {
+  // Stage 1 fine-tunes stage 0's policy; with stage 0's model.pt gone a resumed stage 1 trained
+  // from scratch and said "trained". It must refuse, naming the file.
+  test::TempDir d;
+  auto args = tiny_args("er", d / "run");
+  auto first = test::run_lotus(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  config::Json state = read_json(d / "run" / "state.json");
+  config::Json& units = state.contains("units") ? state["units"] : state;
+  std::vector<std::string> stage1;
+  for (auto it = units.begin(); it != units.end(); ++it)
+    if (it.key().rfind("stage1/", 0) == 0) stage1.push_back(it.key());
+  ASSERT_FALSE(stage1.empty()) << state.dump();
+  for (const auto& k : stage1) units.erase(k);
+  files::write_text_atomic(d / "run" / "state.json", state.dump(2));
+  fs::remove(d / "run" / "results.json");
+  fs::remove(d / "run" / "stage_0" / "policy" / "flat" / "model.pt");
+  auto resumed = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  EXPECT_EQ(resumed.exit_code, 1) << resumed.err;
+  EXPECT_NE(resumed.err.find((d / "run" / "stage_0" / "policy" / "flat" / "model.pt").string() + ": missing"),
+            std::string::npos)
+      << resumed.err;
+}
+
 TEST(Run, BadSettingsAreClearErrors) {
   test::TempDir d;
   auto args = tiny_args("lotus", d / "run");

@@ -6,11 +6,41 @@
 
 #include <gtest/gtest.h>
 
+#include "data/dataset_fixtures.h"
 #include "lotus/core/error.h"
+#include "support/test_support.h"
 #include "policy_test_util.h"
 
 namespace lotus::policy {
 namespace {
+
+// NaN/Inf in actions or proprioception are found when the demos are loaded, naming file, demo
+// and key, not minutes later as "the training loss became -nan".
+TEST(DemoStore, NonFiniteInputsAreFoundBeforeTraining) {
+  LotusConfig cfg = test::tiny_config();
+  cfg.policy.modality = "state";
+  for (const std::string key : {"actions", "obs/joint_states"}) {
+    lotus::test::TempDir dir;
+    const auto path = dir / "task_demo.hdf5";
+    {
+      data::DatasetWriter w(path, data::test_fixtures::make_info());
+      for (int i = 0; i < 2; ++i) {
+        data::Demo d = data::test_fixtures::make_demo(12, 8, 100 + i);
+        if (i == 1) (key == "actions" ? d.actions : d.lowdim[data::kJointStates]).row(5)[1] = std::nan("");
+        w.add_demo(d);
+      }
+      w.close();
+    }
+    try {
+      DemoStore::load({{path, {}}}, cfg);
+      ADD_FAILURE() << "no error for " << key;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path.string() + ": data/demo_1/" + key + ": 1 NaN/Inf values (the first in frame 5)"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
 
 TEST(SubgoalIndex, LooksAheadAndIsCappedAtTheSegmentEnd) {
   EXPECT_EQ(subgoal_index(10, 100, 30), 40);

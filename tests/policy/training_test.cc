@@ -169,6 +169,40 @@ TrainUnit linear_unit(const fs::path& dir, torch::nn::Linear& lin, const torch::
   return u;
 }
 
+// A truncated state.pt of an unfinished unit (a kill while a disk filled up, a copy cut short)
+// gave a LibTorch stream error and blocked every resume; the unit now starts again from its first
+// epoch and ends as an uninterrupted one.
+TEST(RunUnit, AnUnreadableCheckpointRestartsTheUnit) {
+  TrainConfig cfg;
+  cfg.batch_size = 4;
+  cfg.windows_per_epoch = 0;
+  cfg.val_fraction = 0;
+  torch::manual_seed(3);
+  auto data = torch::randn({16, 3});
+  torch::nn::Linear init(3, 1);
+  auto train = [&](const fs::path& dir) {
+    torch::nn::Linear lin(3, 1);
+    {
+      torch::NoGradGuard g;
+      lin->weight.copy_(init->weight);
+      lin->bias.copy_(init->bias);
+    }
+    TrainUnit u = linear_unit(dir, lin, data, 3);
+    UnitReport r = run_unit(u, cfg, "trained");
+    return std::make_pair(r, lin->weight.detach().clone());
+  };
+  lotus::test::TempDir a, b;
+  auto [ra, wa] = train(a.path());
+  ASSERT_TRUE(fs::exists(a / "model.pt"));
+  const std::string bytes = files::read_text(a / "model.pt");
+  files::write_text_atomic(b / "state.pt", bytes.substr(0, bytes.size() / 2));  // a torch archive cut in half
+  auto [rb, wb] = train(b.path());
+  EXPECT_FALSE(rb.resumed);
+  EXPECT_EQ(rb.epochs, 3);
+  EXPECT_TRUE(torch::equal(wa, wb)) << wa << wb;
+  EXPECT_EQ(ra.train_loss, rb.train_loss);
+}
+
 // train.windows_per_epoch with train.windows_rule: "fixed" draws that many windows every epoch
 // (repeating a small training set), "at_most" never more than one pass over it.
 TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNot) {
