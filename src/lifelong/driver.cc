@@ -135,7 +135,18 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
       const TaskData& t = tasks[static_cast<size_t>(j)];
       const std::string unit = "stage" + std::to_string(c) + "/eval/" + t.name;
       const fs::path file = in.dir / "eval" / (t.name + ".json");
-      if (!state.done(unit)) {
+      bool evaluate = !state.done(unit);
+      if (!evaluate) {
+        // A finished evaluation whose file was deleted or damaged is done again (the same episodes:
+        // its generator depends on the stage and task only), rather than blocking every resume.
+        try {
+          eval::evaluation_from_json(config::read_json_file(file), file.string());
+        } catch (const Error& e) {
+          LOTUS_LOG(warn) << e.what() << "; evaluating " << t.name << " after stage " << c << " again";
+          evaluate = true;
+        }
+      }
+      if (evaluate) {
         auto t0 = Clock::now();
         // One generator per (stage, task): results do not depend on which tasks ran before a resume.
         auto pi = algo->policy(in.dir, derive_seed(cfg.seed, unit));

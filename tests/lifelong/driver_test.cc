@@ -215,6 +215,22 @@ TEST(Run, AMissingPreviousModelOnResumeIsAnError) {
       << resumed.err;
 }
 
+TEST(Run, ADeletedEvaluationFileIsEvaluatedAgain) {
+  // A finished run whose stage_0/eval/<task>.json is gone blocked every later resume.
+  test::TempDir d;
+  auto args = tiny_args("er", d / "run");
+  ASSERT_EQ(test::run_lotus(args).exit_code, 0);
+  const fs::path file = d / "run" / "stage_0" / "eval" / "put_the_bowl_on_the_stove.json";
+  const config::Json before = read_json(file);
+  const config::Json results = read_json(d / "run" / "results.json");
+  fs::remove(file);
+  auto resumed = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("evaluating put_the_bowl_on_the_stove after stage 0 again"), std::string::npos) << resumed.err;
+  EXPECT_EQ(read_json(file)["episodes"], before["episodes"]);
+  EXPECT_EQ(read_json(d / "run" / "results.json")["success_matrix"], results["success_matrix"]);
+}
+
 TEST(Run, BadSettingsAreClearErrors) {
   test::TempDir d;
   auto args = tiny_args("lotus", d / "run");
