@@ -44,11 +44,14 @@ void AtomicFile::commit() {
 void write_atomic(const fs::path& path, const std::function<void(std::ostream&)>& writer) {
   AtomicFile f(path);
   {
+    errno = 0;
     std::ofstream out(f.temp_path(), std::ios::binary);
-    if (!out) throw Error("cannot write " + path.string());
+    if (!out) throw Error("cannot write " + path.string() + (errno ? std::string(": ") + std::strerror(errno) : ""));
     writer(out);
     out.flush();
-    if (!out) throw Error("write failed: " + path.string());
+    if (!out) throw Error("write failed: " + path.string() + (errno ? std::string(": ") + std::strerror(errno) : ""));
+    out.close();
+    if (out.fail()) throw Error("write failed: " + path.string() + (errno ? std::string(": ") + std::strerror(errno) : ""));
   }
   f.commit();
 }

@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "lotus/data/hdf5_lock.h"
+#include "lotus/data/hdf5_memory.h"
 #include "lotus/data/hdf5_probe.h"
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -97,12 +98,7 @@ bool read_cache(const fs::path& cache, const std::string& id, int dim, const Fin
 
 void write_cache(const fs::path& cache, const std::string& id, int dim, const Fingerprint& fp,
                  const data::DatasetReader& reader, const std::vector<data::ArrayF32>& arrays) {
-  if (cache.has_parent_path()) files::ensure_dir(cache.parent_path());
-  files::AtomicFile out(cache);
-  try {
-    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
-    H5::Exception::dontPrint();
-    H5::H5File f(out.temp_path().string(), H5F_ACC_TRUNC);
+  data::write_hdf5_atomic(cache, "the feature cache", [&](H5::H5File& f) {
     write_attr(f, "extractor", id);
     write_attr(f, "dim", int64_t(dim));
     write_attr(f, "dataset_size", fp.size);
@@ -113,11 +109,7 @@ void write_cache(const fs::path& cache, const std::string& id, int dim, const Fi
       H5::DataSet d = f.createDataSet(reader.demo_names()[k], H5::PredType::NATIVE_FLOAT, H5::DataSpace(2, dims));
       if (!arrays[k].data.empty()) d.write(arrays[k].data.data(), H5::PredType::NATIVE_FLOAT);
     }
-    f.close();
-  } catch (const H5::Exception& e) {
-    throw Error(cache.string() + ": cannot write the feature cache: " + e.getDetailMsg());
-  }
-  out.commit();
+  });
 }
 
 std::vector<data::ArrayF32> compute(const data::DatasetReader& reader, FeatureExtractor& ex, const FeaturesConfig& cfg) {

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <map>
+#include <sstream>
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -185,13 +186,22 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+// Serialises in memory, then writes the bytes atomically: LibTorch writing to a full disk threw
+// from a destructor ("terminate called after throwing c10::Error ... unexpected pos"); now a full
+// disk is one clear error naming the file, and the old file stays.
+void write_archive(torch::serialize::OutputArchive& a, const fs::path& path) {
+  std::ostringstream bytes;
+  a.save_to(bytes);
+  files::write_text_atomic(path, bytes.str());
+}
+}  // namespace
+
 void save_weights(torch::nn::Module& module, const fs::path& path) {
   files::ensure_dir(path.parent_path());
   torch::serialize::OutputArchive a;
   module.save(a);
-  files::AtomicFile f(path);
-  a.save_to(f.temp_path().string());
-  f.commit();
+  write_archive(a, path);
 }
 
 void load_weights(torch::nn::Module& module, const fs::path& path, torch::Device device) {
@@ -446,9 +456,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       a.write("train_loss", torch::tensor(r.train_loss, torch::kFloat64));
       a.write("seconds", torch::tensor(seconds_before + el, torch::kFloat64));
       a.write("samples", torch::tensor(double(samples_before + samples), torch::kFloat64));
-      files::AtomicFile f(state);
-      a.save_to(f.temp_path().string());
-      f.commit();
+      write_archive(a, state);
     }
   }
   bar.finish();

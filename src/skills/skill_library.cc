@@ -1,4 +1,5 @@
 #include "lotus/data/hdf5_lock.h"
+#include "lotus/data/hdf5_memory.h"
 #include "lotus/data/hdf5_probe.h"
 #include "lotus/skills/skill_library.h"
 
@@ -205,12 +206,7 @@ void SkillLibrary::save(const fs::path& path) const {
   meta["stages"] = stages_;
   const std::string text = meta.dump();
 
-  if (path.has_parent_path()) files::ensure_dir(path.parent_path());
-  files::AtomicFile out(path);
-  try {
-    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
-    H5::Exception::dontPrint();
-    H5::H5File f(out.temp_path().string(), H5F_ACC_TRUNC);
+  data::write_hdf5_atomic(path, "the skill library", [&](H5::H5File& f) {
     write_string_attr(f, "format", kFormat);
     H5::Attribute v = f.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
     v.write(H5::PredType::NATIVE_INT, &kVersion);
@@ -221,11 +217,7 @@ void SkillLibrary::save(const fs::path& path) const {
     hsize_t fdims[2] = {static_cast<hsize_t>(features_.rows()), static_cast<hsize_t>(features_.cols())};
     H5::DataSet d = f.createDataSet("segment_features", H5::PredType::NATIVE_FLOAT, H5::DataSpace(2, fdims));
     if (features_.size() > 0) d.write(features_.data(), H5::PredType::NATIVE_FLOAT);
-    f.close();
-  } catch (const H5::Exception& e) {
-    throw Error(path.string() + ": cannot write the skill library: " + e.getDetailMsg());
-  }
-  out.commit();
+  });
 }
 
 SkillLibrary SkillLibrary::load(const fs::path& path) {

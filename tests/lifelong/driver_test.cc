@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -92,11 +94,12 @@ config::Json fingerprint(const fs::path& out) {
     config::Json training = read_json(s / "training.json");
     for (const auto& u : training["units"])
       f["losses"][std::to_string(c) + "/" + u["unit"].get<std::string>()] = u["train_loss"];
+    // Sorted: config::Json keeps insertion order, and directory order differs between file systems.
+    std::vector<fs::path> evals;
     for (const auto& e : fs::directory_iterator(s / "eval"))
-      if (e.path().extension() == ".json") {
-        config::Json ev = read_json(e.path());
-        f["eval"][std::to_string(c) + "/" + e.path().filename().string()] = ev["episodes"];
-      }
+      if (e.path().extension() == ".json") evals.push_back(e.path());
+    std::sort(evals.begin(), evals.end());
+    for (const auto& e : evals) f["eval"][std::to_string(c) + "/" + e.filename().string()] = read_json(e)["episodes"];
   }
   return f;
 }
@@ -229,6 +232,41 @@ TEST(Run, ADeletedEvaluationFileIsEvaluatedAgain) {
   EXPECT_NE(resumed.err.find("evaluating put_the_bowl_on_the_stove after stage 0 again"), std::string::npos) << resumed.err;
   EXPECT_EQ(read_json(file)["episodes"], before["episodes"]);
   EXPECT_EQ(read_json(d / "run" / "results.json")["success_matrix"], results["success_matrix"]);
+}
+
+// A small tmpfs, mounted for the test and unmounted after it.
+struct Tmpfs {
+  fs::path dir;
+  bool mounted = false;
+  Tmpfs(const fs::path& d, const std::string& size) : dir(d) {
+    fs::create_directories(dir);
+    mounted = std::system(("mount -t tmpfs -o size=" + size + " tmpfs '" + dir.string() + "' 2>/dev/null").c_str()) == 0;
+  }
+  bool resize(const std::string& size) const {
+    return std::system(("mount -o remount,size=" + size + " '" + dir.string() + "' 2>/dev/null").c_str()) == 0;
+  }
+  ~Tmpfs() {
+    if (mounted) std::system(("umount '" + dir.string() + "' 2>/dev/null").c_str());
+  }
+};
+
+TEST(Run, AFullDiskStopsWithOneLineAndTheRunResumesToTheSameResults) {
+  // Before: "terminate called after throwing c10::Error ... unexpected pos" (rc 134) while writing
+  // a checkpoint, or a segfault after "cannot write the skill library: H5Dwrite failed".
+  test::TempDir d;
+  Tmpfs disk(d / "disk", "200k");
+  if (!disk.mounted) GTEST_SKIP() << "cannot mount a tmpfs here (needs root or a user namespace)";
+  auto args = tiny_args("lotus", disk.dir / "run");
+  auto full = test::run_lotus(args);
+  EXPECT_EQ(full.exit_code, 1) << full.err;
+  EXPECT_NE(full.err.find("No space left on device"), std::string::npos) << full.err;
+  EXPECT_EQ(full.err.find("terminate called"), std::string::npos) << full.err;
+  ASSERT_TRUE(disk.resize("64m"));
+  auto resumed = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  auto reference = test::run_lotus(tiny_args("lotus", d / "reference"));
+  ASSERT_EQ(reference.exit_code, 0) << reference.err;
+  EXPECT_EQ(fingerprint(disk.dir / "run"), fingerprint(d / "reference"));
 }
 
 TEST(Run, BadSettingsAreClearErrors) {
