@@ -1,6 +1,7 @@
 #include "lotus/core/files.h"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -132,6 +133,42 @@ int remove_stale_temporaries(const fs::path& dir) {
   return n;
 }
 
+namespace {
+// Lock descriptors held by this process. A child made by fork() without exec (the HDF5 attribute
+// reader) would otherwise keep a copy of each, and the lock would outlive a killed parent for as
+// long as the child runs; the child closes its copies first thing (pthread_atfork).
+constexpr int kMaxLocks = 16;
+std::atomic<int> g_lock_fds[kMaxLocks];
+
+void close_locks_in_child() {
+  for (auto& fd : g_lock_fds) {
+    const int f = fd.load();
+    if (f >= 0) ::close(f);
+    fd.store(-1);
+  }
+}
+
+void register_lock(int fd) {
+  static const bool once = [] {
+    for (auto& f : g_lock_fds) f.store(-1);
+    ::pthread_atfork(nullptr, nullptr, close_locks_in_child);
+    return true;
+  }();
+  (void)once;
+  for (auto& f : g_lock_fds) {
+    int expected = -1;
+    if (f.compare_exchange_strong(expected, fd)) return;
+  }
+}
+
+void unregister_lock(int fd) {
+  for (auto& f : g_lock_fds) {
+    int expected = fd;
+    if (f.compare_exchange_strong(expected, -1)) return;
+  }
+}
+}  // namespace
+
 FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what) {
   ensure_dir(dir);
   const fs::path p = dir / name;
@@ -146,10 +183,13 @@ FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::
                   " (it holds " + p.string() + "); wait for it to finish, or choose another folder");
     throw Error("cannot lock " + what + " " + dir.string() + ": " + std::strerror(err));
   }
+  register_lock(fd_);
 }
 
 FolderLock::~FolderLock() {
-  if (fd_ >= 0) ::close(fd_);  // closing drops the lock
+  if (fd_ < 0) return;
+  unregister_lock(fd_);
+  ::close(fd_);  // closing drops the lock
 }
 
 }  // namespace lotus::files
