@@ -229,6 +229,8 @@ std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_s
       throw Error(what + "its string attributes came back garbled");
     (*strings)[{std::move(obj), std::move(name)}] = std::move(value);
   }
+  // Bounded: a process that reads thousands of files (a fuzzer, a large folder) must not keep all.
+  if (cache().size() >= 256) cache().clear();
   cache()[key] = strings;
   return strings;
 }

@@ -67,6 +67,17 @@ void check_read_size(const H5::DataSet& ds, const std::vector<int64_t>& shape, s
   if (n == 0) return;
   const uint64_t file_elem = ds.getDataType().getSize();
   const uint64_t stored = H5Dget_storage_size(ds.getId());
+  // The chunk index itself may lie: a chunk "stored" in 1.6 GB of a 57 KB file made libhdf5 allocate
+  // 1.6 GB for it (found by fuzz/fuzz_dataset). No dataset stores more than its file holds.
+  hsize_t file_size = 0;
+  bool have_size = false;
+  if (const hid_t f = H5Iget_file_id(ds.getId()); f >= 0) {
+    have_size = H5Fget_filesize(f, &file_size) >= 0;
+    H5Fclose(f);
+  }
+  if (have_size && stored > file_size)
+    throw Error(strings::format("the file says it stores %llu bytes for it, more than the file's %llu (corrupted?)",
+                                static_cast<unsigned long long>(stored), static_cast<unsigned long long>(file_size)));
   const auto mb = [](double b) { return strings::format("%.1f MB", b / 1e6); };
   if (n > kMaxReadBytes / std::max<uint64_t>(mem_elem_size, 1))
     throw Error(strings::format("declares %llu elements (%s in memory), more than the %s one read may take",

@@ -80,5 +80,21 @@ TEST(Hdf5Probe, InspectOfTheCorruptFileExitsWithOneLine) {
   EXPECT_NE((r.out + r.err).find("corrupt HDF5 file"), std::string::npos) << r.out << r.err;
 }
 
+// Found by fuzz/fuzz_dataset: demo_1's agentview chunk index claims 1.6 GB stored in a 57 KB file,
+// and libhdf5 allocated that much to read it. The reader refuses before reading.
+TEST(Hdf5Fuzz, AChunkLargerThanTheFileIsRefused) {
+  const std::filesystem::path p = std::filesystem::path(LOTUS_SOURCE_DIR) / "tests/data/files/fuzz-oom-chunk-size.hdf5";
+  DatasetReader r(p);
+  try {
+    r.read_demo(1);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("data/demo_1/obs/agentview_rgb: the file says it stores 1634992893 bytes"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(r.read_demo(0));
+}
+
 }  // namespace
 }  // namespace lotus::data
