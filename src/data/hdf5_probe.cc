@@ -116,7 +116,15 @@ herr_t visit_object(hid_t root, const char* name, const H5O_info_t*, void*) {
   return 0;
 }
 
+// Under a sanitizer (the fuzz targets) an error libhdf5 makes in the child would run the parent's
+// death callback (libFuzzer's, which records the input as a crash of the fuzz target). The child's
+// death is already this module's signal of a corrupt file: it just exits.
+extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribute__((weak));
+constexpr int kChildSanitizer = 6;
+void child_died() { _exit(kChildSanitizer); }
+
 [[noreturn]] void child(const std::string& path, int out) {
+  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(child_died);
   g_out = out;
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -147,6 +155,9 @@ std::map<Key, std::shared_ptr<const Strings>>& cache() {
   return c;
 }
 
+std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::path& canon, const Key& key,
+                                             double timeout_seconds);
+
 // The file's strings; null when libhdf5 cannot open it (left to the caller).
 std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_seconds) {
   std::error_code ec;
@@ -159,6 +170,20 @@ std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_s
   const Key key{canon.string(), size, static_cast<int64_t>(mtime.time_since_epoch().count())};
   std::lock_guard<std::mutex> lock(g_mutex);
   if (auto it = cache().find(key); it != cache().end()) return it->second;
+  // A file found corrupt is not read again (a hang costs the whole timeout each time).
+  static std::map<Key, std::string> failed;
+  if (auto it = failed.find(key); it != failed.end()) throw Error(it->second);
+  try {
+    return read_in_child(path, canon, key, timeout_seconds);
+  } catch (const Error& e) {
+    if (failed.size() >= 256) failed.clear();
+    failed[key] = e.what();
+    throw;
+  }
+}
+
+std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::path& canon, const Key& key,
+                                             double timeout_seconds) {
 
   int fds[2];
   if (::pipe(fds) != 0) throw Error(path.string() + ": cannot read its attributes (pipe: " + std::strerror(errno) + ")");
@@ -215,6 +240,8 @@ std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_s
     throw Error(what + "the HDF5 library crashed (signal " + std::to_string(WTERMSIG(status)) + ", " +
                 strsignal(WTERMSIG(status)) + ") reading its string attributes; the file is not read");
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == kChildSanitizer)
+    throw Error(what + "the HDF5 library made a memory error (found by the sanitizer) reading its string attributes; the file is not read");
   if (code == kChildCannotOpen) return nullptr;
   if (code == kChildTooLarge)
     throw Error(what + "its string attributes declare more than " + std::to_string(kMaxStrings) +
@@ -271,7 +298,7 @@ std::string read_string_attribute(const H5::H5Object& obj, const std::string& na
     return out;
   }
   const std::string file = file_name(obj.getId());
-  auto strings = strings_of(file, 60.0);
+  auto strings = strings_of(file, 20.0);
   if (!strings) throw Error(file + ": cannot read attribute " + name + " (the file cannot be opened again)");
   auto it = strings->find({object_name(obj.getId()), name});
   return it == strings->end() ? std::string() : it->second;

@@ -96,5 +96,17 @@ TEST(Hdf5Fuzz, AChunkLargerThanTheFileIsRefused) {
   EXPECT_NO_THROW(r.read_demo(0));
 }
 
+// Found by fuzz/fuzz_dataset: inputs on which libhdf5 overlaps a memcpy, overflows a heap buffer
+// (ASan) or loops forever while reading attributes. All of it happens in the attribute-reading
+// child; inspect reports the file as corrupt and exits 1.
+TEST(Hdf5Fuzz, LibraryFaultsAndHangsInTheAttributeReaderAreReportedAsCorrupt) {
+  for (const char* name : {"fuzz-attr-convert-overlap.hdf5", "fuzz-attr-iterate-overflow.hdf5", "fuzz-probe-hang.hdf5"}) {
+    const auto p = std::filesystem::path(LOTUS_SOURCE_DIR) / "tests/data/files" / name;
+    auto r = test::run_lotus({"inspect", p.string()});
+    EXPECT_EQ(r.exit_code, 1) << name << "\n" << r.out << r.err;
+    EXPECT_NE(r.out.find(p.string() + ": corrupt HDF5 file"), std::string::npos) << name << "\n" << r.out;
+  }
+}
+
 }  // namespace
 }  // namespace lotus::data

@@ -22,7 +22,7 @@ namespace lotus::data {
 // the file as it is now). Throws lotus::Error naming `path` when the child crashes, takes longer
 // than `timeout_seconds`, an attribute fails to read, or the values exceed 256 MB. Files that
 // libhdf5 cannot open at all are left to the caller's own open, which names the problem.
-void probe_hdf5_file(const std::filesystem::path& path, double timeout_seconds = 60.0);
+void probe_hdf5_file(const std::filesystem::path& path, double timeout_seconds = 20.0);
 
 // The string attribute `name` of `obj` ("" when absent or not a single string): fixed-length
 // strings read directly, variable-length ones from the child's reading of the file. Every string
