@@ -112,7 +112,13 @@ SuccessMatrix matrix_from_json(const config::Json& j) {
     if (!j.contains(key)) throw Error(std::string("results: missing key '") + key + "'");
   SuccessMatrix m;
   m.tasks = j["tasks"].get<std::vector<std::string>>();
-  m.task_stage = j["task_stage"].get<std::vector<int>>();
+  // Checked integers: a task_stage of 1e63 was undefined behaviour in the conversion to int (found
+  // by fuzz/fuzz_run_folder).
+  try {
+    config::load_value(j["task_stage"], "task_stage", m.task_stage);
+  } catch (const ConfigError& e) {
+    throw Error(std::string("results: ") + (std::string(e.what()).rfind("config: ", 0) == 0 ? e.what() + 8 : e.what()));
+  }
   for (const auto& row : j["success_matrix"]) {
     std::vector<std::optional<double>> r;
     for (const auto& v : row) r.push_back(v.is_null() ? std::nullopt : std::optional<double>(v.get<double>()));

@@ -99,5 +99,16 @@ TEST(Metrics, JsonRoundTripAndCsv) {
   EXPECT_NE(format_results(m, r).find("FWT 0.700"), std::string::npos);
 }
 
+// Found by fuzz/fuzz_run_folder: a task_stage of 1e63 reached an undefined conversion to int.
+TEST(Metrics, ResultsWithOutOfRangeStagesAreAnError) {
+  auto j = config::Json::parse(R"({"tasks": ["a"], "task_stage": [1e63], "success_matrix": [[0.5]]})");
+  try {
+    matrix_from_json(j);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("results: task_stage"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace lotus::eval
