@@ -45,14 +45,16 @@ void AtomicFile::commit() {
 void write_atomic(const fs::path& path, const std::function<void(std::ostream&)>& writer) {
   AtomicFile f(path);
   {
+    // The system's reason (e.g. "No space left on device"), when it gave one.
+    const auto reason = [] { return errno ? std::string(": ") + std::strerror(errno) : std::string(); };
     errno = 0;
     std::ofstream out(f.temp_path(), std::ios::binary);
-    if (!out) throw Error("cannot write " + path.string() + (errno ? std::string(": ") + std::strerror(errno) : ""));
+    if (!out) throw Error("cannot write " + path.string() + reason());
     writer(out);
     out.flush();
-    if (!out) throw Error("write failed: " + path.string() + (errno ? std::string(": ") + std::strerror(errno) : ""));
+    if (!out) throw Error("write failed: " + path.string() + reason());
     out.close();
-    if (out.fail()) throw Error("write failed: " + path.string() + (errno ? std::string(": ") + std::strerror(errno) : ""));
+    if (out.fail()) throw Error("write failed: " + path.string() + reason());
   }
   f.commit();
 }

@@ -9,15 +9,20 @@
 
 namespace lotus {
 
-void write_run_info(const std::filesystem::path& dir, const config::Json& resolved_config, uint64_t seed,
-                    const std::vector<std::string>& command_line) {
-  files::ensure_dir(dir);
-  files::write_text_atomic(dir / "config.json", resolved_config.dump(2) + "\n");
+std::string utc_timestamp() {
   std::time_t t = std::time(nullptr);
   char ts[32];
   std::tm tm{};
   gmtime_r(&t, &tm);
   std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return ts;
+}
+
+void write_run_info(const std::filesystem::path& dir, const config::Json& resolved_config, uint64_t seed,
+                    const std::vector<std::string>& command_line) {
+  files::ensure_dir(dir);
+  files::write_text_atomic(dir / "config.json", resolved_config.dump(2) + "\n");
+  const std::string ts = utc_timestamp();
   config::Json info;
   info["git_revision"] = git_revision();
   info["seed"] = seed;
@@ -33,11 +38,7 @@ bool record_resume(const std::filesystem::path& dir, const std::vector<std::stri
   const auto path = dir / "run_info.json";
   config::Json info = std::filesystem::exists(path) ? config::read_json_file(path) : config::Json::object();
   if (!info.is_object()) throw Error(path.string() + ": not a JSON object");
-  std::time_t t = std::time(nullptr);
-  char ts[32];
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  const std::string ts = utc_timestamp();
   config::Json r = {{"utc", ts}, {"command_line", command_line}, {"git_revision", git_revision()},
                     {"threads", runtime::info().threads}, {"blas", runtime::info().blas}};
   if (!info.contains("resumed") || !info["resumed"].is_array()) info["resumed"] = config::Json::array();

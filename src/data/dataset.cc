@@ -333,19 +333,33 @@ std::vector<std::string> DatasetReader::obs_keys(int k) const {
 }
 
 namespace {
-// Runs `f`, turning an HDF5 exception or an error that does not name the file into an error
-// naming the file, demo and key.
-template <class F>
-auto naming(const std::string& where, const fs::path& file, F&& f) -> decltype(f()) {
+// Called from a catch block: rethrows the exception being handled, an HDF5 exception or an error
+// that does not name the file turned into an error naming the file, demo and key (`where()`, called
+// only then: an error about a demo that does not exist already names the file).
+template <class W>
+[[noreturn]] void rethrow_naming(W&& where, const fs::path& file) {
   try {
-    return f();
+    throw;
   } catch (const H5::Exception& e) {
-    throw Error(where + ": " + describe_h5(e));
+    throw Error(where() + ": " + describe_h5(e));
   } catch (const Error& e) {
     if (std::string(e.what()).rfind(file.string(), 0) == 0) throw;
-    throw Error(where + ": " + e.what());
+    throw Error(where() + ": " + e.what());
   }
 }
+
+// Runs `f`, its errors named as rethrow_naming does.
+template <class W, class F>
+auto naming(W&& where, const fs::path& file, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (...) {
+    rethrow_naming(where, file);
+  }
+}
+
+// A per-frame array of a demo whose actions have T rows: at least one dimension, T rows.
+void check_frames(const ArrayF64& a, int64_t T, const std::string& where);
 
 // Actions must be (T, 7) with T >= 1: consumers read them as T x 7 doubles.
 void check_actions(const ArrayF64& a, const std::string& where) {
@@ -356,22 +370,25 @@ void check_rows(int64_t rows, int64_t T, const std::string& where) {
   if (rows != T)
     throw Error(where + ": " + std::to_string(rows) + " rows, but actions has " + std::to_string(T));
 }
+void check_frames(const ArrayF64& a, int64_t T, const std::string& where) {
+  if (a.rank() < 1) throw Error(where + ": a scalar, expected one row per frame");
+  check_rows(a.dim(0), T, where);
+}
 }  // namespace
 
 ArrayF64 DatasetReader::read_actions(int k) const {
   h5::Guard guard;
-  const std::string where = impl_->where(k, "actions");
+  const auto where = [&] { return impl_->where(k, "actions"); };  // k is checked by the read
   ArrayF64 a = naming(where, impl_->path, [&] { return h5::read_f64(impl_->dataset(k, "actions")); });
-  check_actions(a, where);
+  check_actions(a, where());
   return a;
 }
 
 ArrayF64 DatasetReader::read_lowdim(int k, const std::string& key) const {
   h5::Guard guard;
-  const std::string where = impl_->where(k, "obs/" + key);
+  const auto where = [&] { return impl_->where(k, "obs/" + key); };  // k is checked by the read
   ArrayF64 a = naming(where, impl_->path, [&] { return h5::read_f64(impl_->dataset(k, "obs/" + key)); });
-  if (a.rank() < 1) throw Error(where + ": a scalar, expected one row per frame");
-  check_rows(a.dim(0), demo_length(k), where);
+  check_frames(a, demo_length(k), where());
   return a;
 }
 
@@ -394,12 +411,8 @@ ArrayU8 DatasetReader::read_images(int k, const std::string& key, int64_t start,
     H5::DataSet ds = impl_->dataset(k, "obs/" + key);
     if (!h5::is_uint8(ds)) throw Error(impl_->where(k, "obs/" + key) + ": expected uint8 images, found " + h5::dtype_name(ds));
     a = h5::read_u8_rows(ds, start, count);
-  } catch (const H5::Exception& e) {
-    throw Error(impl_->where(k, "obs/" + key) + ": " + describe_h5(e));
-  } catch (const Error& e) {
-    std::string m = e.what();
-    if (m.find(impl_->path.string()) == 0) throw;
-    throw Error(impl_->where(k, "obs/" + key) + ": " + m);
+  } catch (...) {
+    rethrow_naming([&] { return impl_->where(k, "obs/" + key); }, impl_->path);
   }
   if (order == ImageOrder::upright) flip_images_vertically(a);
   return a;
@@ -446,11 +459,8 @@ Demo DatasetReader::read_demo(int k, const ReadOptions& opt) const {
         }
       }
     }
-  } catch (const H5::Exception& e) {
-    throw Error(impl_->where(k, key) + ": " + describe_h5(e));
-  } catch (const Error& e) {
-    if (std::string(e.what()).rfind(impl_->path.string(), 0) == 0) throw;
-    throw Error(impl_->where(k, key) + ": " + e.what());
+  } catch (...) {
+    rethrow_naming([&] { return impl_->where(k, key); }, impl_->path);
   }
   // Every per-frame array has one row per action (consumers index them by frame).
   const int64_t T = d.actions.dim(0);
@@ -460,10 +470,7 @@ Demo DatasetReader::read_demo(int k, const ReadOptions& opt) const {
   if (!d.dones.empty()) check_rows(static_cast<int64_t>(d.dones.size()), T, impl_->where(k, "dones"));
   if (!d.primitive_ids.empty())
     check_rows(static_cast<int64_t>(d.primitive_ids.size()), T, impl_->where(k, kPrimitiveIds));
-  for (const auto& [name, a] : d.lowdim) {
-    if (a.rank() < 1) throw Error(impl_->where(k, "obs/" + name) + ": a scalar, expected one row per frame");
-    check_rows(a.dim(0), T, impl_->where(k, "obs/" + name));
-  }
+  for (const auto& [name, a] : d.lowdim) check_frames(a, T, impl_->where(k, "obs/" + name));
   for (const auto& [name, a] : d.images) {
     if (a.rank() != 4 || a.dim(3) != 3)
       throw Error(impl_->where(k, "obs/" + name) + ": expected images of shape (T, H, W, 3), found " + shape_str(a.shape));

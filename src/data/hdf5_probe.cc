@@ -184,7 +184,6 @@ std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_s
 
 std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::path& canon, const Key& key,
                                              double timeout_seconds) {
-
   int fds[2];
   if (::pipe(fds) != 0) throw Error(path.string() + ": cannot read its attributes (pipe: " + std::strerror(errno) + ")");
   pid_t pid;
@@ -222,10 +221,7 @@ std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::pat
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;  // end of file: the child closed its end or exited
     bytes.append(buf, static_cast<size_t>(n));
-    if (bytes.size() > kMaxBytes + (size_t{1} << 20)) {
-      timed_out = false;
-      break;
-    }
+    if (bytes.size() > kMaxBytes + (size_t{1} << 20)) break;  // the child bounds itself; a safety net
   }
   ::close(fds[0]);
   if (timed_out) ::kill(pid, SIGKILL);
@@ -262,20 +258,12 @@ std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::pat
   return strings;
 }
 
-std::string object_name(hid_t id) {
-  const ssize_t n = H5Iget_name(id, nullptr, 0);
+// A name from one of HDF5's two-call getters (H5Iget_name: the object's path, H5Fget_name: its file).
+std::string h5_name(hid_t id, ssize_t (*get)(hid_t, char*, size_t)) {
+  const ssize_t n = get(id, nullptr, 0);
   if (n <= 0) return "";
   std::string s(static_cast<size_t>(n) + 1, '\0');
-  H5Iget_name(id, s.data(), s.size());
-  s.resize(static_cast<size_t>(n));
-  return s;
-}
-
-std::string file_name(hid_t id) {
-  const ssize_t n = H5Fget_name(id, nullptr, 0);
-  if (n <= 0) return "";
-  std::string s(static_cast<size_t>(n) + 1, '\0');
-  H5Fget_name(id, s.data(), s.size());
+  get(id, s.data(), s.size());
   s.resize(static_cast<size_t>(n));
   return s;
 }
@@ -297,10 +285,10 @@ std::string read_string_attribute(const H5::H5Object& obj, const std::string& na
     while (!out.empty() && out.back() == '\0') out.pop_back();  // fixed-length strings may carry NULs
     return out;
   }
-  const std::string file = file_name(obj.getId());
+  const std::string file = h5_name(obj.getId(), H5Fget_name);
   auto strings = strings_of(file, 20.0);
   if (!strings) throw Error(file + ": cannot read attribute " + name + " (the file cannot be opened again)");
-  auto it = strings->find({object_name(obj.getId()), name});
+  auto it = strings->find({h5_name(obj.getId(), H5Iget_name), name});
   return it == strings->end() ? std::string() : it->second;
 }
 

@@ -1,9 +1,8 @@
 #include "lotus/lifelong/run_state.h"
 
-#include <ctime>
-
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
+#include "lotus/core/run_info.h"
 
 namespace lotus::lifelong {
 
@@ -24,12 +23,7 @@ config::Json RunState::info(const std::string& unit) const {
 }
 
 void RunState::mark_done(const std::string& unit, double seconds, const std::string& phase, config::Json info) {
-  std::time_t t = std::time(nullptr);
-  char ts[32];
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  units_[unit] = {{"finished_utc", ts}, {"seconds", seconds}, {"phase", phase}, {"info", std::move(info)}};
+  units_[unit] = {{"finished_utc", utc_timestamp()}, {"seconds", seconds}, {"phase", phase}, {"info", std::move(info)}};
   config::Json j = {{"units", units_}};
   files::write_text_atomic(dir_ / "state.json", j.dump(2) + "\n");
 }

@@ -132,6 +132,15 @@ TEST(Dataset, ReaderErrorsNameTheFile) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("demo 7 does not exist (the file has 3 demos)"), std::string::npos) << e.what();
   }
+  for (int read = 0; read < 2; ++read) {
+    try {
+      if (read == 0) r.read_actions(7);
+      else r.read_lowdim(7, kJointStates);
+      FAIL() << read;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("demo 7 does not exist (the file has 3 demos)"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Dataset, ExpandPaths) {

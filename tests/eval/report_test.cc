@@ -41,6 +41,13 @@ std::string section(const std::string& page, const std::string& id) {
   return page.substr(a, b - a);
 }
 
+// Whether one of the report's notes contains `what`.
+bool noted(const std::vector<std::string>& notes, const std::string& what) {
+  for (const auto& n : notes)
+    if (n.find(what) != std::string::npos) return true;
+  return false;
+}
+
 class ReportTest : public ::testing::Test {
  protected:
   void SetUp() override { fx::write_run(run_); }
@@ -227,18 +234,13 @@ TEST_F(ReportTest, MissingOptionalFilesAreNamed) {
   files::write_text_atomic(run_ / "stage_0/eval/pick_up_the_bowl_ep0.gif", "not a gif");
   std::vector<std::string> notes;
   std::string page = render_report(run_, cfg_, &notes);
-  auto noted = [&](const std::string& what) {
-    for (const auto& n : notes)
-      if (n.find(what) != std::string::npos) return true;
-    return false;
-  };
-  EXPECT_TRUE(noted("state.json is missing: wall time per phase not shown"));
-  EXPECT_TRUE(noted("run_info.json is missing"));
-  EXPECT_TRUE(noted("stage_0/library.h5 is missing"));
-  EXPECT_TRUE(noted("stage_1/eval/open_the_drawer.json is missing"));
-  EXPECT_TRUE(noted("no recorded episodes stage_1/eval/put_the_bowl_in_the_drawer_ep<i>.gif"));
-  EXPECT_TRUE(noted("../datasets/open_the_drawer.hdf5 of task open_the_drawer not found"));
-  EXPECT_TRUE(noted("stage_0/eval/pick_up_the_bowl_ep0.gif: not a GIF image"));
+  EXPECT_TRUE(noted(notes, "state.json is missing: wall time per phase not shown"));
+  EXPECT_TRUE(noted(notes, "run_info.json is missing"));
+  EXPECT_TRUE(noted(notes, "stage_0/library.h5 is missing"));
+  EXPECT_TRUE(noted(notes, "stage_1/eval/open_the_drawer.json is missing"));
+  EXPECT_TRUE(noted(notes, "no recorded episodes stage_1/eval/put_the_bowl_in_the_drawer_ep<i>.gif"));
+  EXPECT_TRUE(noted(notes, "../datasets/open_the_drawer.hdf5 of task open_the_drawer not found"));
+  EXPECT_TRUE(noted(notes, "stage_0/eval/pick_up_the_bowl_ep0.gif: not a GIF image"));
   EXPECT_NE(page.find("<section id=\"missing\">"), std::string::npos);
   for (const auto& n : notes) EXPECT_NE(page.find(html::escape(n)), std::string::npos) << n;
   // The rest is still there: the final library draws timelines (without thumbnails for the task
@@ -326,13 +328,8 @@ TEST_F(ReportTest, PlanDatasetsOutsideTheRunAndItsDataDirAreNotOpened) {
   files::write_text_atomic(run_ / "plan.json", plan.dump());
   std::vector<std::string> notes;
   std::string page = render_report(run_, cfg_, &notes);
-  auto noted = [&](const std::string& what) {
-    for (const auto& n : notes)
-      if (n.find(what) != std::string::npos) return true;
-    return false;
-  };
-  EXPECT_TRUE(noted("plan.json names /etc/passwd as the dataset of task pick_up_the_bowl, not an .hdf5 / .h5 file"));
-  EXPECT_TRUE(noted("elsewhere.hdf5 of task open_the_drawer lies outside the run folder and the run's data.dir"));
+  EXPECT_TRUE(noted(notes, "plan.json names /etc/passwd as the dataset of task pick_up_the_bowl, not an .hdf5 / .h5 file"));
+  EXPECT_TRUE(noted(notes, "elsewhere.hdf5 of task open_the_drawer lies outside the run folder and the run's data.dir"));
   // The third task's dataset (relative, inside data.dir) still gives thumbnails.
   EXPECT_GT(count(section(page, "skills"), "<image class=\"keyframe\""), 0u);
 }

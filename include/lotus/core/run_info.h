@@ -11,6 +11,9 @@
 
 namespace lotus {
 
+// The current time in UTC, ISO 8601 to the second ("2026-12-19T01:05:00Z"), as run folders record it.
+std::string utc_timestamp();
+
 // The revision of the source tree the binary was built from ("abc123def456[-dirty]" or "unknown").
 const char* git_revision();
 
