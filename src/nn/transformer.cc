@@ -63,6 +63,24 @@ torch::Tensor TransformerBlockImpl::forward_rows(const torch::Tensor& x, const t
   return h + torch::dropout(m, dropout_, is_training());
 }
 
+torch::Tensor TransformerBlockImpl::forward_shared_rows(const torch::Tensor& x, const torch::Tensor& mask,
+                                                       const torch::Tensor& rows) {
+  const auto b = x.size(0), s = x.size(1), r = rows.size(0), inner = heads_ * head_dim_;
+  auto y = ln1_->forward(x);
+  const auto& w = qkv_->weight;  // (3 * inner, E): q, k, v
+  auto kv = torch::nn::functional::linear(y, w.narrow(0, inner, 2 * inner)).reshape({b, s, 2, heads_, head_dim_});
+  kv = kv.permute({2, 0, 3, 1, 4});  // (2, B, H, S, D)
+  auto q = torch::nn::functional::linear(y.index_select(1, rows), w.narrow(0, 0, inner))
+               .view({b, r, heads_, head_dim_})
+               .permute({0, 2, 1, 3});  // (B, H, R, D)
+  auto scores = torch::matmul(q, kv[0].transpose(-2, -1)) * (1.0 / std::sqrt(double(head_dim_))) +
+                mask.index_select(0, rows);  // (B, H, R, S)
+  auto attn = torch::matmul(torch::softmax(scores, -1), kv[1]).permute({0, 2, 1, 3}).reshape({b, r, inner});
+  auto h = x.index_select(1, rows) + torch::dropout(out_->forward(attn), dropout_, is_training());
+  auto m = fc2_->forward(torch::gelu(fc1_->forward(ln2_->forward(h))));
+  return h + torch::dropout(m, dropout_, is_training());
+}
+
 TemporalTransformerImpl::TemporalTransformerImpl(TransformerOptions o) : options(o) {
   if (options.embed_dim() % 2 != 0) throw Error("TemporalTransformer: embed_dim must be even (sinusoidal encoding)");
   for (int64_t i = 0; i < options.layers(); ++i)
@@ -100,6 +118,16 @@ torch::Tensor TemporalTransformerImpl::forward_at(const torch::Tensor& tokens, c
   auto rows = steps.to(torch::kLong) * n + token;
   auto out = blocks_.empty() ? x.index({torch::arange(b, rows.options()), rows}) : blocks_.back()->forward_rows(x, mask, rows);
   return final_ln_->forward(out);
+}
+
+torch::Tensor TemporalTransformerImpl::forward_token(const torch::Tensor& tokens, int64_t token) {
+  auto [x, mask] = block_input(tokens, options);
+  const auto b = tokens.size(0), l = tokens.size(1), n = tokens.size(2), e = tokens.size(3);
+  if (token < 0 || token >= n) throw Error("TemporalTransformer::forward_token: token " + std::to_string(token) + " of " + std::to_string(n));
+  if (blocks_.empty()) return final_ln_->forward(x.view({b, l, n, e}).select(2, token));
+  for (size_t i = 0; i + 1 < blocks_.size(); ++i) x = blocks_[i]->forward(x, mask);
+  auto rows = torch::arange(l, tokens.options().dtype(torch::kLong)) * n + token;
+  return final_ln_->forward(blocks_.back()->forward_shared_rows(x, mask, rows));
 }
 
 }  // namespace lotus::nn

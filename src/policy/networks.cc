@@ -208,8 +208,7 @@ torch::Tensor with_subgoal_token(torch::nn::Linear& subgoal_token, const torch::
 }  // namespace
 
 nn::GmmParams SkillPolicyImpl::decode(const torch::Tensor& tokens, const torch::Tensor& omega) {
-  auto out = transformer_->forward(with_subgoal_token(subgoal_token_, tokens, omega));
-  return head_->forward(out.select(2, 0));
+  return head_->forward(transformer_->forward_token(with_subgoal_token(subgoal_token_, tokens, omega), 0));
 }
 
 nn::GmmParams SkillPolicyImpl::decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at) {
@@ -283,7 +282,7 @@ torch::Tensor MetaControllerImpl::encode_steps(const StepBatch& steps, const tor
   return torch::cat({obs_tokens, language_token_->forward(language).unsqueeze(1)}, 1);
 }
 
-torch::Tensor MetaControllerImpl::state(const torch::Tensor& tokens) { return transformer_->forward(tokens).select(2, 0); }
+torch::Tensor MetaControllerImpl::state(const torch::Tensor& tokens) { return transformer_->forward_token(tokens, 0); }
 
 torch::Tensor MetaControllerImpl::state_at(const torch::Tensor& tokens, const torch::Tensor& at) {
   return transformer_->forward_at(tokens, at, 0);
@@ -325,7 +324,7 @@ torch::Tensor FlatPolicyImpl::encode_steps(const StepBatch& steps, const torch::
 }
 
 nn::GmmParams FlatPolicyImpl::decode(const torch::Tensor& tokens) {
-  return head_->forward(transformer_->forward(tokens).select(2, 0));
+  return head_->forward(transformer_->forward_token(tokens, 0));
 }
 
 nn::GmmParams FlatPolicyImpl::decode_at(const torch::Tensor& tokens, const torch::Tensor& at) {

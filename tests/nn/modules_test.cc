@@ -84,6 +84,31 @@ TEST(Transformer, ForwardAtEqualsTheFullForwardAtThoseRows) {
   EXPECT_THROW(t->forward_at(torch::randn({2, 3, 2, 16}), torch::zeros({2}, torch::kLong), 2), Error);
 }
 
+TEST(Transformer, ForwardTokenEqualsTheFullForwardsToken) {
+  torch::manual_seed(6);
+  for (int64_t layers : {0, 1, 3}) {
+    TemporalTransformer t(TransformerOptions(16).layers(layers).heads(2).head_dim(8).mlp_dim(32).dropout(0.1));
+    t->eval();  // no dropout: the two must agree exactly
+    auto x = torch::randn({4, 6, 3, 16}, torch::requires_grad());
+    auto full = t->forward(x);
+    for (int64_t token : {0, 2}) {
+      auto one = t->forward_token(x, token);
+      ASSERT_EQ(one.sizes(), (std::vector<int64_t>{4, 6, 16}));
+      EXPECT_TRUE(torch::allclose(one, full.select(2, token), 1e-5, 1e-5)) << "layers " << layers << " token " << token;
+      // And the same gradients into the tokens.
+      auto w = torch::randn({4, 6, 16});
+      auto ga = torch::autograd::grad({(one * w).sum()}, {x})[0];
+      auto gb = torch::autograd::grad({(full.select(2, token) * w).sum()}, {x}, {}, /*retain_graph=*/true)[0];
+      EXPECT_TRUE(torch::allclose(ga, gb, 1e-5, 1e-5)) << "layers " << layers << " token " << token;
+    }
+    // In training mode (dropout on those rows only) the shape is the same.
+    t->train();
+    EXPECT_EQ(t->forward_token(x, 0).sizes(), (std::vector<int64_t>{4, 6, 16}));
+  }
+  TemporalTransformer t(TransformerOptions(16).layers(1).heads(2).head_dim(8).mlp_dim(32));
+  EXPECT_THROW(t->forward_token(torch::randn({2, 3, 2, 16}), 2), Error);
+}
+
 TEST(Transformer, MaskAndTimeEncoding) {
   auto m = block_causal_mask(3, 2, torch::TensorOptions());
   ASSERT_EQ(m.sizes(), (std::vector<int64_t>{6, 6}));

@@ -36,6 +36,9 @@ class TransformerBlockImpl : public torch::nn::Module {
   // The output of one token row per batch element only: rows (B) indexes x's S rows; (B, E). Equal
   // to forward(x, mask) at those rows; keys and values still come from every row.
   torch::Tensor forward_rows(const torch::Tensor& x, const torch::Tensor& mask, const torch::Tensor& rows);
+  // The output of the same R rows of every batch element: rows (R) indexes x's S rows; (B, R, E).
+  // Equal to forward(x, mask) at those rows (in training, dropout draws for those rows only).
+  torch::Tensor forward_shared_rows(const torch::Tensor& x, const torch::Tensor& mask, const torch::Tensor& rows);
 
  private:
   int64_t heads_, head_dim_;
@@ -53,6 +56,10 @@ class TemporalTransformerImpl : public torch::nn::Module {
   // forward(tokens)[b, steps[b], token] for every b, (B, E): what a rollout reads. The last block
   // runs for those rows only (exactly the same values, about a quarter less work per call).
   torch::Tensor forward_at(const torch::Tensor& tokens, const torch::Tensor& steps, int64_t token);
+  // forward(tokens).select(2, token), (B, L, E): what training reads (one token of every step). The
+  // last block computes queries, attention output and MLP for those L of the L*n rows only (the
+  // same values; in training its dropout draws are for those rows only).
+  torch::Tensor forward_token(const torch::Tensor& tokens, int64_t token);
   TransformerOptions options;
 
  private:
