@@ -5,6 +5,7 @@ if(TARGET lotus_features)
   set(_policy_defs LOTUS_HAVE_FEATURES=1)
 endif()
 lotus_add_library(policy
-  SOURCES language.cc networks.cc rollout.cc stage_inputs.cc trainer.cc training.cc training_data.cc
+  SOURCES language.cc networks.cc rollout.cc skill_stack.cc skill_training.cc stage_inputs.cc trainer.cc training.cc
+          training_data.cc
   DEPS ${_policy_deps})
 target_compile_definitions(lotus_policy PRIVATE ${_policy_defs})

@@ -186,16 +186,14 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
 
 // ---------------------------------------------------------------------------------------------
 
-namespace {
-// Serialises in memory, then writes the bytes atomically: LibTorch writing to a full disk threw
-// from a destructor ("terminate called after throwing c10::Error ... unexpected pos"); now a full
-// disk is one clear error naming the file, and the old file stays.
+// LibTorch writing to a full disk threw from a destructor ("terminate called after throwing
+// c10::Error ... unexpected pos"); serialised in memory, a full disk is one clear error naming the
+// file, and the old file stays.
 void write_archive(torch::serialize::OutputArchive& a, const fs::path& path) {
   std::ostringstream bytes;
   a.save_to(bytes);
   files::write_text_atomic(path, bytes.str());
 }
-}  // namespace
 
 void save_weights(torch::nn::Module& module, const fs::path& path) {
   files::ensure_dir(path.parent_path());
@@ -249,8 +247,6 @@ NetSpec read_net_json(const fs::path& dir, config::Json* extra) {
 
 // ---------------------------------------------------------------------------------------------
 
-namespace {
-
 config::Json report_json(const UnitReport& r) {
   auto num = [](double x) { return std::isfinite(x) ? config::Json(x) : config::Json(); };
   return {{"unit", r.unit},         {"action", r.action},          {"epochs", r.epochs},
@@ -279,13 +275,11 @@ UnitReport report_from_json(const config::Json& j) {
   return r;
 }
 
-double scalar(torch::serialize::InputArchive& a, const char* key) {
+double read_scalar(torch::serialize::InputArchive& a, const char* key) {
   torch::Tensor t;
   a.read(key, t);
   return t.item<double>();
 }
-
-}  // namespace
 
 double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs) {
   const double lr_max = finetune && cfg.finetune_lr > 0 ? cfg.finetune_lr : cfg.lr;
@@ -332,13 +326,13 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       module.load(am);
       a.read("optimizer", ao);
       opt->load(ao);
-      start = static_cast<int>(scalar(a, "epoch"));
-      best = scalar(a, "best");
-      r.best_epoch = static_cast<int>(scalar(a, "best_epoch"));
-      r.first_loss = scalar(a, "first_loss");
-      r.train_loss = scalar(a, "train_loss");
-      seconds_before = scalar(a, "seconds");
-      samples_before = static_cast<int64_t>(scalar(a, "samples"));
+      start = static_cast<int>(read_scalar(a, "epoch"));
+      best = read_scalar(a, "best");
+      r.best_epoch = static_cast<int>(read_scalar(a, "best_epoch"));
+      r.first_loss = read_scalar(a, "first_loss");
+      r.train_loss = read_scalar(a, "train_loss");
+      seconds_before = read_scalar(a, "seconds");
+      samples_before = static_cast<int64_t>(read_scalar(a, "samples"));
       if (start < 0 || start > u.epochs) throw Error("epoch " + std::to_string(start) + " is outside the unit's epochs");
       r.resumed = true;
       LOTUS_LOG(info) << u.name << ": resuming after epoch " << start << " of " << u.epochs;

@@ -34,6 +34,11 @@ struct FrameTensors {
 // on images (B, M, 3, H, W): parameters drawn once per sample b, shared by all its M images.
 torch::Tensor augment_images(const torch::Tensor& images, int shift, double strength, double prob, Rng& rng);
 
+// augment_images on the image tensors of B samples, (B * M_i, 3, H, W) each: the M_i images of a
+// sample (its window's frames, its subgoal frame) share one draw.
+void augment_batch(std::vector<torch::Tensor*> images, const std::vector<int64_t>& per_sample, int64_t b,
+                   const TrainConfig& cfg, Rng& rng);
+
 // The StepBatch of sim observations (rollout): images (N, 3, H, W) in [0, 1] on the device.
 StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const NetSpec& spec,
                                 const std::vector<std::string>& proprio_keys, torch::Device device,
@@ -59,6 +64,8 @@ torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaT
                         Rng& rng);
 
 // Checkpoint files: weights only (model.pt) with atomic writes.
+// Serialises in memory, then writes the bytes atomically (a full disk is one error naming the file).
+void write_archive(torch::serialize::OutputArchive& a, const std::filesystem::path& path);
 void save_weights(torch::nn::Module& module, const std::filesystem::path& path);
 void load_weights(torch::nn::Module& module, const std::filesystem::path& path, torch::Device device);
 void write_net_json(const NetSpec& spec, const std::filesystem::path& dir, const config::Json& extra = {});
@@ -82,6 +89,12 @@ struct TrainUnit {
 // The learning rate of epoch `epoch` of `epochs`: cosine from lr (finetune_lr for a fine-tuned unit,
 // when set) down to lr_min (scaled by the same factor).
 double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs);
+
+// done.json of a unit.
+config::Json report_json(const UnitReport& r);
+UnitReport report_from_json(const config::Json& j);
+// A scalar tensor of a checkpoint archive.
+double read_scalar(torch::serialize::InputArchive& a, const char* key);
 
 // Runs (or resumes) the unit; writes model.pt and done.json; returns the report.
 UnitReport run_unit(const TrainUnit& unit, const TrainConfig& cfg, const std::string& action);

@@ -1,6 +1,7 @@
 #include "lotus/policy/training.h"
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 #include "lotus/core/error.h"
@@ -8,6 +9,7 @@
 #include "lotus/core/log.h"
 #include "lotus/core/strings.h"
 #include "lotus/policy/language.h"
+#include "skill_training.h"
 #include "trainer.h"
 
 namespace lotus::policy {
@@ -89,23 +91,6 @@ void set_statistics(ObservationEncoder& obs, const FrameTensors& frames, const s
   obs->set_statistics(b);
 }
 
-// Augments the images of B samples consistently: every image tensor (B*M_i, 3, H, W) of one sample.
-void augment_batch(std::vector<torch::Tensor*> images, const std::vector<int64_t>& per_sample, int64_t b,
-                   const TrainConfig& cfg, Rng& rng) {
-  std::vector<torch::Tensor> parts;
-  for (size_t i = 0; i < images.size(); ++i) {
-    const auto& t = *images[i];
-    parts.push_back(t.view({b, per_sample[i], 3, t.size(2), t.size(3)}));
-  }
-  auto all = augment_images(torch::cat(parts, 1), cfg.shift, cfg.jitter, cfg.jitter_prob, rng);
-  int64_t off = 0;
-  for (size_t i = 0; i < images.size(); ++i) {
-    auto& t = *images[i];
-    t = all.narrow(1, off, per_sample[i]).reshape({b * per_sample[i], 3, t.size(2), t.size(3)});
-    off += per_sample[i];
-  }
-}
-
 void copy_unit(const fs::path& from, const fs::path& to) {
   files::ensure_dir(to);
   for (const char* f : {"net.json", "model.pt"}) {
@@ -148,6 +133,22 @@ std::vector<bool> invert(const std::vector<bool>& v) {
 }
 
 }  // namespace
+
+void augment_batch(std::vector<torch::Tensor*> images, const std::vector<int64_t>& per_sample, int64_t b,
+                   const TrainConfig& cfg, Rng& rng) {
+  std::vector<torch::Tensor> parts;
+  for (size_t i = 0; i < images.size(); ++i) {
+    const auto& t = *images[i];
+    parts.push_back(t.view({b, per_sample[i], 3, t.size(2), t.size(3)}));
+  }
+  auto all = augment_images(torch::cat(parts, 1), cfg.shift, cfg.jitter, cfg.jitter_prob, rng);
+  int64_t off = 0;
+  for (size_t i = 0; i < images.size(); ++i) {
+    auto& t = *images[i];
+    t = all.narrow(1, off, per_sample[i]).reshape({b * per_sample[i], 3, t.size(2), t.size(3)});
+    off += per_sample[i];
+  }
+}
 
 torch::Tensor skill_loss(SkillPolicy& net, const FrameTensors& frames, const torch::Tensor& windows,
                          const torch::Tensor& subgoals, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
@@ -220,6 +221,8 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
   const int T = cfg.policy.history, H = cfg.skill.subgoal_horizon;
   std::vector<UnitReport> reports;
   const int last_prev = last_skill_folder(options.previous);
+  std::vector<SkillJob> jobs;
+  std::vector<size_t> slot_of;  // report index of each job
   for (int k = 0; k < num_skills; ++k) {
     const std::string name = "skill_" + std::to_string(k);
     const fs::path out = dir / name, prev = options.previous.empty() ? fs::path() : options.previous / name;
@@ -260,23 +263,53 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     }
     if (!fs::exists(out / "done.json")) write_net_json(spec, out);
 
-    auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev), tw_sub = long_tensor(tw.subgoal, {tw.size()}, dev);
-    auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
-    auto vw_sub = vw.size() ? long_tensor(vw.subgoal, {vw.size()}, dev) : torch::Tensor();
-    TrainUnit u;
-    u.name = name;
-    u.dir = out;
-    u.module = net.ptr().get();
-    u.epochs = cfg.train.skill_epochs;
-    u.train_windows = tw.size();
-    u.val_windows = vw.size();
-    u.seed = derive_seed(options.seed, name);
-    u.finetune = have_prev;
-    u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
-      return skill_loss(net, frames, is_train ? tw_frames : vw_frames, is_train ? tw_sub : vw_sub, ids, is_train,
-                        cfg.train, rng);
-    };
-    reports.push_back(run_unit(u, cfg.train, have_prev ? "fine-tuned" : "trained"));
+    SkillJob job;
+    job.name = name;
+    job.action = have_prev ? "fine-tuned" : "trained";
+    job.dir = out;
+    job.net = net;
+    job.epochs = cfg.train.skill_epochs;
+    job.history = T;
+    job.seed = derive_seed(options.seed, name);
+    job.finetune = have_prev;
+    job.train_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
+    job.train_subgoals = long_tensor(tw.subgoal, {tw.size()}, dev);
+    if (vw.size()) {
+      job.val_frames = long_tensor(vw.frames, {vw.size(), T}, dev);
+      job.val_subgoals = long_tensor(vw.subgoal, {vw.size()}, dev);
+    }
+    slot_of.push_back(reports.size());
+    reports.emplace_back();
+    jobs.push_back(std::move(job));
+  }
+  if (cfg.train.skill_training == "batched") {
+    // One stack per architecture (a fine-tuned skill keeps its previous stage's net.json).
+    std::map<std::string, std::vector<size_t>> groups;
+    for (size_t j = 0; j < jobs.size(); ++j) groups[jobs[j].net->spec.to_json().dump()].push_back(j);
+    for (const auto& [arch, members] : groups) {
+      std::vector<SkillJob> group;
+      for (size_t j : members) group.push_back(jobs[j]);
+      auto rs = train_skill_stack(group, frames, cfg.train, options.after_skill_step);
+      for (size_t i = 0; i < members.size(); ++i) reports[slot_of[members[i]]] = rs[i];
+    }
+  } else {
+    for (size_t j = 0; j < jobs.size(); ++j) {
+      auto& job = jobs[j];
+      TrainUnit u;
+      u.name = job.name;
+      u.dir = job.dir;
+      u.module = job.net.ptr().get();
+      u.epochs = job.epochs;
+      u.train_windows = job.train_windows();
+      u.val_windows = job.val_windows();
+      u.seed = job.seed;
+      u.finetune = job.finetune;
+      u.loss = [&, net = job.net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
+        return skill_loss(net, frames, is_train ? job.train_frames : job.val_frames,
+                          is_train ? job.train_subgoals : job.val_subgoals, ids, is_train, cfg.train, rng);
+      };
+      reports[slot_of[j]] = run_unit(u, cfg.train, job.action);
+    }
   }
   return reports;
 }

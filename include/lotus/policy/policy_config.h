@@ -181,6 +181,8 @@ struct TrainConfig : config::Section {
   double jitter = 0.3;
   double jitter_prob = 0.9;
   double lowdim_noise = 0.0;
+  std::string skill_training = "batched";
+  int skill_workers = 0;
 
   template <class V>
   void visit(V& v) {
@@ -215,6 +217,15 @@ struct TrainConfig : config::Section {
     v("lowdim_noise", lowdim_noise,
       "Gaussian noise (in standard deviations of each input) added to proprio / object states / features in training",
       0.0, 10.0);
+    v("skill_training", skill_training,
+      "batched = a stage's skill policies trained together as one network with stacked parameters (each skill keeps "
+      "its data, schedule, AdamW state and model selection; the same weights as one after another); sequential = "
+      "one skill after another",
+      config::Choices{"batched", "sequential"});
+    v("skill_workers", skill_workers,
+      "batched: threads that each train a stack of part of the skills with one LibTorch thread; 0 = as many as "
+      "LibTorch threads (runtime.threads)",
+      0, 1024);
   }
 };
 

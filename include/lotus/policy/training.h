@@ -8,6 +8,13 @@
 // best validation loss), written atomically every train.checkpoint_every epochs. Calling the same
 // function again after a kill resumes: finished units (done.json) are skipped, an interrupted one
 // continues from state.pt with the same result as an uninterrupted run (per-epoch seeds).
+// Skills (train.skill_training = batched, the default) train together, every optimiser step a step
+// of each unfinished skill (SkillStack); their files are the same, state.pt holds one skill's
+// weights, its AdamW moments and place (another layout than a sequential unit's: a checkpoint of
+// the other mode is not resumed, the skill is trained again from its first epoch), and a skill's
+// `seconds` in done.json is the wall time of its stack until it finished (shared with the others).
+// A resumed batched stage equals an uninterrupted one to float rounding (about 1e-7), not bit for
+// bit: its skills then share steps with others at other points of their epochs.
 // Model selection: the lowest validation loss on held-out demos (train.val_fraction), evaluated
 // every train.eval_every epochs; with no validation demos the last epoch is kept.
 #pragma once
@@ -15,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -43,6 +51,9 @@ struct TrainOptions {
   uint64_t seed = 1;               // e.g. derive_seed(cfg.seed, "stage3")
   std::filesystem::path previous;  // policy folder of the previous stage (fine-tuning); empty = none
   std::vector<int> train_only;     // skills to train; empty = every skill that has windows
+  // Called after every optimiser step of batched skill training with the number of steps so far
+  // (tests interrupt training with it).
+  std::function<void(int64_t)> after_skill_step;
 };
 
 // Trains (or fine-tunes from options.previous) the skill policies 0..num_skills-1 on their

@@ -1,0 +1,38 @@
+// The skills of one stage trained together (train.skill_training = batched); internal to the
+// policy room, used by train_skills and the benchmark.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "lotus/policy/networks.h"
+#include "trainer.h"
+
+namespace lotus::policy {
+
+// One skill unit: what run_unit gets for it, with its windows as tensors.
+struct SkillJob {
+  std::string name;    // skill_<k>
+  std::string action;  // "trained" / "fine-tuned"
+  std::filesystem::path dir;
+  SkillPolicy net{nullptr};  // initial (or previous-stage) weights and statistics; one architecture for all jobs
+  int epochs = 0;
+  int history = 0;
+  uint64_t seed = 1;
+  bool finetune = false;
+  torch::Tensor train_frames, train_subgoals;  // (W, T) global frame indices, (W) subgoal frames
+  torch::Tensor val_frames, val_subgoals;      // the same for validation windows (may be undefined)
+  int64_t train_windows() const { return train_frames.defined() ? train_frames.size(0) : 0; }
+  int64_t val_windows() const { return val_frames.defined() ? val_frames.size(0) : 0; }
+};
+
+// Trains (or resumes) every job as run_unit would, all of them in one SkillStack; writes each
+// skill's model.pt, done.json (and state.pt while training); reports in the jobs' order.
+std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const FrameTensors& frames, const TrainConfig& cfg,
+                                          const std::function<void(int64_t)>& after_step = {});
+
+}  // namespace lotus::policy
