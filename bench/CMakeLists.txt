@@ -23,3 +23,10 @@ add_dependencies(lotus_bench discovery_bench)
 add_executable(lifelong_bench lifelong_bench.cc)
 target_link_libraries(lifelong_bench PRIVATE lotus_lifelong lotus_eval lotus_sim lotus_core)
 add_dependencies(lotus_bench lifelong_bench)
+
+# Policy room: a stage's skill phase, batched skills against one after another and the peer.
+add_executable(skills_bench skills_bench.cc)
+target_include_directories(skills_bench PRIVATE "${PROJECT_SOURCE_DIR}/src")
+target_compile_definitions(skills_bench PRIVATE LOTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(skills_bench PRIVATE lotus_policy lotus_core)
+add_dependencies(lotus_bench skills_bench)

@@ -86,24 +86,24 @@ def mlp(i, hidden, o, act=nn.ReLU):
 
 
 class ObsEncoder(nn.Module):
-    def __init__(self, a, E, cond=0, eye=True):
+    def __init__(self, a, E, cond=0, eye=True, proprio_dim=8, low_dim=None, low_hidden=128):
         super().__init__()
         self.modality = a.modality
         w1, w2 = (16, 32) if a.encoder == 'slim' else (64, 128)
-        self.proprio = nn.Linear(8, E)
-        self.register_buffer('pm', torch.zeros(8))
-        self.register_buffer('ps', torch.ones(8))
+        self.proprio = nn.Linear(proprio_dim, E)
+        self.register_buffer('pm', torch.zeros(proprio_dim))
+        self.register_buffer('ps', torch.ones(proprio_dim))
         self.agent = self.eye = self.lin = None
         if a.modality == 'rgb':
             self.agent = ImageEncoder(E, w1, w2, 32, cond)
             self.eye = ImageEncoder(E, w1, w2, 32, cond) if eye else None
         else:
-            d = 32 if a.modality == 'state' else 768
+            d = low_dim if low_dim else (32 if a.modality == 'state' else 768)
             self.register_buffer('om', torch.zeros(d))
             self.register_buffer('os', torch.ones(d))
-            self.lin = nn.Linear(d, 128)
-            self.lout = nn.Linear(128, E)
-            self.film = Film(cond, 128) if cond else None
+            self.lin = nn.Linear(d, low_hidden)
+            self.lout = nn.Linear(low_hidden, E)
+            self.film = Film(cond, low_hidden) if cond else None
 
     def forward(self, b, c=None):
         toks = []
@@ -145,9 +145,9 @@ class Block(nn.Module):
 
 
 class Transformer(nn.Module):
-    def __init__(self, E, layers=4):
+    def __init__(self, E, layers=4, H=6, D=64, M=256, p=0.1):
         super().__init__()
-        self.blocks = nn.ModuleList([Block(E) for _ in range(layers)])
+        self.blocks = nn.ModuleList([Block(E, H, D, M, p) for _ in range(layers)])
         self.ln = nn.LayerNorm(E)
 
     def forward(self, t):
@@ -161,10 +161,11 @@ class Transformer(nn.Module):
 
 
 class GmmHead(nn.Module):
-    def __init__(self, E, K=5, A=7, H=1024):
+    def __init__(self, E, K=5, A=7, H=1024, layers=2):
         super().__init__()
         self.K, self.A = K, A
-        self.trunk = mlp(E, [H, H], H)
+        # Linear(E, H) -> ReLU -> [Linear(H, H) -> ReLU] x (layers - 1) -> Linear(H, H)
+        self.trunk = mlp(E, [H] * layers, H)
         self.mean, self.scale, self.logits = nn.Linear(H, K * A), nn.Linear(H, K * A), nn.Linear(H, K)
 
     def forward(self, x):
@@ -181,25 +182,40 @@ def gmm_log_prob(mu, sd, lg, a):
 
 
 class SkillPolicy(nn.Module):
-    def __init__(self, a, E=64):
+    """sizes (optional, --kind skills): a dict of network sizes (embed, layers, heads, head_dim, mlp,
+    dropout, gmm_modes, gmm_hidden, gmm_layers, lowdim_hidden, subgoal_dim, proprio_dim, object_dim);
+    with it the subgoal frame is also standardised by the observation encoder's statistics, as
+    lotus's C++ SkillPolicy::encode_subgoal does. Without it: the paper-size network of --kind skill."""
+
+    def __init__(self, a, E=64, sizes=None):
         super().__init__()
-        self.obs = ObsEncoder(a, E)
+        s = sizes or {}
+        E = s.get('embed', E)
+        sd, hid = s.get('subgoal_dim', 64), s.get('lowdim_hidden', 128)
+        pd, od = s.get('proprio_dim', 8), s.get('object_dim', 32)
+        self.obs = ObsEncoder(a, E, proprio_dim=pd, low_dim=od if a.modality == 'state' else None, low_hidden=hid)
         w1, w2 = (16, 32) if a.encoder == 'slim' else (64, 128)
         if a.modality == 'rgb':
-            self.sub = ImageEncoder(64, w1, w2)
+            self.sub = ImageEncoder(sd, w1, w2)
         else:
-            self.sub = mlp(40 if a.modality == 'state' else 768, [128, 128], 64)
+            self.sub = mlp(od + pd if a.modality == 'state' else 768, [hid, hid], sd)
         self.modality = a.modality
-        self.sub_tok = nn.Linear(64, E)
-        self.tr = Transformer(E)
-        self.head = GmmHead(E)
+        self.norm_sub = sizes is not None
+        self.sub_tok = nn.Linear(sd, E)
+        self.tr = Transformer(E, s.get('layers', 4), s.get('heads', 6), s.get('head_dim', 64), s.get('mlp', 256),
+                              s.get('dropout', 0.1))
+        self.head = GmmHead(E, s.get('gmm_modes', 5), 7, s.get('gmm_hidden', 1024), s.get('gmm_layers', 2))
 
     def encode_subgoal(self, b):
         if self.modality == 'rgb':
             return self.sub(b['agentview'])
+        low = b['low']
+        if self.norm_sub:
+            low = (low - self.obs.om) / self.obs.os
         if self.modality == 'state':
-            return self.sub(torch.cat([b['low'], b['proprio']], 1))
-        return self.sub(b['low'])
+            pro = (b['proprio'] - self.obs.pm) / self.obs.ps if self.norm_sub else b['proprio']
+            return self.sub(torch.cat([low, pro], 1))
+        return self.sub(low)
 
     def decode(self, tokens, omega):
         b, L, _, E = tokens.shape
@@ -373,6 +389,95 @@ def train_case(a):
     return timed(step, a.steps, B, warmup=2)
 
 
+def skill_sizes(a):
+    return {'embed': a.embed, 'layers': a.layers, 'heads': a.heads, 'head_dim': a.head_dim, 'mlp': a.mlp,
+            'dropout': a.dropout, 'gmm_modes': a.gmm_modes, 'gmm_hidden': a.gmm_hidden, 'gmm_layers': a.gmm_layers,
+            'lowdim_hidden': a.lowdim_hidden, 'subgoal_dim': a.subgoal_dim, 'proprio_dim': a.proprio_dim,
+            'object_dim': a.object_dim}
+
+
+def skills_case(a):
+    """The skill phase of one lifelong stage, as the Python reference runs it: one skill policy after
+    another, each a fresh network and AdamW trained a.epochs epochs over its own windows (a shuffled
+    DataLoader, num_workers=0, the last batch short). One timed sample per repeat: the whole phase."""
+    rng = np.random.default_rng(1)
+    torch.manual_seed(1)
+    parts = [int(x) for x in a.partitions.split(',') if x.strip()]
+    if not parts or min(parts) <= 0:
+        raise SystemExit('--partitions: positive window counts, comma-separated')
+    N, T, B, hw = sum(parts), a.history, a.batch, a.image_size
+    rgb = a.modality == 'rgb'
+    arrays = {'proprio': rng.uniform(-1, 1, (N, a.proprio_dim)).astype(np.float32),
+              'actions': rng.uniform(-1, 1, (N, 7)).astype(np.float32)}
+    if rgb:
+        arrays['agentview'] = rng.integers(0, 256, (N, hw, hw, 3), dtype=np.uint8)
+        arrays['eye_in_hand'] = rng.integers(0, 256, (N, hw, hw, 3), dtype=np.uint8)
+    else:
+        arrays['low'] = rng.uniform(-1, 1, (N, a.object_dim if a.modality == 'state' else 768)).astype(np.float32)
+    # One demo per skill, as long as that skill's window count: a window per frame, its T frames
+    # clamped at the demo's end, its subgoal 30 frames past the window's end (clamped).
+    datasets, o = [], 0
+    for n in parts:
+        w = np.array([[o + min(t + j, n - 1) for j in range(T)] for t in range(n)])
+        sg = np.array([o + min(n - 1, min(t + T - 1, n - 1) + 30) for t in range(n)])
+        datasets.append(WindowDataset(arrays, w, sg, False))
+        o += n
+    sizes = skill_sizes(a)
+
+    def step(net, opt, batch):
+        b = batch['actions'].shape[0]
+        flat = lambda t: t.reshape(b * T, *t.shape[2:])
+        obs = {'proprio': flat(batch['proprio'])}
+        if rgb:
+            allimg = torch.cat([to_images(flat(batch['agentview'])).view(b, T, 3, hw, hw),
+                                to_images(flat(batch['eye_in_hand'])).view(b, T, 3, hw, hw),
+                                to_images(batch['sub_agentview']).view(b, 1, 3, hw, hw)], 1)
+            allimg = augment(allimg, rng)
+            obs['agentview'] = allimg[:, :T].reshape(b * T, 3, hw, hw)
+            obs['eye_in_hand'] = allimg[:, T:2 * T].reshape(b * T, 3, hw, hw)
+            sub = {'agentview': allimg[:, 2 * T]}
+        else:
+            obs['low'] = flat(batch['low'])
+            sub = {'low': batch['sub_low'], 'proprio': batch['sub_proprio']}
+        tok = net.obs(obs)
+        mu, sd, lg = net.decode(tok.view(b, T, *tok.shape[1:]), net.encode_subgoal(sub))
+        loss = -gmm_log_prob(mu, sd, lg, batch['actions']).mean()
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(net.parameters(), a.grad_clip)
+        opt.step()
+
+    def fresh():
+        net = SkillPolicy(a, sizes=sizes)
+        net.train()
+        return net, torch.optim.AdamW(net.parameters(), lr=a.lr, weight_decay=a.weight_decay)
+
+    def loader(ds):
+        return torch.utils.data.DataLoader(ds, batch_size=B, shuffle=True, num_workers=0)
+
+    # Warm-up: a few steps of the first skill.
+    net, opt = fresh()
+    for i, batch in enumerate(loader(datasets[0])):
+        if i == 3:
+            break
+        step(net, opt, batch)
+    params = sum(p.numel() for p in net.parameters())
+
+    rates = []
+    for _ in range(a.repeats):
+        t0 = time.perf_counter()
+        for ds in datasets:
+            net, opt = fresh()
+            for _ in range(a.epochs):
+                for batch in loader(ds):
+                    step(net, opt, batch)
+        rates.append(N * a.epochs / (time.perf_counter() - t0))
+    s = sorted(rates)
+    q = lambda f: s[int(f * (len(s) - 1) + 0.5)]
+    return {'median': q(0.5), 'p25': q(0.25), 'p75': q(0.75), 'repeats': rates, 'samples': N * a.epochs,
+            'params': params}
+
+
 def rollout_case(a):
     torch.manual_seed(2)
     rng = np.random.default_rng(3)
@@ -455,16 +560,44 @@ def timed(step, n, samples, warmup):
 def main():
     p = argparse.ArgumentParser()
     p.add_argument('--case', default='')
-    p.add_argument('--kind', choices=['skill', 'meta', 'rollout'], required=True)
+    p.add_argument('--kind', choices=['skill', 'meta', 'rollout', 'skills'], required=True)
     p.add_argument('--modality', choices=['rgb', 'features', 'state'], required=True)
     p.add_argument('--encoder', choices=['resnet18', 'slim'], default='slim')
     p.add_argument('--image-size', type=int, default=0)
-    p.add_argument('--batch', type=int, default=32)
+    p.add_argument('--batch', type=int, default=None, help='default 32; 64 for --kind skills')
     p.add_argument('--steps', type=int, default=10)
     p.add_argument('--threads', type=int, default=2)
+    # --kind skills only: one stage's skill phase, its skills' window counts, epochs and network sizes.
+    p.add_argument('--partitions', default='6673,2000,1710,1116,4250,2896,1200,2387')
+    p.add_argument('--epochs', type=int, default=1)
+    p.add_argument('--repeats', type=int, default=3)
+    p.add_argument('--embed', type=int, default=64)
+    p.add_argument('--layers', type=int, default=2)
+    p.add_argument('--heads', type=int, default=4)
+    p.add_argument('--head-dim', type=int, default=16)
+    p.add_argument('--mlp', type=int, default=128)
+    p.add_argument('--dropout', type=float, default=0.1)
+    p.add_argument('--gmm-modes', type=int, default=5)
+    p.add_argument('--gmm-hidden', type=int, default=256)
+    p.add_argument('--gmm-layers', type=int, default=1)
+    p.add_argument('--lowdim-hidden', type=int, default=128)
+    p.add_argument('--subgoal-dim', type=int, default=64)
+    p.add_argument('--history', type=int, default=10)
+    p.add_argument('--proprio-dim', type=int, default=8)
+    p.add_argument('--object-dim', type=int, default=32)
+    p.add_argument('--lr', type=float, default=1e-3)
+    p.add_argument('--weight-decay', type=float, default=1e-4)
+    p.add_argument('--grad-clip', type=float, default=100.0)
     a = p.parse_args()
+    if a.batch is None:
+        a.batch = 64 if a.kind == 'skills' else 32
+    if a.kind == 'skills' and a.modality == 'rgb' and a.image_size <= 0:
+        a.image_size = 64
     torch.set_num_threads(a.threads)
-    r = rollout_case(a) if a.kind == 'rollout' else train_case(a)
+    if a.kind == 'skills':
+        r = skills_case(a)
+    else:
+        r = rollout_case(a) if a.kind == 'rollout' else train_case(a)
     r.update({'case': a.case, 'torch': torch.__version__, 'threads': torch.get_num_threads()})
     print(json.dumps(r))
 
