@@ -9,12 +9,13 @@
 #include "skill_training.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <thread>
-#include <atomic>
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -54,8 +55,6 @@ torch::Tensor pad_rows(const torch::Tensor& t, int64_t want) {
   return torch::cat({t, t.narrow(0, 0, 1).expand(shape)}, 0);
 }
 
-}  // namespace
-
 // Trains `slots` (one architecture) as one stack until every one has finished.
 void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const TrainConfig& cfg,
                const std::function<void(int64_t)>& after_step, std::atomic<int64_t>* progress,
@@ -71,7 +70,9 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
   for (size_t i = 0; i < slots.size(); ++i)
     if (slots[i]->adam) adam.load_slot(static_cast<int64_t>(i), *slots[i]->adam);
   std::vector<at::Generator> gens;
-  for (size_t i = 0; i < slots.size(); ++i) gens.push_back(at::detail::createCPUGenerator());
+  // One generator per skill, of the device's kind (a clone of its default generator; seeded per
+  // epoch below), so the draws are made where the tensors are, as torch::manual_seed's are.
+  for (size_t i = 0; i < slots.size(); ++i) gens.push_back(at::globalContext().defaultGenerator(frames.device).clone());
 
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const bool rgb = stack.spec().policy.modality == "rgb";
@@ -289,6 +290,8 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
     if (stop && stop->load()) throw Error("stopped: another group of skills failed");
   }
 }
+
+}  // namespace
 
 std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const FrameTensors& frames, const TrainConfig& cfg,
                                           const std::function<void(int64_t)>& after_step) {

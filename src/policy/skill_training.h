@@ -30,8 +30,11 @@ struct SkillJob {
   int64_t val_windows() const { return val_frames.defined() ? val_frames.size(0) : 0; }
 };
 
-// Trains (or resumes) every job as run_unit would, all of them in one SkillStack; writes each
-// skill's model.pt, done.json (and state.pt while training); reports in the jobs' order.
+// Trains (or resumes) every job as run_unit would, in SkillStacks: one per worker
+// (train.skill_workers; 0 = LibTorch's thread count), each trained by its own thread with one
+// LibTorch thread, the jobs split between them by remaining steps. Writes each skill's model.pt,
+// done.json (and state.pt while training); reports in the jobs' order. The jobs share one
+// architecture (NetSpec); after_step is called after each step of the first worker's stack.
 std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const FrameTensors& frames, const TrainConfig& cfg,
                                           const std::function<void(int64_t)>& after_step = {});
 
