@@ -179,13 +179,7 @@ int main(int argc, char** argv) {
   const int64_t windows = std::accumulate(partitions.begin(), partitions.end(), int64_t{0});
   {
     // The network both sides train (the peer prints its parameter count in its JSON line).
-    NetSpec spec;
-    spec.policy = cfg.policy;
-    spec.skill = cfg.skill;
-    spec.proprio_dim = store.proprio_dim;
-    spec.object_dim = store.object_dim;
-    spec.image_size = store.image_size;
-    SkillPolicy net(spec);
+    SkillPolicy net(make_spec(cfg, store, nullptr));
     int64_t params = 0;
     for (const auto& t : net->parameters()) params += t.numel();
     std::cout << "skill policy: " << params << " parameters\n";

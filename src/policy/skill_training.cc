@@ -98,6 +98,10 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
         fr = torch::cat({fr, fr.narrow(0, 0, 1).expand({B - real, T})}, 0);
         sg = torch::cat({sg, sg.narrow(0, 0, 1).expand({B - real})}, 0);
       }
+      {
+        auto f = fr.reshape({-1}).to(torch::kCPU).contiguous();
+        flat.insert(flat.end(), f.data_ptr<int64_t>(), f.data_ptr<int64_t>() + f.numel());
+      }
       if (rgb) {
         // Per slot, as skill_loss: its real windows' images augmented with its own draws.
         StepBatch st = frames.gather(fr.narrow(0, 0, real).reshape({-1}));
@@ -110,9 +114,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
         steps_parts.push_back(st);
         sub_parts.push_back(sb);
       } else {
-        auto f = fr.reshape({-1}).to(torch::kCPU).contiguous();
         auto g = sg.to(torch::kCPU).contiguous();
-        flat.insert(flat.end(), f.data_ptr<int64_t>(), f.data_ptr<int64_t>() + f.numel());
         sub.insert(sub.end(), g.data_ptr<int64_t>(), g.data_ptr<int64_t>() + g.numel());
       }
     }
@@ -134,16 +136,6 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
       };
       b.steps = cat(steps_parts);
       b.subgoals = cat(sub_parts);
-      std::vector<int64_t> af;
-      for (size_t i = 0; i < ids.size(); ++i) {
-        const SkillJob& u = *slots[static_cast<size_t>(first) + i]->job;
-        const auto& wf = train ? u.train_frames : u.val_frames;
-        auto fr = wf.index_select(0, id_tensor(ids[i]).to(wf.device())).to(torch::kCPU).contiguous();
-        af.insert(af.end(), fr.data_ptr<int64_t>(), fr.data_ptr<int64_t>() + fr.numel());
-        for (int64_t r = static_cast<int64_t>(ids[i].size()); r < B; ++r)
-          af.insert(af.end(), fr.data_ptr<int64_t>(), fr.data_ptr<int64_t>() + T);
-      }
-      flat = af;
     } else {
       auto idx = id_tensor(flat).to(frames.device);
       b.steps = frames.gather(idx);
@@ -159,10 +151,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
     // run_unit's validation: at most 4096 evenly spaced held-out windows, no augmentation.
     torch::NoGradGuard ng;
     const Slot& s = *slots[static_cast<size_t>(i)];
-    const int64_t nv = s.job->val_windows();
-    const int64_t step = std::max<int64_t>(1, nv / 4096);
-    std::vector<int64_t> ids;
-    for (int64_t k = 0; k < nv; k += step) ids.push_back(k);
+    const std::vector<int64_t> ids = validation_windows(s.job->val_windows());
     double sum = 0;
     int64_t count = 0;
     for (size_t a = 0; a < ids.size(); a += static_cast<size_t>(cfg.batch_size)) {

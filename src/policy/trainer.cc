@@ -287,6 +287,13 @@ double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs) {
   return lr_min + (lr_max - lr_min) * 0.5 * (1 + std::cos(M_PI * epoch / std::max(1, epochs)));
 }
 
+std::vector<int64_t> validation_windows(int64_t n_windows) {
+  const int64_t step = std::max<int64_t>(1, n_windows / 4096);
+  std::vector<int64_t> ids;
+  for (int64_t i = 0; i < n_windows; i += step) ids.push_back(i);
+  return ids;
+}
+
 UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::string& action) {
   const fs::path done = u.dir / "done.json", state = u.dir / "state.pt", model = u.dir / "model.pt";
   if (fs::exists(done) && fs::exists(model)) {
@@ -377,9 +384,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     module.eval();
     Rng rng(derive_seed(u.seed, "validation"));
     torch::manual_seed(derive_seed(u.seed, "torch/validation"));
-    const int64_t step = std::max<int64_t>(1, n_windows / 4096);
-    std::vector<int64_t> ids;
-    for (int64_t i = 0; i < n_windows; i += step) ids.push_back(i);
+    const std::vector<int64_t> ids = validation_windows(n_windows);
     double sum = 0;
     int64_t count = 0;
     for (size_t s = 0; s < ids.size(); s += static_cast<size_t>(cfg.batch_size)) {

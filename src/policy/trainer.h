@@ -96,6 +96,14 @@ UnitReport report_from_json(const config::Json& j);
 // A scalar tensor of a checkpoint archive.
 double read_scalar(torch::serialize::InputArchive& a, const char* key);
 
+// The validation windows a unit is scored on: at most 4096 evenly spaced of its n_windows.
+std::vector<int64_t> validation_windows(int64_t n_windows);
+
+class LanguageEmbedding;  // lotus/policy/language.h
+
+// The architecture of a network trained on `s` with `cfg` (language widths from `lang`, if any).
+NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbedding* lang);
+
 // Runs (or resumes) the unit; writes model.pt and done.json; returns the report.
 UnitReport run_unit(const TrainUnit& unit, const TrainConfig& cfg, const std::string& action);
 

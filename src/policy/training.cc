@@ -16,8 +16,6 @@ namespace lotus::policy {
 
 namespace fs = std::filesystem;
 
-namespace {
-
 NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbedding* lang) {
   NetSpec spec;
   spec.policy = cfg.policy;
@@ -34,6 +32,8 @@ NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbe
   }
   return spec;
 }
+
+namespace {
 
 void check_compatible(const NetSpec& prev, const DemoStore& s, const fs::path& where) {
   auto fail = [&](const std::string& what) {
