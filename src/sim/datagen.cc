@@ -33,7 +33,14 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }
 
 // Keys of lotus_meta that must match for an existing file to be reused.
-const char* const kReuseKeys[] = {"generator", "suite", "task", "image_size", "substeps", "expert_noise", "seed"};
+const char* const kReuseKeys[] = {"generator",    "suite",        "task", "image_size", "substeps",
+                                  "expert_noise", "expert_label", "seed"};
+
+// What a file written before a key existed meant by it.
+config::Json key_default(const std::string& key) {
+  if (key == "expert_label") return "executed";
+  return nullptr;
+}
 
 bool reusable(const config::Json& have, const config::Json& want, std::string* why) {
   if (!have.is_object()) {
@@ -41,8 +48,9 @@ bool reusable(const config::Json& have, const config::Json& want, std::string* w
     return false;
   }
   for (const char* k : kReuseKeys) {
-    if (!have.contains(k) || have[k] != want[k]) {
-      *why = std::string("its ") + k + " is " + (have.contains(k) ? have[k].dump() : "missing") + ", want " + want[k].dump();
+    const config::Json h = have.contains(k) ? have[k] : key_default(k);
+    if (h.is_null() || h != want[k]) {
+      *why = std::string("its ") + k + " is " + (h.is_null() ? "missing" : h.dump()) + ", want " + want[k].dump();
       return false;
     }
   }
@@ -152,7 +160,8 @@ TaskDatagenResult generate_one(const Task& task, const DatagenOptions& o, const 
     uint64_t s = derive_seed(o.seed, "datagen/" + task.suite + "/" + task.name + "/" + std::to_string(attempts));
     ++attempts;
     env.reset_sampled(s);
-    ExpertEpisode ep = run_expert(env, derive_seed(s, "expert"), cfg.expert_noise, env.horizon(), false);
+    ExpertEpisode ep = run_expert(env, derive_seed(s, "expert"), cfg.expert_noise, env.horizon(), false,
+                                  cfg.expert_label == "clean" ? ExpertLabel::clean : ExpertLabel::executed);
     if (!ep.success) continue;
     episodes.push_back(std::move(ep));
     ticker.tick();
@@ -245,6 +254,7 @@ config::Json datagen_meta(const Task& task, const DatagenOptions& o, const SimCo
           {"image_size", cfg.image_size},
           {"substeps", cfg.substeps},
           {"expert_noise", cfg.expert_noise},
+          {"expert_label", cfg.expert_label},
           {"seed", o.seed},
           {"joint_states", {"x", "y", "z", "yaw", "pitch", "roll"}},
           {"object_states", {{"objects", objects}, {"per_object", "pos(3) quat_wxyz(4)"}, {"fixture_joints", fixtures}}},

@@ -95,6 +95,7 @@ struct Expert::Impl {
   World& w;
   Rng rng;
   Style style;
+  Action clean{};  // the last action without its noise
   std::deque<Stage> stages;
   size_t next_subtask = 0;
   std::string subtask_label;
@@ -554,6 +555,7 @@ struct Expert::Impl {
   // ------------------------------------------------------------------ control
 
   // Action that moves the controller target toward (goal ee point, goal yaw).
+  // Also sets `clean`: the same action without the noise.
   Action track(const Vec3& goal_ee, double goal_yaw, double grip, double speed, bool noisy, double noise_factor = 1.0,
                double rotation_speed = 0) {
     Action a{};
@@ -571,13 +573,20 @@ struct Expert::Impl {
     double dist = std::sqrt((goal_ee[0] - e[0]) * (goal_ee[0] - e[0]) + (goal_ee[1] - e[1]) * (goal_ee[1] - e[1]) +
                             (goal_ee[2] - e[2]) * (goal_ee[2] - e[2]));
     double sigma = noisy ? style.noise * noise_factor * std::min(1.0, dist / 0.05) : 0.0;
-    for (int i = 0; i < 3; ++i) a[i] = err[i] * scale + (sigma > 0 ? rng.normal(0, sigma) : 0.0);
+    for (int i = 0; i < 3; ++i) {
+      clean[i] = err[i] * scale;
+      a[i] = clean[i] + (sigma > 0 ? rng.normal(0, sigma) : 0.0);
+    }
     Mat3 Rt = euler_zyx_to_mat(tr[0], tr[1], tr[2]);
     Vec3 w_err = mat_to_axis_angle(mat_mul(Rg, mat_transpose(Rt)));
     double rot_speed = rotation_speed > 0 ? rotation_speed : std::max(speed, 0.3);
     for (int i = 0; i < 3; ++i) a[3 + i] = std::max(-rot_speed, std::min(rot_speed, w_err[i] / kMaxRotation));
     a[6] = grip;
-    for (int i = 0; i < kActionDim; ++i) a[i] = std::max(-1.0, std::min(1.0, a[i]));
+    for (int i = 3; i < kActionDim; ++i) clean[i] = a[i];
+    for (int i = 0; i < kActionDim; ++i) {
+      a[i] = std::max(-1.0, std::min(1.0, a[i]));
+      clean[i] = std::max(-1.0, std::min(1.0, clean[i]));
+    }
     return a;
   }
 
@@ -624,6 +633,7 @@ struct Expert::Impl {
         bool noisy = s.type == Stage::Type::move;
         out->action = track(s.goal, s.yaw, s.grip, s.speed, noisy, s.noise, s.rot_speed);
       }
+      out->clean = clean;
       return true;
     }
     throw Error("expert: no progress in its plan for task " + env.task().name);
@@ -655,7 +665,8 @@ Expert::~Expert() = default;
 bool Expert::next(ExpertAction* out) { return impl_->next(out); }
 std::string Expert::describe() const { return impl_->describe(); }
 
-ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_steps, bool record_observations) {
+ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_steps, bool record_observations,
+                         ExpertLabel label) {
   ExpertEpisode ep;
   Expert expert(env, seed, noise_scale);
   Observation obs;
@@ -665,7 +676,7 @@ ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_st
     if (!expert.next(&a)) break;
     if (record_observations) ep.observations.push_back(obs);
     ep.states.push_back(env.state());
-    ep.actions.push_back(a.action);
+    ep.actions.push_back(label == ExpertLabel::clean ? a.clean : a.action);
     ep.primitives.push_back(static_cast<int32_t>(a.primitive));
     StepResult r = env.step(a.action, record_observations ? &obs : nullptr);
     if (r.success) {

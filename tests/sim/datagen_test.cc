@@ -118,6 +118,12 @@ TEST(Datagen, ReusesMatchingFilesAndRegeneratesOthers) {
   other.image_size = 48;  // other settings: regenerated
   o.demos = 2;
   EXPECT_FALSE(generate_datasets(o, other, 1)[0].reused);
+  SimConfig clean = other;
+  clean.expert_label = "clean";  // other labels: regenerated, and the file says which
+  auto relabelled = generate_datasets(o, clean, 1);
+  EXPECT_FALSE(relabelled[0].reused);
+  EXPECT_EQ(data::DatasetReader(relabelled[0].file).info().lotus_meta.at("expert_label"), "clean");
+  EXPECT_TRUE(generate_datasets(o, clean, 1)[0].reused);
   std::string table = datagen_table(more);
   EXPECT_NE(table.find("turn_on_the_stove"), std::string::npos);
   EXPECT_NE(table.find("generated"), std::string::npos);

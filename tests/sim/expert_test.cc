@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <set>
@@ -123,6 +124,45 @@ TEST(Expert, DemonstrationsVary) {
   ExpertEpisode a2 = run_expert(env, 1, 1.0, env.horizon(), false);
   EXPECT_EQ(a.actions, a2.actions);
   EXPECT_EQ(a.primitives, a2.primitives);
+}
+
+TEST(Expert, CleanLabelsRecordTheNoiseFreeActionOfTheSameEpisode) {
+  // ExpertLabel::clean executes the same noisy actions (the same states), records the action
+  // without its noise: translation differs where the style's noise is on, rotation and gripper never.
+  SimConfig c;
+  c.render = false;
+  Env env(get_suite("tabletop-goal").tasks[1], c);
+  env.reset(0);
+  ExpertEpisode noisy = run_expert(env, 7, 1.0, env.horizon(), false, ExpertLabel::executed);
+  env.reset(0);
+  ExpertEpisode clean = run_expert(env, 7, 1.0, env.horizon(), false, ExpertLabel::clean);
+  ASSERT_TRUE(noisy.success);
+  ASSERT_EQ(noisy.length(), clean.length());
+  EXPECT_EQ(noisy.states, clean.states);
+  EXPECT_EQ(noisy.primitives, clean.primitives);
+  int differ = 0;
+  double noise2 = 0, action2 = 0;
+  for (int t = 0; t < noisy.length(); ++t) {
+    const Action &a = noisy.actions[static_cast<size_t>(t)], &b = clean.actions[static_cast<size_t>(t)];
+    for (int i = 3; i < kActionDim; ++i) EXPECT_EQ(a[i], b[i]) << "step " << t << " dim " << i;
+    bool d = false;
+    for (int i = 0; i < 3; ++i) {
+      d = d || a[i] != b[i];
+      noise2 += (a[i] - b[i]) * (a[i] - b[i]);
+      action2 += b[i] * b[i];
+      EXPECT_LE(std::abs(b[i]), 1.0);
+    }
+    differ += d;
+  }
+  EXPECT_GT(differ, noisy.length() / 3);
+  std::cout << "[ measured ] " << differ << " of " << noisy.length() << " steps noisy; noise rms / clean rms "
+            << std::sqrt(noise2 / std::max(action2, 1e-12)) << "\n";
+  // Without noise the two labels are the same actions.
+  env.reset(0);
+  ExpertEpisode quiet = run_expert(env, 7, 0.0, env.horizon(), false, ExpertLabel::clean);
+  env.reset(0);
+  ExpertEpisode quiet_exec = run_expert(env, 7, 0.0, env.horizon(), false, ExpertLabel::executed);
+  EXPECT_EQ(quiet.actions, quiet_exec.actions);
 }
 
 }  // namespace

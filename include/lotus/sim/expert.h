@@ -34,7 +34,8 @@ const std::vector<std::string>& primitive_names();
 
 // One expert action and its primitive.
 struct ExpertAction {
-  Action action{};
+  Action action{};  // what the expert executes (with its style's noise)
+  Action clean{};   // the same action without the noise (what the expert means)
   Primitive primitive = Primitive::reach;
 };
 
@@ -57,9 +58,15 @@ class Expert {
   std::unique_ptr<Impl> impl_;
 };
 
+// Which action an episode records: the executed one (noise included, as a teleoperator's recorded
+// commands), or the expert's noise-free action while the noisy one is executed (DART-style labels:
+// the noise widens the states the demos visit, every label is the expert's correction from there).
+enum class ExpertLabel { executed, clean };
+
 // Runs one episode of the expert from the env's current state until success, the plan's end or
-// max_steps. Per step it records the pre-step observation (when `observations` is given), the
-// pre-step full state, the action and the primitive. Returns true on success.
+// max_steps. Per step it records the pre-step observation (when `record_observations`), the
+// pre-step full state, the action (`label`) and the primitive. The executed actions are the same
+// for either label.
 struct ExpertEpisode {
   std::vector<Observation> observations;
   std::vector<std::vector<double>> states;
@@ -68,6 +75,7 @@ struct ExpertEpisode {
   bool success = false;
   int length() const { return static_cast<int>(actions.size()); }
 };
-ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_steps, bool record_observations);
+ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_steps, bool record_observations,
+                         ExpertLabel label = ExpertLabel::executed);
 
 }  // namespace lotus::sim

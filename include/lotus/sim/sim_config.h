@@ -27,6 +27,7 @@ struct SimConfig : config::Section {
 
   // Scripted experts and dataset generation.
   double expert_noise = 1.0;         // scale of the experts' action noise (0 = noiseless)
+  std::string expert_label = "executed";  // actions datasets record: executed (noisy) or clean (DART-style)
   int demos = 50;                    // successful demonstrations per task
   double max_attempts = 3.0;         // give up on a task after max_attempts * demos episodes
   int threads = 0;                   // worker threads of datagen and vector envs; 0 = hardware threads
@@ -47,6 +48,10 @@ struct SimConfig : config::Section {
     v("init_seed", init_seed, "seed of the fixed initial states of every task (the benchmark's init files)");
     v("num_init_states", num_init_states, "fixed initial states per task", 1, 1000);
     v("expert_noise", expert_noise, "scale of the scripted experts' action noise (0 = none)", 0.0, 5.0);
+    v("expert_label", expert_label,
+      "actions datasets record: executed (the noisy actions the expert ran) or clean (the expert's noise-free "
+      "action at every state its noisy actions reached, DART-style)",
+      config::Choices{"executed", "clean"});
     v("demos", demos, "successful demonstrations per task written by datagen", 1, 10000);
     v("max_attempts", max_attempts, "datagen gives up on a task after max_attempts * demos episodes", 1.0, 100.0);
     v("threads", threads, "worker threads of datagen and vector envs; 0 = hardware threads", 0, 256);
