@@ -8,6 +8,7 @@
 #include "lotus/core/strings.h"
 #include "lotus/policy/language.h"
 #include "lotus/policy/training.h"
+#include "skill_stack.h"
 #include "trainer.h"
 #if LOTUS_HAVE_FEATURES
 #include "lotus/features/feature_extractor.h"
@@ -155,6 +156,7 @@ class HierarchicalRollout : public RolloutBase {
       s->eval();
       skills_nets_.push_back(s);
     }
+    if (cfg.eval.batch_skills && same_architecture(skills_nets_)) stack_ = std::make_unique<SkillStack>(skills_nets_, device_);
     meta_ = MetaController(read_net_json(dir / "meta"), num_skills);
     meta_->to(device_);
     load_weights(*meta_, dir / "meta" / "model.pt", device_);
@@ -216,6 +218,11 @@ class HierarchicalRollout : public RolloutBase {
     }
     std::map<int, std::vector<int>> groups;
     for (int e = 0; e < envs_; ++e) groups[skills_[size_t(e)]].push_back(e);
+    if (stack_) {
+      act_batched(all, groups, out);
+      for (auto& s : steps_) ++s;
+      return out;
+    }
     for (const auto& [k, envs] : groups) {
       auto& net = skills_nets_[size_t(k)];
       const auto idx = torch::tensor(std::vector<int64_t>(envs.begin(), envs.end()), torch::kLong).to(device_);
@@ -229,7 +236,55 @@ class HierarchicalRollout : public RolloutBase {
   }
 
  private:
+  static bool same_architecture(const std::vector<SkillPolicy>& nets) {
+    auto shapes = [](const SkillPolicy& n) {
+      std::vector<std::pair<std::string, std::vector<int64_t>>> v;
+      for (const auto& p : n->named_parameters()) v.emplace_back(p.key(), p.value().sizes().vec());
+      for (const auto& b : n->named_buffers()) v.emplace_back(b.key(), b.value().sizes().vec());
+      return v;
+    };
+    const auto first = shapes(nets.front());
+    for (const auto& n : nets)
+      if (shapes(n) != first || n->spec.policy.modality != nets.front()->spec.policy.modality) return false;
+    return true;
+  }
+
+  // Every active skill in one batched call (eval.batch_skills): the envs of skill j are slot j's
+  // rows, padded to the largest group with repeats of the group's first env (computed, not used).
+  void act_batched(const StepBatch& all, const std::map<int, std::vector<int>>& groups, std::vector<Action>& out) {
+    std::vector<int64_t> skills;
+    size_t r = 0;
+    for (const auto& [k, envs] : groups) {
+      skills.push_back(k);
+      r = std::max(r, envs.size());
+    }
+    std::vector<int> padded, real;  // env of every row, slot-major; real envs in the same order
+    std::vector<int64_t> real_rows;  // rows of the real envs
+    for (const auto& [k, envs] : groups) {
+      for (size_t i = 0; i < r; ++i) {
+        if (i < envs.size()) {
+          real_rows.push_back(static_cast<int64_t>(padded.size()));
+          real.push_back(envs[i]);
+        }
+        padded.push_back(envs[std::min(i, envs.size() - 1)]);
+      }
+    }
+    stack_->select(skills);
+    const auto pidx = torch::tensor(std::vector<int64_t>(padded.begin(), padded.end()), torch::kLong).to(device_);
+    const auto ridx = torch::tensor(real_rows, torch::kLong).to(device_);
+    auto tokens = stack_->encode(all.index(pidx), static_cast<int64_t>(r));
+    skill_hist_.push(real, tokens.index_select(0, ridx));
+    torch::Tensor last;
+    auto hist = skill_hist_.gather(padded, &last);
+    auto p = stack_->decode_at(hist, omega_.index_select(0, pidx), last);
+    p.means = p.means.index_select(0, ridx);
+    p.stds = p.stds.index_select(0, ridx);
+    p.logits = p.logits.index_select(0, ridx);
+    emit(p, real, out);
+  }
+
   std::vector<SkillPolicy> skills_nets_;
+  std::unique_ptr<SkillStack> stack_;  // the skills as one batched network (eval.batch_skills)
   MetaController meta_{nullptr};
   TokenHistory meta_hist_, skill_hist_;
   torch::Tensor omega_;

@@ -260,7 +260,7 @@ torch::Tensor SkillStack::dropout(const torch::Tensor& x, const std::vector<int6
 }
 
 torch::Tensor SkillStack::transformer(torch::Tensor tokens, const std::vector<int64_t>& real, bool train,
-                                      std::vector<at::Generator>* gens) const {
+                                      std::vector<at::Generator>* gens, const torch::Tensor& at) const {
   // tokens (n, B, L, m, E): nn::TemporalTransformer::forward_token(., 0) with the skills folded
   // into the batch; out (n, B, L, E), the subgoal token of every step. As there, the last block
   // computes queries, attention output and MLP for those L rows only.
@@ -269,7 +269,14 @@ torch::Tensor SkillStack::transformer(torch::Tensor tokens, const std::vector<in
   const int64_t heads = t.heads, hd = t.head_dim, inner = heads * hd, s = l * m;
   auto pe = nn::sinusoidal_time_encoding(l, e, nn::TransformerOptions(e).time_base(), tokens.options());
   auto x = (tokens + pe.view({1, 1, l, 1, e})).reshape({n, b, s, e});
-  if (t.layers == 0) return layer_norm(x.view({n, b, l, m, e}).select(3, 0), "transformer.final_ln");
+  if (t.layers == 0) {
+    auto first = x.view({n, b, l, m, e}).select(3, 0);  // (n, b, l, e)
+    if (at.defined())
+      first = first.reshape({n * b, l, e})
+                  .index({torch::arange(n * b, at.options().dtype(torch::kLong)), at.to(torch::kLong)})
+                  .view({n, b, 1, e});
+    return layer_norm(first, "transformer.final_ln");
+  }
   auto mask = nn::block_causal_mask(l, m, tokens.options());
   const auto rows = torch::arange(l, tokens.options().dtype(torch::kLong)) * m;
   const double scale = 1.0 / std::sqrt(double(hd));
@@ -289,12 +296,24 @@ torch::Tensor SkillStack::transformer(torch::Tensor tokens, const std::vector<in
                     .reshape({n * b, s, 2, heads, hd})
                     .permute({2, 0, 3, 1, 4});
       k = kv[0], v = kv[1];
-      r = l;
-      q = torch::bmm(y.index_select(2, rows).reshape({n, b * r, e}), wqkv.narrow(1, 0, inner).transpose(1, 2))
+      torch::Tensor yq;
+      if (at.defined()) {
+        // one row per (slot, batch row): its step's subgoal token, as TransformerBlock::forward_rows
+        r = 1;
+        const auto own = at.to(torch::kLong) * m;  // (n * b)
+        const auto batch = torch::arange(n * b, own.options());
+        yq = y.view({n * b, s, e}).index({batch, own});
+        skip = x.view({n * b, s, e}).index({batch, own}).view({n, b, 1, e});
+        mask = mask.index_select(0, own).view({n * b, 1, 1, s});
+      } else {
+        r = l;
+        yq = y.index_select(2, rows);
+        skip = x.index_select(2, rows);
+        mask = mask.index_select(0, rows);
+      }
+      q = torch::bmm(yq.reshape({n, b * r, e}), wqkv.narrow(1, 0, inner).transpose(1, 2))
               .view({n * b, r, heads, hd})
               .permute({0, 2, 1, 3});
-      skip = x.index_select(2, rows);
-      mask = mask.index_select(0, rows);
     }
     auto scores = torch::matmul(q, k.transpose(-2, -1)) * scale + mask;
     auto attn = torch::matmul(torch::softmax(scores, -1), v).permute({0, 2, 1, 3}).reshape({n, b * r, inner});
@@ -332,19 +351,9 @@ torch::Tensor SkillStack::loss(const Batch& batch, int64_t first, int64_t count,
 
   // ObservationEncoder: [agentview, eye_in_hand, lowdim, proprio] tokens of the window steps.
   const Lowdim x = normalize(batch.steps, B * T, real_frames, train, gens);
-  std::vector<torch::Tensor> tokens;
-  if (pol.modality == "rgb") {
-    tokens.push_back(image_encoder(batch.steps.agentview, "obs.agentview.", real, T, B * T, train));
-    if (has_w("obs.eye_in_hand.proj.weight"))
-      tokens.push_back(image_encoder(batch.steps.eye_in_hand, "obs.eye_in_hand.", real, T, B * T, train));
-  } else {
-    auto in = x.objects.defined() ? x.objects : x.features;
-    if (pol.lowdim_proprio) in = torch::cat({in, x.proprio}, -1);
-    tokens.push_back(linear(torch::relu(linear(in, "obs.lowdim_in")), "obs.lowdim_out"));
-  }
-  tokens.push_back(linear(x.proprio, "obs.proprio"));
-  const int64_t e = pol.embed_dim, m = static_cast<int64_t>(tokens.size());
-  auto obs = torch::stack(tokens, 2).view({n, B, T, m, e});
+  auto obs_tokens = observation_tokens(batch.steps, x, real, T, B * T, train);  // (n, B * T, m, E)
+  const int64_t e = pol.embed_dim, m = obs_tokens.size(2);
+  auto obs = obs_tokens.view({n, B, T, m, e});
 
   // SubgoalEncoder on the normalised subgoal frames, then the subgoal token first at every step.
   const Lowdim g = normalize(batch.subgoals, B, real, train, gens);
@@ -358,13 +367,11 @@ torch::Tensor SkillStack::loss(const Batch& batch, int64_t first, int64_t count,
   auto goal = linear(omega, "subgoal_token").view({n, B, 1, 1, e}).expand({n, B, T, 1, e});
   auto out = transformer(torch::cat({goal, obs}, 3), real, train, gens);  // (n, B, T, E)
 
-  // GmmHead.
   const auto& gm = pol.gmm;
-  auto h = mlp(out.reshape({n, B * T, e}), "head.trunk.", gm.layers + 1, nn::Activation::relu);
-  nn::GmmParams params;
-  params.means = torch::tanh(linear(h, "head.mean")).view({n, B, T, gm.modes, 7});
-  params.stds = (torch::softplus(linear(h, "head.scale")) + gm.min_std).view({n, B, T, gm.modes, 7});
-  params.logits = linear(h, "head.logits").view({n, B, T, gm.modes});
+  nn::GmmParams params = head(out.reshape({n, B * T, e}));
+  params.means = params.means.view({n, B, T, gm.modes, 7});
+  params.stds = params.stds.view({n, B, T, gm.modes, 7});
+  params.logits = params.logits.view({n, B, T, gm.modes});
   auto lp = params.log_prob(batch.actions);  // (n, B, T)
   std::vector<float> valid(static_cast<size_t>(n * B), 0.f), inv(static_cast<size_t>(n));
   for (int64_t s = 0; s < n; ++s) {
@@ -378,6 +385,94 @@ torch::Tensor SkillStack::loss(const Batch& batch, int64_t first, int64_t count,
   cur_b_ = nullptr;
   unbound_.clear();
   return -(lp * vt).sum({1, 2}) * it;
+}
+
+torch::Tensor SkillStack::observation_tokens(const StepBatch& frames, const Lowdim& x, const std::vector<int64_t>& real,
+                                            int64_t per_row, int64_t rows_per_slot, bool train) {
+  const auto& pol = spec_.policy;
+  std::vector<torch::Tensor> tokens;
+  if (pol.modality == "rgb") {
+    tokens.push_back(image_encoder(frames.agentview, "obs.agentview.", real, per_row, rows_per_slot, train));
+    if (has_w("obs.eye_in_hand.proj.weight"))
+      tokens.push_back(image_encoder(frames.eye_in_hand, "obs.eye_in_hand.", real, per_row, rows_per_slot, train));
+  } else {
+    auto in = x.objects.defined() ? x.objects : x.features;
+    if (pol.lowdim_proprio) in = torch::cat({in, x.proprio}, -1);
+    tokens.push_back(linear(torch::relu(linear(in, "obs.lowdim_in")), "obs.lowdim_out"));
+  }
+  tokens.push_back(linear(x.proprio, "obs.proprio"));
+  return torch::stack(tokens, 2);
+}
+
+nn::GmmParams SkillStack::head(const torch::Tensor& out) const {
+  const auto& gm = spec_.policy.gmm;
+  auto h = mlp(out, "head.trunk.", gm.layers + 1, nn::Activation::relu);
+  nn::GmmParams params;
+  params.means = torch::tanh(linear(h, "head.mean")).view({out.size(0), out.size(1), gm.modes, 7});
+  params.stds = (torch::softplus(linear(h, "head.scale")) + gm.min_std).view({out.size(0), out.size(1), gm.modes, 7});
+  params.logits = linear(h, "head.logits").view({out.size(0), out.size(1), gm.modes});
+  return params;
+}
+
+void SkillStack::select(const std::vector<int64_t>& skills) {
+  if (skills.empty()) throw Error("SkillStack::select: no skills");
+  for (auto k : skills)
+    if (k < 0 || k >= slots_) throw Error("SkillStack::select: skill " + std::to_string(k) + " of " + std::to_string(slots_));
+  if (skills == selected_) return;
+  torch::NoGradGuard ng;
+  selected_ = skills;
+  const auto j = static_cast<int64_t>(skills.size());
+  bool all = j == slots_;
+  for (int64_t i = 0; all && i < j; ++i) all = skills[static_cast<size_t>(i)] == i;
+  const auto ids = torch::tensor(skills, torch::kLong).to(device_);
+  // One gather of the chosen rows (or none when every skill is chosen in order), then views.
+  const auto rows = all ? flat_ : flat_.index_select(0, ids);
+  sel_w_.clear();
+  for (const auto& e : params_) sel_w_[e.name] = rows.narrow(1, e.offset, e.numel).view(with_slots(j, e.shape));
+  sel_b_.clear();
+  for (const auto& [name, b] : buffers_) sel_b_[name] = all ? b : b.index_select(0, ids);
+}
+
+torch::Tensor SkillStack::encode(const StepBatch& frames, int64_t rows_per_slot) {
+  if (selected_.empty()) throw Error("SkillStack::encode: select() the skills first");
+  torch::NoGradGuard ng;
+  const auto j = static_cast<int64_t>(selected_.size());
+  if (frames.size() != j * rows_per_slot)
+    throw Error(strings::format("SkillStack::encode: %lld frames for %lld skills x %lld rows", (long long)frames.size(),
+                                (long long)j, (long long)rows_per_slot));
+  cur_w_ = &sel_w_;
+  cur_b_ = &sel_b_;
+  unbound_.clear();
+  const std::vector<int64_t> real(static_cast<size_t>(j), rows_per_slot);
+  const Lowdim x = normalize(frames, rows_per_slot, real, false, nullptr);
+  auto tokens = observation_tokens(frames, x, real, 1, rows_per_slot, false);  // (J, R, m, E)
+  cur_w_ = nullptr;
+  cur_b_ = nullptr;
+  unbound_.clear();
+  return tokens.reshape({j * rows_per_slot, tokens.size(2), tokens.size(3)});
+}
+
+nn::GmmParams SkillStack::decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at) {
+  if (selected_.empty()) throw Error("SkillStack::decode_at: select() the skills first");
+  torch::NoGradGuard ng;
+  const auto j = static_cast<int64_t>(selected_.size());
+  if (tokens.dim() != 4 || tokens.size(0) % j != 0 || omega.size(0) != tokens.size(0) || at.numel() != tokens.size(0))
+    throw Error("SkillStack::decode_at: expected (J * R, L, m, E) tokens, (J * R, subgoal) embeddings and J * R steps");
+  const int64_t r = tokens.size(0) / j, l = tokens.size(1), m = tokens.size(2), e = tokens.size(3);
+  cur_w_ = &sel_w_;
+  cur_b_ = &sel_b_;
+  unbound_.clear();
+  auto goal = linear(omega.view({j, r, omega.size(1)}), "subgoal_token").view({j, r, 1, 1, e}).expand({j, r, l, 1, e});
+  auto out = transformer(torch::cat({goal, tokens.view({j, r, l, m, e})}, 3), {}, false, nullptr, at.reshape({-1}));
+  auto params = head(out.view({j, r, e}));
+  cur_w_ = nullptr;
+  cur_b_ = nullptr;
+  unbound_.clear();
+  const auto& gm = spec_.policy.gmm;
+  params.means = params.means.reshape({j * r, gm.modes, 7});
+  params.stds = params.stds.reshape({j * r, gm.modes, 7});
+  params.logits = params.logits.reshape({j * r, gm.modes});
+  return params;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -62,6 +62,16 @@ class SkillStack {
   // The gradients of `loss` (a function of the active slots' parameters) into flat_gradients().
   void backward(const torch::Tensor& loss);
 
+  // Inference over chosen skills (rollouts; no gradients, eval-mode layers). select() makes slot j
+  // of the next encode/decode_at calls compute skill skills[j] (any order, each at most once); the
+  // same list again costs nothing. Frames are slot-major, R rows per slot.
+  void select(const std::vector<int64_t>& skills);
+  // SkillPolicy::encode_steps of J * R frames: (J * R, num tokens, E).
+  torch::Tensor encode(const StepBatch& frames, int64_t rows_per_slot);
+  // SkillPolicy::decode_at for J * R token histories (J * R, L, num tokens, E), subgoal embeddings
+  // (J * R, subgoal_dim) and the step read per row (J * R): one mixture per row.
+  nn::GmmParams decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at);
+
   // Flat storage of the active slots: (n, P) parameters, gradients.
   torch::Tensor flat_parameters() const { return flat_.narrow(0, 0, active_); }
   torch::Tensor flat_gradients() const { return grad_.narrow(0, 0, active_); }
@@ -97,8 +107,15 @@ class SkillStack {
                    std::vector<at::Generator>* gens) const;
   torch::Tensor dropout(const torch::Tensor& x, const std::vector<int64_t>& real, bool train,
                         std::vector<at::Generator>* gens) const;
+  // The subgoal token's output at every step (n, B, L, E), or with `at` (n * B step indices) at
+  // one step per row (n, B, 1, E).
   torch::Tensor transformer(torch::Tensor x, const std::vector<int64_t>& real, bool train,
-                            std::vector<at::Generator>* gens) const;
+                            std::vector<at::Generator>* gens, const torch::Tensor& at = {}) const;
+  // ObservationEncoder's tokens of n * R frames (R per slot, `real[s]` of them real; images encoded
+  // per slot, in groups of per_row frames per real row): (n, R, m, E).
+  torch::Tensor observation_tokens(const StepBatch& frames, const Lowdim& x, const std::vector<int64_t>& real,
+                                   int64_t per_row, int64_t rows_per_slot, bool train);
+  nn::GmmParams head(const torch::Tensor& out) const;  // out (n, N, E) -> mixtures (n, N, ...)
 
   NetSpec spec_;
   torch::Device device_;
@@ -115,6 +132,9 @@ class SkillStack {
   const std::map<std::string, torch::Tensor>* cur_b_ = nullptr;
   std::map<std::string, std::vector<torch::Tensor>> unbound_;
   double input_noise_ = 0;
+  // select(): the chosen skills' parameters and buffers (copies, or views of all slots in order).
+  std::vector<int64_t> selected_;
+  std::map<std::string, torch::Tensor> sel_w_, sel_b_;
 };
 
 // AdamW over a SkillStack's flat storage, element-wise the same update as torch::optim::AdamW on

@@ -95,6 +95,85 @@ void expect_same_training(const DemoStore& store, const std::vector<skills::Segm
   EXPECT_NE(*std::min_element(windows.begin(), windows.end()), *std::max_element(windows.begin(), windows.end()));
 }
 
+// Rollout inference (eval.batch_skills): SkillStack::select/encode/decode_at for any choice of
+// skills gives SkillPolicy::encode_steps/decode_at of each chosen skill (random weights and
+// statistics, eval mode), with the skills in any order and rows reading different history steps.
+void expect_inference_matches(const DemoStore& store, LotusConfig cfg) {
+  torch::manual_seed(5);
+  const NetSpec spec = make_spec(cfg, store, nullptr);
+  std::vector<SkillPolicy> nets;
+  for (int k = 0; k < 4; ++k) {
+    SkillPolicy net(spec);
+    torch::NoGradGuard ng;
+    for (auto& p : net->parameters()) p.copy_(torch::randn_like(p) * 0.3);
+    for (auto& b : net->named_buffers()) {
+      if (b.key().find("num_batches") != std::string::npos) continue;
+      const bool positive = b.key().find("_var") != std::string::npos || b.key().find("_std") != std::string::npos;
+      b.value().copy_(positive ? torch::rand_like(b.value()) + 0.5 : torch::randn_like(b.value()));
+    }
+    net->eval();
+    nets.push_back(net);
+  }
+  SkillStack stack(nets, torch::kCPU);
+  const int64_t rows = 3, hist = spec.policy.history;
+  for (const std::vector<int64_t>& skills : {std::vector<int64_t>{2, 0}, std::vector<int64_t>{0, 1, 2, 3},
+                                             std::vector<int64_t>{3}}) {
+    SCOPED_TRACE(::testing::PrintToString(skills));
+    const auto j = static_cast<int64_t>(skills.size());
+    stack.select(skills);
+    // frame i of slot s: store frame 7 * (s * rows + i) + step
+    std::vector<int64_t> frames;
+    for (int64_t t = 0; t < hist; ++t)
+      for (int64_t i = 0; i < j * rows; ++i) frames.push_back((7 * i + t) % store.frames);
+    const StepBatch all = FrameTensors(store, torch::kCPU).gather(torch::tensor(frames, torch::kLong));
+    // tokens of every step, (hist, J * R, m, E) -> (J * R, hist, m, E)
+    std::vector<torch::Tensor> per_step;
+    for (int64_t t = 0; t < hist; ++t)
+      per_step.push_back(stack.encode(all.index(torch::arange(t * j * rows, (t + 1) * j * rows)), rows));
+    auto tokens = torch::stack(per_step, 1);
+    auto omega = torch::randn({j * rows, spec.skill.subgoal_dim});
+    std::vector<int64_t> at_v;
+    for (int64_t i = 0; i < j * rows; ++i) at_v.push_back(i % hist);
+    auto at = torch::tensor(at_v, torch::kLong);
+    auto p = stack.decode_at(tokens, omega, at);
+    ASSERT_EQ(p.means.size(0), j * rows);
+    for (int64_t s = 0; s < j; ++s) {
+      auto& net = nets[static_cast<size_t>(skills[static_cast<size_t>(s)])];
+      torch::NoGradGuard ng;
+      const auto r = torch::arange(s * rows, (s + 1) * rows);
+      std::vector<torch::Tensor> own;
+      for (int64_t t = 0; t < hist; ++t) own.push_back(net->encode_steps(all.index(r + t * j * rows)));
+      auto own_tokens = torch::stack(own, 1);
+      EXPECT_LE((own_tokens - tokens.index_select(0, r)).abs().max().item<double>(), 1e-5);
+      auto q = net->decode_at(own_tokens, omega.index_select(0, r), at.index_select(0, r));
+      EXPECT_LE((q.means - p.means.index_select(0, r)).abs().max().item<double>(), 1e-5);
+      EXPECT_LE((q.stds - p.stds.index_select(0, r)).abs().max().item<double>(), 1e-5);
+      EXPECT_LE((q.logits - p.logits.index_select(0, r)).abs().max().item<double>(), 1e-5);
+    }
+  }
+  EXPECT_THROW(stack.select({4}), Error);
+  EXPECT_THROW(stack.encode(FrameTensors(store, torch::kCPU).gather(torch::arange(5)), 3), Error);
+}
+
+TEST(SkillStack, RolloutInferenceOfChosenSkillsEqualsEachSkillsOwn) {
+  std::vector<skills::Segment> segments;
+  const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);
+  auto cfg = test::tiny_config();
+  cfg.policy.history = 4;
+  expect_inference_matches(store, cfg);
+  cfg.policy.transformer.layers = 0;
+  expect_inference_matches(store, cfg);
+}
+
+TEST(SkillStack, RolloutInferenceOfChosenSkillsEqualsEachSkillsOwnRgb) {
+  std::vector<skills::Segment> segments;
+  const DemoStore store = rgb_store(&segments);
+  auto cfg = test::tiny_config();
+  cfg.policy.modality = "rgb";
+  cfg.policy.history = 3;
+  expect_inference_matches(store, cfg);
+}
+
 TEST(SkillStack, BatchedTrainingGivesTheWeightsOfOneSkillAfterAnother) {
   std::vector<skills::Segment> segments;
   const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);

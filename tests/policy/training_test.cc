@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -305,6 +306,44 @@ TEST(Rollout, HierarchicalPolicyActsPerEnvironment) {
   }
   std::vector<sim::Observation> wrong(envs + 1, obs[0]);
   EXPECT_THROW(pi->act(wrong, "open the drawer"), Error);
+}
+
+// eval.batch_skills: the batched rollout (every active skill in one call) gives the actions and
+// skill choices of one call per skill, step by step on the same observations.
+TEST(Rollout, BatchedSkillsActAsOneCallPerSkill) {
+  auto& t = trained();
+  auto cfg = test::tiny_config();
+  cfg.eval.batch_skills = true;
+  auto batched = load_hierarchical_policy(t.dir.path(), cfg, 3, 1);
+  cfg.eval.batch_skills = false;
+  auto single = load_hierarchical_policy(t.dir.path(), cfg, 3, 1);
+  const int envs = 8;
+  batched->reset(envs);
+  single->reset(envs);
+  std::vector<sim::Observation> obs(envs);
+  int mixed_steps = 0;
+  for (int step = 0; step < 30; ++step) {
+    for (int e = 0; e < envs; ++e) {
+      const auto& d = t.store.demos[size_t(e) % t.store.demos.size()];
+      const int64_t f = d.offset + std::min<int64_t>((step * (e + 1)) % (d.length + 5), d.length - 1);
+      auto& o = obs[size_t(e)];
+      o.joint_states.assign(t.store.proprio.begin() + f * 3, t.store.proprio.begin() + f * 3 + 1);
+      o.gripper_states = {t.store.proprio[size_t(f * 3 + 1)], t.store.proprio[size_t(f * 3 + 2)]};
+      o.object_states.assign(t.store.objects.begin() + f * 4, t.store.objects.begin() + f * 4 + 4);
+    }
+    if (step == 17) {
+      batched->reset_env(3);
+      single->reset_env(3);
+    }
+    auto a = batched->act(obs, "open the drawer"), b = single->act(obs, "open the drawer");
+    ASSERT_EQ(batched->current_skills(), single->current_skills()) << "step " << step;
+    auto k = batched->current_skills();
+    mixed_steps += std::set<int>(k.begin(), k.end()).size() > 1;
+    for (int e = 0; e < envs; ++e)
+      for (int i = 0; i < 7; ++i) EXPECT_NEAR(a[size_t(e)][size_t(i)], b[size_t(e)][size_t(i)], 1e-5) << "step " << step;
+  }
+  // the batched call had several skills at once on some steps
+  EXPECT_GT(mixed_steps, 0);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ struct EvalConfig : config::Section {
   int record = 2;               // episodes per task recorded as GIFs for the report
   bool record_all_stages = false;  // record after every stage (default: after the last stage only)
   std::string metric = "paper"; // FWT/NBT/AUC formulas
+  bool batch_skills = true;     // hierarchical rollouts: every active skill in one batched call
 
   template <class V>
   void visit(V& v) {
@@ -26,6 +27,9 @@ struct EvalConfig : config::Section {
       "FWT/NBT/AUC formulas: paper (the success matrix) or libero (needs per-epoch success curves, which "
       "lotus run does not record; eval::compute_metrics accepts them)",
       config::Choices{"paper", "libero"});
+    v("batch_skills", batch_skills,
+      "hierarchical rollouts compute the skills the environments are executing as one batched network per "
+      "step (false: one call per skill; the same actions to float rounding)");
   }
 };
 
