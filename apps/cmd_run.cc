@@ -3,7 +3,9 @@
 
 #include "command.h"
 #include "lotus/core/error.h"
+#include "lotus/core/strings.h"
 #include "lotus/eval/metrics.h"
+#include "lotus/lifelong/algorithm_info.h"
 #include "lotus/lifelong/driver.h"
 
 namespace lotus::app {
@@ -16,7 +18,7 @@ void setup(CLI::App& sub) {
   auto resume = std::make_shared<bool>(false);
   auto no_report = std::make_shared<bool>(false);
   sub.add_option("--suite", *suite, "task suite (tabletop-goal, tabletop-object); sets lifelong.suite")->check(non_empty());
-  sub.add_option("--algo", *algo, "sequential, er, buds, lotus-ft, lotus, lotus-no-new-skills; sets lifelong.algo")
+  sub.add_option("--algo", *algo, strings::join(lifelong::algorithm_names(), ", ") + "; sets lifelong.algo")
       ->check(non_empty());
   sub.add_flag("--resume", *resume, "continue the run already in --out (finished units are kept)");
   sub.add_flag("--no-report", *no_report, "do not write report.html at the end");

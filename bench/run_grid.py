@@ -17,7 +17,15 @@ import sys
 
 import lotus_runs
 
-ALGOS = ["sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"]
+
+
+def algorithm_names(lotus):
+    """The algorithms `lotus` accepts, in the paper's order (lifelong.algo's choices in `lotus config --doc`)."""
+    out = subprocess.run([lotus, "config", "--doc"], check=True, capture_output=True, text=True).stdout
+    for line in out.splitlines():
+        if line.startswith("lifelong.algo "):
+            return [w for w in line.split() if "|" in w][0].split("|")
+    sys.exit(f"run_grid: {lotus} config --doc lists no lifelong.algo")
 
 
 def main():
@@ -26,7 +34,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--preset", default="cpu")
     p.add_argument("--suites", default="tabletop-goal,tabletop-object")
-    p.add_argument("--algos", default=",".join(ALGOS))
+    p.add_argument("--algos", default="", help="comma-separated (default: every algorithm lotus has)")
     p.add_argument("--seeds", default="1,2,3")
     p.add_argument("--parallel", type=int, default=2)
     p.add_argument("--threads", type=int, default=0, help="LibTorch threads per run (default: cores / parallel)")
@@ -36,6 +44,8 @@ def main():
     a = p.parse_args()
     if not os.access(a.lotus, os.X_OK):
         sys.exit(f"run_grid: {a.lotus} is not an executable; build first (make build)")
+    if not a.algos:
+        a.algos = ",".join(algorithm_names(a.lotus))
     threads = a.threads if a.threads > 0 else max(1, (os.cpu_count() or 2) // a.parallel)
     data_dir = os.path.join(a.out, "datasets")
     jobs = [(s, al, int(seed)) for s in a.suites.split(",") for al in a.algos.split(",") for seed in a.seeds.split(",")]

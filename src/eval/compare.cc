@@ -8,11 +8,11 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
+#include "lotus/lifelong/algorithm_info.h"
 
 namespace lotus::eval {
 
 namespace {
-const std::vector<std::string> kPaperOrder = {"sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"};
 
 void mean_se(const std::vector<double>& v, double& mean, double& se) {
   double s = 0;
@@ -27,9 +27,12 @@ void mean_se(const std::vector<double>& v, double& mean, double& se) {
   se = std::sqrt(ss / static_cast<double>(v.size() - 1)) / std::sqrt(static_cast<double>(v.size()));
 }
 
+// The paper's order; unknown names after all known ones.
 int algo_rank(const std::string& a) {
-  auto it = std::find(kPaperOrder.begin(), kPaperOrder.end(), a);
-  return it == kPaperOrder.end() ? static_cast<int>(kPaperOrder.size()) : static_cast<int>(it - kPaperOrder.begin());
+  const auto& all = lifelong::algorithm_infos();
+  for (size_t i = 0; i < all.size(); ++i)
+    if (all[i].name == a) return static_cast<int>(i);
+  return static_cast<int>(all.size());
 }
 }  // namespace
 

@@ -17,6 +17,7 @@
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
 #include "lotus/eval/metrics.h"
+#include "lotus/lifelong/algorithm_info.h"
 #include "lotus/eval/pca.h"
 #include "lotus/eval/report_html.h"
 #include "lotus/eval/report_image.h"
@@ -32,7 +33,6 @@ using strings::format;
 
 namespace {
 
-const std::set<std::string> kHierarchicalAlgos = {"buds", "lotus", "lotus-ft", "lotus-no-new-skills"};
 
 // An optional JSON file of the run folder.
 struct JsonFile {
@@ -185,7 +185,8 @@ Run load_run(const fs::path& dir, const ReportConfig& cfg) {
   if (r.plan.ok() && r.plan.json.contains("hierarchical") && r.plan.json["hierarchical"].is_boolean()) {
     r.hierarchical = r.plan.json["hierarchical"].get<bool>();
   } else if (r.algo != "unknown") {
-    r.hierarchical = kHierarchicalAlgos.count(r.algo) > 0;
+    const auto* info = lifelong::find_algorithm_info(r.algo);
+    r.hierarchical = info && info->hierarchical;
   } else {
     for (int c = 0; c < r.matrix.num_stages(); ++c)
       if (fs::exists(stage_dir(dir, c) / "library.h5")) r.hierarchical = true;
@@ -681,8 +682,8 @@ std::string skills_section(Run& r) {
   s += "</table>\n<div class=\"charts\"><figure id=\"skills-chart\">" +
        svg::stacked_bars(cats, stacks, {"existing skills", "new at this stage"}, {"#8fa8c8", "#f28e2b"}, "skills") +
        "<figcaption>Skills in the library after each stage (x: stage).";
-  if (r.algo == "buds")
-    s += " BUDS re-discovers all skills from scratch at every stage, so every skill counts as new and skill ids are not "
+  if (const auto* info = lifelong::find_algorithm_info(r.algo); info && info->hierarchical && !info->continual)
+    s += " " + info->label + " re-discovers all skills from scratch at every stage, so every skill counts as new and skill ids are not "
          "comparable across stages.";
   s += "</figcaption></figure>\n";
   for (const auto& note : libs[last].lib->stages())

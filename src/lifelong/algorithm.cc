@@ -228,43 +228,15 @@ class HierarchicalAlgorithm : public Algorithm {
   LotusConfig cfg_;
 };
 
-using Factory = std::function<std::unique_ptr<Algorithm>(const LotusConfig&)>;
-
-const std::vector<std::pair<std::string, Factory>>& registry() {
-  static const std::vector<std::pair<std::string, Factory>> r = {
-      {"sequential", [](const LotusConfig& c) { return std::make_unique<FlatAlgorithm>("sequential", false, c); }},
-      {"er", [](const LotusConfig& c) { return std::make_unique<FlatAlgorithm>("er", true, c); }},
-      {"buds",
-       [](const LotusConfig& c) {
-         return std::make_unique<HierarchicalAlgorithm>("buds", Discovery::from_scratch, true, true, c);
-       }},
-      {"lotus-ft",
-       [](const LotusConfig& c) {
-         return std::make_unique<HierarchicalAlgorithm>("lotus-ft", Discovery::continual, false, true, c);
-       }},
-      {"lotus",
-       [](const LotusConfig& c) {
-         return std::make_unique<HierarchicalAlgorithm>("lotus", Discovery::continual, true, true, c);
-       }},
-      {"lotus-no-new-skills",
-       [](const LotusConfig& c) {
-         return std::make_unique<HierarchicalAlgorithm>("lotus-no-new-skills", Discovery::continual, true, false, c);
-       }},
-  };
-  return r;
-}
-
 }  // namespace
 
-std::vector<std::string> algorithm_names() {
-  std::vector<std::string> out;
-  for (const auto& [n, f] : registry()) out.push_back(n);
-  return out;
-}
-
 std::unique_ptr<Algorithm> make_algorithm(const std::string& name, const LotusConfig& cfg) {
-  for (const auto& [n, f] : registry())
-    if (n == name) return f(cfg);
+  // Every algorithm is one of two classes with the properties algorithm_info.h lists.
+  if (const AlgorithmInfo* a = find_algorithm_info(name)) {
+    if (!a->hierarchical) return std::make_unique<FlatAlgorithm>(a->name, a->replay, cfg);
+    return std::make_unique<HierarchicalAlgorithm>(a->name, a->continual ? Discovery::continual : Discovery::from_scratch,
+                                                   a->replay, a->new_skills, cfg);
+  }
   std::string msg = "unknown algorithm '" + name + "'; algorithms: " + strings::join(algorithm_names(), ", ");
   std::string near = strings::closest(name, algorithm_names());
   if (!near.empty()) msg += " (did you mean '" + near + "'?)";

@@ -1,4 +1,4 @@
-lotus_add_gtest(lotus_lifelong_tests SOURCES plan_test.cc replay_buffer_test.cc run_state_test.cc
+lotus_add_gtest(lotus_lifelong_tests SOURCES algorithm_info_test.cc plan_test.cc replay_buffer_test.cc run_state_test.cc
   DEPS lotus_lifelong GTest::gtest_main LABELS unit)
 lotus_add_gtest(lotus_lifelong_run_tests SOURCES driver_test.cc closed_loop_run_test.cc
   DEPS lotus_lifelong GTest::gtest_main LABELS integration TIMEOUT 900)

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "lotus/core/files.h"
+#include "lotus/lifelong/algorithm_info.h"
 #include "support/test_support.h"
 
 namespace lotus::lifelong {
@@ -64,19 +65,20 @@ TEST_P(TinyRun, EndToEnd) {
   auto r = test::run_lotus(tiny_args(algo, d / "run"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("FWT"), std::string::npos) << r.out;
-  const bool hierarchical = algo != "sequential" && algo != "er";
-  expect_complete_run(d / "run", hierarchical);
+  const lifelong::AlgorithmInfo* info = lifelong::find_algorithm_info(algo);
+  ASSERT_NE(info, nullptr);
+  expect_complete_run(d / "run", info->hierarchical);
   config::Json replay = read_json(d / "run/stage_1/replay.json");
   ASSERT_EQ(replay["entries"].size(), 3u);  // every task so far, replay_demos = 2 each
   EXPECT_EQ(replay["entries"][0]["demos"].size(), 2u);
-  if (algo == "lotus-no-new-skills") {
+  if (info->hierarchical && !info->new_skills) {
     config::Json disc = read_json(d / "run/stage_1/discovery.json");
     EXPECT_TRUE(disc["new_skills"].empty());
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Algorithms, TinyRun,
-                         ::testing::Values("sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"),
+                         ::testing::ValuesIn(lifelong::algorithm_names()),
                          [](const auto& info) {
                            std::string n = info.param;
                            for (auto& ch : n) if (ch == '-') ch = '_';

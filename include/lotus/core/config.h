@@ -32,6 +32,7 @@ struct Section {};
 struct Choices {
   std::vector<std::string> values;
   Choices(std::initializer_list<std::string> v) : values(v) {}
+  explicit Choices(std::vector<std::string> v) : values(std::move(v)) {}
 };
 
 namespace detail {

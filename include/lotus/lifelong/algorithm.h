@@ -1,11 +1,5 @@
-// Lifelong algorithms behind one interface, chosen by name (LIBERO/robomimic-style registry):
-//   sequential           flat ResNet-T policy fine-tuned on each stage's new tasks only
-//   er                   the same flat policy with experience replay
-//   buds                 hierarchical policy; skills re-discovered from scratch every stage (multitask
-//                        clustering) on all data available then (new tasks + replay), trained from scratch
-//   lotus-ft             LOTUS without replay
-//   lotus                continual skill discovery + skill/meta fine-tuning with replay (the paper)
-//   lotus-no-new-skills  LOTUS that never adds skills after the base stage (ablation)
+// Lifelong algorithms behind one interface, chosen by name (LIBERO/robomimic-style registry); the
+// algorithms and their properties are listed in lotus/lifelong/algorithm_info.h.
 #pragma once
 
 #include <filesystem>
@@ -13,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "lotus/lifelong/algorithm_info.h"
 #include "lotus/lifelong/replay_buffer.h"
 #include "lotus/lifelong/run_state.h"
 #include "lotus/lotus_config.h"
@@ -49,7 +44,6 @@ class Algorithm {
   virtual std::unique_ptr<policy::RolloutPolicy> policy(const std::filesystem::path& stage_dir, uint64_t seed) const = 0;
 };
 
-std::vector<std::string> algorithm_names();
 // A lotus::Error lists the names (and the closest one) when unknown.
 std::unique_ptr<Algorithm> make_algorithm(const std::string& name, const LotusConfig& cfg);
 

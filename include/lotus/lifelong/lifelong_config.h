@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "lotus/core/config.h"
+#include "lotus/lifelong/algorithm_info.h"
 
 namespace lotus::lifelong {
 
@@ -22,8 +23,7 @@ struct LifelongConfig : config::Section {
   template <class V>
   void visit(V& v) {
     v("suite", suite, "task suite (registry name)");
-    v("algo", algo, "lifelong algorithm",
-      config::Choices{"sequential", "er", "buds", "lotus-ft", "lotus", "lotus-no-new-skills"});
+    v("algo", algo, "lifelong algorithm", config::Choices(lifelong::algorithm_names()));
     v("num_tasks", num_tasks, "tasks of the run: the first M of the suite (0 = all)", 0, 100000);
     v("tasks", tasks,
       "tasks of the run in this order, each a task name or a 0-based index in the suite (empty = the first "
