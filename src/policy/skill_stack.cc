@@ -475,6 +475,78 @@ nn::GmmParams SkillStack::decode_at(const torch::Tensor& tokens, const torch::Te
   return params;
 }
 
+void SkillStack::start_average(double decay) {
+  decay_ = decay;
+  if (!averaging()) return;
+  torch::NoGradGuard ng;
+  avg_flat_ = flat_.clone();
+  avg_buffers_.clear();
+  for (const auto& [name, b] : buffers_)
+    if (b.is_floating_point()) avg_buffers_[name] = b.clone();
+  avg_updates_.assign(static_cast<size_t>(slots_), 0);
+}
+
+void SkillStack::update_average() {
+  if (!averaging() || active_ == 0) return;
+  torch::NoGradGuard ng;
+  // WeightAverage::update per slot: weight 1 - min(decay, (1 + n) / (10 + n)) at its n-th update.
+  std::vector<float> w(static_cast<size_t>(active_));
+  for (int64_t s = 0; s < active_; ++s) {
+    auto& n = avg_updates_[static_cast<size_t>(s)];
+    w[static_cast<size_t>(s)] = float(1.0 - std::min(decay_, (1.0 + double(n)) / (10.0 + double(n))));
+    ++n;
+  }
+  auto wt = torch::tensor(w, torch::kFloat32).to(device_);
+  avg_flat_.narrow(0, 0, active_).lerp_(flat_.narrow(0, 0, active_), wt.view({active_, 1}));
+  for (auto& [name, a] : avg_buffers_) {
+    std::vector<int64_t> shape(static_cast<size_t>(a.dim()), 1);
+    shape.front() = active_;
+    a.narrow(0, 0, active_).lerp_(buffers_.at(name).narrow(0, 0, active_), wt.view(shape).to(a.dtype()));
+  }
+}
+
+void SkillStack::swap_average(int64_t s) {
+  if (!averaging()) return;
+  torch::NoGradGuard ng;
+  auto t = flat_[s].clone();
+  flat_[s].copy_(avg_flat_[s]);
+  avg_flat_[s].copy_(t);
+  for (auto& [name, a] : avg_buffers_) {
+    auto b = buffers_.at(name)[s];
+    auto u = b.clone();
+    b.copy_(a[s]);
+    a[s].copy_(u);
+  }
+}
+
+void SkillStack::save_average(int64_t s, torch::serialize::OutputArchive& a) const {
+  if (!averaging()) return;
+  torch::serialize::OutputArchive e;
+  e.write("flat", avg_flat_[s].clone());
+  for (const auto& [name, b] : avg_buffers_) e.write("buffer." + name, b[s].clone());
+  e.write("updates", torch::tensor(double(avg_updates_[static_cast<size_t>(s)]), torch::kFloat64));
+  a.write("ema", e);
+}
+
+void SkillStack::load_average(int64_t s, torch::serialize::InputArchive& a) {
+  if (!averaging()) return;
+  torch::serialize::InputArchive e;
+  a.read("ema", e);  // throws when the checkpoint has none
+  torch::NoGradGuard ng;
+  torch::Tensor f;
+  e.read("flat", f);
+  if (f.numel() != row_) throw Error("the weight average of another network");
+  avg_flat_[s].copy_(f.reshape({-1}));
+  for (auto& [name, b] : avg_buffers_) {
+    torch::Tensor t;
+    e.read("buffer." + name, t);
+    b[s].copy_(t);
+  }
+  torch::Tensor u;
+  e.read("updates", u);
+  avg_updates_[static_cast<size_t>(s)] = static_cast<int64_t>(u.item<double>());
+}
+
 // ---------------------------------------------------------------------------------------------
 
 BatchedAdamW::BatchedAdamW(int64_t slots, int64_t row_size, double weight_decay, torch::Device device)

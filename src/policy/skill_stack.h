@@ -72,6 +72,17 @@ class SkillStack {
   // (J * R, subgoal_dim) and the step read per row (J * R): one mixture per row.
   nn::GmmParams decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at);
 
+  // train.ema over the slots (as WeightAverage per skill): start_average() copies every slot's weights
+  // and floating buffers; update_average() after each step of the active slots, each at its own
+  // update count; swap_average(s) exchanges slot s's live and averaged weights (again: back).
+  void start_average(double decay);
+  bool averaging() const { return decay_ > 0; }
+  void update_average();
+  void swap_average(int64_t s);
+  // Slot s's average and update count, for its checkpoint (as a WeightAverage would save it).
+  void save_average(int64_t s, torch::serialize::OutputArchive& a) const;
+  void load_average(int64_t s, torch::serialize::InputArchive& a);
+
   // Flat storage of the active slots: (n, P) parameters, gradients.
   torch::Tensor flat_parameters() const { return flat_.narrow(0, 0, active_); }
   torch::Tensor flat_gradients() const { return grad_.narrow(0, 0, active_); }
@@ -132,6 +143,11 @@ class SkillStack {
   const std::map<std::string, torch::Tensor>* cur_b_ = nullptr;
   std::map<std::string, std::vector<torch::Tensor>> unbound_;
   double input_noise_ = 0;
+  // train.ema: averaged rows (K, P) and floating buffers (K, ...), updates per slot.
+  double decay_ = 0;
+  torch::Tensor avg_flat_;
+  std::map<std::string, torch::Tensor> avg_buffers_;
+  std::vector<int64_t> avg_updates_;
   // select(): the chosen skills' parameters and buffers (copies, or views of all slots in order).
   std::vector<int64_t> selected_;
   std::map<std::string, torch::Tensor> sel_w_, sel_b_;

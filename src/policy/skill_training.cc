@@ -40,7 +40,8 @@ struct Slot {
   int64_t samples_before = 0, samples = 0;
   std::vector<int64_t> order;
   Rng rng{1};
-  std::shared_ptr<torch::serialize::InputArchive> adam;  // the AdamW state of a resumed skill
+  std::shared_ptr<torch::serialize::InputArchive> adam;   // the AdamW state of a resumed skill
+  std::shared_ptr<torch::serialize::InputArchive> state;  // its whole checkpoint (the weight average)
   bool finished = false;
   int64_t remaining() const { return int64_t(job->epochs - start) * batches; }
 };
@@ -67,8 +68,11 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
   SkillStack stack(nets, frames.device);
   stack.set_input_noise(cfg.lowdim_noise);
   BatchedAdamW adam(stack.slots(), stack.row_size(), cfg.weight_decay, frames.device);
-  for (size_t i = 0; i < slots.size(); ++i)
+  stack.start_average(cfg.ema);
+  for (size_t i = 0; i < slots.size(); ++i) {
     if (slots[i]->adam) adam.load_slot(static_cast<int64_t>(i), *slots[i]->adam);
+    if (slots[i]->state) stack.load_average(static_cast<int64_t>(i), *slots[i]->state);
+  }
   std::vector<at::Generator> gens;
   // One generator per skill, of the device's kind (a clone of its default generator; seeded per
   // epoch below), so the draws are made where the tensors are, as torch::manual_seed's are.
@@ -173,6 +177,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
     a.write("batched", torch::tensor(1.0, torch::kFloat64));
     a.write("model", am);
     a.write("adam", ao);
+    stack.save_average(i, a);
     auto num = [&](const char* key, double v) { a.write(key, torch::tensor(v, torch::kFloat64)); };
     num("epoch", s.epoch + 1);
     num("best", s.best);
@@ -188,6 +193,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
     Slot& s = *slots[static_cast<size_t>(i)];
     const fs::path model = s.job->dir / "model.pt";
     if (s.job->val_windows() == 0 || s.r.best_epoch < 0) {
+      stack.swap_average(i);  // the average is what is kept
       stack.export_slot(i, s.job->net);
       save_weights(*s.job->net, model);
       s.r.best_epoch = s.job->epochs;
@@ -245,6 +251,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
     auto losses = stack.loss(batch, 0, n, true, &active_gens);
     stack.backward(losses.sum());
     adam.step(stack, lrs, cfg.grad_clip);
+    stack.update_average();
     auto lv = losses.detach().to(torch::kCPU, torch::kFloat64).contiguous();
     const double* l = lv.data_ptr<double>();
     for (int64_t i = 0; i < n; ++i) {
@@ -261,6 +268,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
       s.r.train_loss = s.sum / double(s.order.size());
       if (s.epoch == 0 || !std::isfinite(s.r.first_loss)) s.r.first_loss = s.r.train_loss;
       if (s.job->val_windows() > 0 && ((s.epoch + 1) % cfg.eval_every == 0 || s.epoch + 1 == s.job->epochs)) {
+        stack.swap_average(i);  // the average is what is validated and kept
         const double v = validate(i);
         LOTUS_LOG(debug) << s.job->name << " epoch " << s.epoch + 1 << ": train " << s.r.train_loss << " val " << v;
         if (v < s.best) {
@@ -269,6 +277,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
           stack.export_slot(i, s.job->net);
           save_weights(*s.job->net, s.job->dir / "model.pt");
         }
+        stack.swap_average(i);
       }
       if ((s.epoch + 1) % cfg.checkpoint_every == 0 || s.epoch + 1 == s.job->epochs) checkpoint(i);
       ++s.epoch;
@@ -328,6 +337,10 @@ std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const Fra
       a.read("model", am);
       s.job->net->load(am);
       a.read("adam", *adam);
+      if (cfg.ema > 0) {
+        torch::serialize::InputArchive e;
+        a.read("ema", e);  // a checkpoint without the average cannot continue it
+      }
       s.start = static_cast<int>(read_scalar(a, "epoch"));
       s.best = read_scalar(a, "best");
       s.r.best_epoch = static_cast<int>(read_scalar(a, "best_epoch"));
@@ -339,6 +352,7 @@ std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const Fra
         throw Error("epoch " + std::to_string(s.start) + " is outside the unit's epochs");
       s.r.resumed = true;
       s.adam = adam;
+      s.state = std::make_shared<torch::serialize::InputArchive>(std::move(a));
       LOTUS_LOG(info) << s.job->name << ": resuming after epoch " << s.start << " of " << s.job->epochs;
     } catch (const std::exception& e) {
       std::string what = e.what();

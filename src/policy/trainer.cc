@@ -294,6 +294,55 @@ std::vector<int64_t> validation_windows(int64_t n_windows) {
   return ids;
 }
 
+WeightAverage::WeightAverage(torch::nn::Module& module, double decay) : decay_(decay) {
+  if (!on()) return;
+  torch::NoGradGuard ng;
+  for (const auto& t : module.parameters()) live_.push_back(t);
+  for (const auto& t : module.buffers())
+    if (t.is_floating_point()) live_.push_back(t);
+  for (const auto& t : live_) avg_.push_back(t.detach().clone());
+}
+
+void WeightAverage::update() {
+  if (!on()) return;
+  torch::NoGradGuard ng;
+  const double d = std::min(decay_, (1.0 + double(updates_)) / (10.0 + double(updates_)));
+  ++updates_;
+  for (size_t i = 0; i < live_.size(); ++i) avg_[i].lerp_(live_[i].detach(), 1.0 - d);
+}
+
+void WeightAverage::swap() {
+  if (!on()) return;
+  torch::NoGradGuard ng;
+  for (size_t i = 0; i < live_.size(); ++i) {
+    auto t = live_[i].detach().clone();
+    live_[i].detach().copy_(avg_[i]);
+    avg_[i].copy_(t);
+  }
+}
+
+void WeightAverage::save(torch::serialize::OutputArchive& a) const {
+  if (!on()) return;
+  torch::serialize::OutputArchive e;
+  for (size_t i = 0; i < avg_.size(); ++i) e.write("t" + std::to_string(i), avg_[i]);
+  e.write("updates", torch::tensor(double(updates_), torch::kFloat64));
+  a.write("ema", e);
+}
+
+void WeightAverage::load(torch::serialize::InputArchive& a) {
+  if (!on()) return;
+  torch::serialize::InputArchive e;
+  a.read("ema", e);  // throws when the checkpoint has none
+  torch::NoGradGuard ng;
+  for (size_t i = 0; i < avg_.size(); ++i) {
+    torch::Tensor t;
+    e.read("t" + std::to_string(i), t);
+    if (!t.sizes().equals(avg_[i].sizes())) throw Error("the weight average of another network");
+    avg_[i].copy_(t);
+  }
+  updates_ = static_cast<int64_t>(read_scalar(e, "updates"));
+}
+
 UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::string& action) {
   const fs::path done = u.dir / "done.json", state = u.dir / "state.pt", model = u.dir / "model.pt";
   if (fs::exists(done) && fs::exists(model)) {
@@ -309,6 +358,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     return std::make_unique<torch::optim::AdamW>(params, torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
   };
   auto opt = make_optimizer();
+  auto ema = std::make_unique<WeightAverage>(module, cfg.ema);
 
   UnitReport r;
   r.unit = u.name;
@@ -333,6 +383,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       module.load(am);
       a.read("optimizer", ao);
       opt->load(ao);
+      ema->load(a);
       start = static_cast<int>(read_scalar(a, "epoch"));
       best = read_scalar(a, "best");
       r.best_epoch = static_cast<int>(read_scalar(a, "best_epoch"));
@@ -355,6 +406,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       for (auto& t : module.parameters()) t.copy_(initial[i++]);
       for (auto& t : module.buffers()) t.copy_(initial[i++]);
       opt = make_optimizer();
+      ema = std::make_unique<WeightAverage>(module, cfg.ema);
       start = 0;
       best = std::numeric_limits<double>::infinity();
       r = UnitReport{};
@@ -422,6 +474,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       loss.backward();
       if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params, cfg.grad_clip);
       opt->step();
+      ema->update();
       const double l = loss.item<double>();
       if (!std::isfinite(l)) throw Error(u.name + ": the training loss became " + std::to_string(l));
       sum += l * double(e - s);
@@ -433,6 +486,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     r.train_loss = sum / double(order.size());
     if (epoch == 0 || !std::isfinite(r.first_loss)) r.first_loss = r.train_loss;
     if (u.val_windows > 0 && ((epoch + 1) % cfg.eval_every == 0 || epoch + 1 == u.epochs)) {
+      ema->swap();  // the average is what is validated and kept
       const double v = evaluate(u.val_windows);
       LOTUS_LOG(debug) << u.name << " epoch " << epoch + 1 << ": train " << r.train_loss << " val " << v;
       if (v < best) {
@@ -440,6 +494,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
         r.best_epoch = epoch + 1;
         save_weights(module, model);
       }
+      ema->swap();
     }
     if ((epoch + 1) % cfg.checkpoint_every == 0 || epoch + 1 == u.epochs) {
       torch::serialize::OutputArchive a, am, ao;
@@ -447,6 +502,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       opt->save(ao);
       a.write("model", am);
       a.write("optimizer", ao);
+      ema->save(a);
       const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       a.write("epoch", torch::tensor(double(epoch + 1), torch::kFloat64));
       a.write("best", torch::tensor(best, torch::kFloat64));
@@ -460,6 +516,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   }
   bar.finish();
   if (u.val_windows == 0 || r.best_epoch < 0) {
+    ema->swap();
     save_weights(module, model);
     r.best_epoch = u.epochs;
   } else {

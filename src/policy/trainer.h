@@ -104,7 +104,26 @@ class LanguageEmbedding;  // lotus/policy/language.h
 // The architecture of a network trained on `s` with `cfg` (language widths from `lang`, if any).
 NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbedding* lang);
 
-// Runs (or resumes) the unit; writes model.pt and done.json; returns the report.
+// train.ema: an exponential moving average of a module's parameters and floating-point buffers
+// (batch-norm statistics), decay min(ema, (1 + n) / (10 + n)) at the n-th update (TensorFlow's
+// ExponentialMovingAverage with num_updates). Off (every call a no-op) when the decay is 0.
+class WeightAverage {
+ public:
+  WeightAverage(torch::nn::Module& module, double decay);
+  bool on() const { return decay_ > 0; }
+  void update();  // after every optimiser step
+  void swap();    // exchanges the live and the averaged weights in the module (again: back)
+  void save(torch::serialize::OutputArchive& a) const;
+  void load(torch::serialize::InputArchive& a);
+
+ private:
+  double decay_ = 0;
+  int64_t updates_ = 0;
+  std::vector<torch::Tensor> live_, avg_;
+};
+
+// Runs (or resumes) the unit; writes model.pt and done.json; returns the report. With train.ema the
+// validation, model selection and model.pt use the averaged weights (the module ends holding them).
 UnitReport run_unit(const TrainUnit& unit, const TrainConfig& cfg, const std::string& action);
 
 }  // namespace lotus::policy

@@ -174,30 +174,41 @@ TEST(SkillStack, RolloutInferenceOfChosenSkillsEqualsEachSkillsOwnRgb) {
   expect_inference_matches(store, cfg);
 }
 
-TEST(SkillStack, BatchedTrainingGivesTheWeightsOfOneSkillAfterAnother) {
-  std::vector<skills::Segment> segments;
-  const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);
-  auto cfg = test::tiny_config();
-  cfg.policy.transformer.dropout = 0.1;
-  cfg.train.lowdim_noise = 0.1;
-  cfg.train.val_fraction = 0.25;  // model selection on held-out demos
-  cfg.train.eval_every = 3;
-  // 24-56 steps per skill (batches of 16). Longer, the two drift apart from float rounding alone: past a few
-  // hundred steps this tiny problem is fitted to NLLs of -15 and less, where the Gaussians' scales
-  // sit at their floor and a difference of 1e-7 grows (without dropout or noise too).
-  cfg.train.skill_epochs = 8;
-  expect_same_training(store, segments, 3, cfg, 1e-5);
-}
-
-TEST(SkillStack, SkillsSplitOverTwoThreadsGiveTheSameWeights) {
-  std::vector<skills::Segment> segments;
-  const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);
+// The state case of the equality tests: dropout, input noise, model selection on held-out demos,
+// 24-56 steps per skill (batches of 16). Longer, the two drift apart from float rounding alone: past
+// a few hundred steps this tiny problem is fitted to NLLs of -15 and less, where the Gaussians'
+// scales sit at their floor and a difference of 1e-7 grows (without dropout or noise too).
+LotusConfig state_case() {
   auto cfg = test::tiny_config();
   cfg.policy.transformer.dropout = 0.1;
   cfg.train.lowdim_noise = 0.1;
   cfg.train.val_fraction = 0.25;
   cfg.train.eval_every = 3;
   cfg.train.skill_epochs = 8;
+  return cfg;
+}
+
+TEST(SkillStack, BatchedTrainingGivesTheWeightsOfOneSkillAfterAnother) {
+  std::vector<skills::Segment> segments;
+  const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);
+  expect_same_training(store, segments, 3, state_case(), 1e-5);
+}
+
+// train.ema in the stack: per-skill averages, validated, selected and saved as run_unit's WeightAverage.
+TEST(SkillStack, BatchedTrainingWithEmaGivesTheWeightsOfOneSkillAfterAnother) {
+  std::vector<skills::Segment> segments;
+  const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);
+  auto cfg = state_case();
+  cfg.train.ema = 0.9;
+  expect_same_training(store, segments, 3, cfg, 1e-5);
+  cfg.train.val_fraction = 0;  // the last average kept
+  expect_same_training(store, segments, 3, cfg, 1e-5);
+}
+
+TEST(SkillStack, SkillsSplitOverTwoThreadsGiveTheSameWeights) {
+  std::vector<skills::Segment> segments;
+  const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);
+  auto cfg = state_case();
   cfg.train.skill_workers = 2;  // two stacks, each trained by its own thread
   expect_same_training(store, segments, 3, cfg, 1e-5);
 }
@@ -216,13 +227,17 @@ TEST(SkillStack, BatchedTrainingGivesTheWeightsOfOneSkillAfterAnotherRgb) {
   cfg.train.val_fraction = 0.34;
   cfg.train.eval_every = 2;
   cfg.train.skill_epochs = 6;  // a few dozen steps per skill (see the state case for why not more)
-  expect_same_training(store, segments, 3, cfg, 1e-5);
+  // 2e-5: the largest weight difference is 1.02e-5 on an AMD EPYC with AVX-512 (the same at 5a17fa8,
+  // before the rollout path was added) and was under 1e-5 on the previous machine: the convolutions'
+  // kernels round differently per CPU.
+  expect_same_training(store, segments, 3, cfg, 2e-5);
 }
 
 TEST(SkillStack, InterruptedBatchedTrainingResumesToTheSameWeights) {
   std::vector<skills::Segment> segments;
   const DemoStore store = test::synthetic_store(2, 4, 24, 11, &segments);
   auto cfg = test::tiny_config();
+  cfg.train.ema = 0.95;  // the averages are checkpointed and resumed too
   cfg.policy.transformer.dropout = 0.1;
   cfg.train.lowdim_noise = 0.1;
   cfg.train.val_fraction = 0.25;

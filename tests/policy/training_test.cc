@@ -8,6 +8,7 @@
 
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -135,22 +136,60 @@ TEST(RunUnit, InterruptedTrainingResumesToTheSameWeights) {
     };
     return u;
   };
-  lotus::test::TempDir a, b;
-  torch::manual_seed(3);
-  torch::nn::Linear la(5, 1);
-  run_unit(make_unit(la, a.path(), nullptr), cfg, "trained");
-  torch::manual_seed(3);
-  torch::nn::Linear lb(5, 1);  // the same initial weights
-  int fail_after = 8 * 2 + 3;  // dies inside epoch 3, after epochs 1-2 were checkpointed
-  EXPECT_THROW(run_unit(make_unit(lb, b.path(), &fail_after), cfg, "trained"), Error);
-  EXPECT_TRUE(fs::exists(b / "state.pt"));
-  EXPECT_FALSE(fs::exists(b / "done.json"));
-  torch::nn::Linear lc(5, 1);  // a fresh process: weights come from state.pt
-  auto r = run_unit(make_unit(lc, b.path(), nullptr), cfg, "trained");
-  EXPECT_TRUE(r.resumed);
-  EXPECT_TRUE(torch::equal(la->weight, lc->weight));
-  EXPECT_TRUE(torch::equal(la->bias, lc->bias));
+  for (double ema : {0.0, 0.9}) {  // with train.ema the average is checkpointed and resumed too
+    SCOPED_TRACE(ema);
+    cfg.ema = ema;
+    lotus::test::TempDir a, b;
+    torch::manual_seed(3);
+    torch::nn::Linear la(5, 1);
+    run_unit(make_unit(la, a.path(), nullptr), cfg, "trained");
+    torch::manual_seed(3);
+    torch::nn::Linear lb(5, 1);  // the same initial weights
+    int fail_after = 8 * 2 + 3;  // dies inside epoch 3, after epochs 1-2 were checkpointed
+    EXPECT_THROW(run_unit(make_unit(lb, b.path(), &fail_after), cfg, "trained"), Error);
+    EXPECT_TRUE(fs::exists(b / "state.pt"));
+    EXPECT_FALSE(fs::exists(b / "done.json"));
+    torch::nn::Linear lc(5, 1);  // a fresh process: weights come from state.pt
+    auto r = run_unit(make_unit(lc, b.path(), nullptr), cfg, "trained");
+    EXPECT_TRUE(r.resumed);
+    EXPECT_TRUE(torch::equal(la->weight, lc->weight));
+    EXPECT_TRUE(torch::equal(la->bias, lc->bias));
+  }
 }
+
+// train.ema: the average follows min(decay, (1 + n) / (10 + n)) at the n-th update, covers the
+// floating buffers (not integer ones), and swap() exchanges it with the live weights.
+TEST(WeightAverage, FollowsTheWarmedUpDecayAndSwaps) {
+  torch::nn::BatchNorm1d bn(2);
+  const double decay = 0.5;
+  WeightAverage avg(*bn, decay);
+  ASSERT_TRUE(avg.on());
+  torch::NoGradGuard ng;
+  double expect_w = 1.0, expect_mean = 0.0;  // BatchNorm's initial weight and running mean
+  for (int n = 0; n < 6; ++n) {
+    const double w = 2.0 + n, m = -1.0 * n;
+    bn->weight.fill_(w);
+    bn->running_mean.fill_(m);
+    bn->num_batches_tracked.fill_(100 + n);
+    avg.update();
+    const double d = std::min(decay, (1.0 + n) / (10.0 + n));
+    expect_w = d * expect_w + (1 - d) * w;
+    expect_mean = d * expect_mean + (1 - d) * m;
+  }
+  avg.swap();
+  EXPECT_NEAR(bn->weight[0].item<double>(), expect_w, 1e-6);
+  EXPECT_NEAR(bn->running_mean[1].item<double>(), expect_mean, 1e-6);
+  EXPECT_EQ(bn->num_batches_tracked.item<int64_t>(), 105);  // integer buffers are not averaged
+  avg.swap();
+  EXPECT_EQ(bn->weight[0].item<double>(), 7.0);
+  EXPECT_EQ(bn->running_mean[0].item<double>(), -5.0);
+  WeightAverage off(*bn, 0.0);
+  EXPECT_FALSE(off.on());
+  off.update();
+  off.swap();
+  EXPECT_EQ(bn->weight[0].item<double>(), 7.0);
+}
+
 
 // A unit training `lin` on the squared output over the rows of `data` (one window per row), with
 // `seen` told the window ids of every batch.
@@ -344,6 +383,44 @@ TEST(Rollout, BatchedSkillsActAsOneCallPerSkill) {
   }
   // the batched call had several skills at once on some steps
   EXPECT_GT(mixed_steps, 0);
+}
+
+// With train.ema and no validation, model.pt holds the average, not the last weights.
+TEST(RunUnit, WithEmaTheModelIsTheAverage) {
+  TrainConfig cfg;
+  cfg.batch_size = 4;
+  cfg.val_fraction = 0;
+  cfg.lr = 1e-2;
+  torch::manual_seed(3);
+  auto data = torch::randn({16, 3});
+  auto train = [&](double ema) {
+    cfg.ema = ema;
+    torch::manual_seed(4);
+    torch::nn::Linear lin(3, 1);
+    lotus::test::TempDir dir;
+    std::vector<torch::Tensor> seen;  // the live weights at every step
+    TrainUnit u = linear_unit(dir.path(), lin, data, 3, [&](const torch::Tensor&) { seen.push_back(lin->weight.detach().clone()); });
+    run_unit(u, cfg, "trained");
+    torch::nn::Linear saved(3, 1);
+    load_weights(*saved, dir / "model.pt", torch::kCPU);
+    return std::make_tuple(saved->weight.detach().clone(), lin->weight.detach().clone(), seen);
+  };
+  auto [plain, plain_live, plain_seen] = train(0.0);
+  auto [avg, avg_live, seen] = train(0.8);
+  EXPECT_TRUE(torch::equal(plain, plain_live));
+  EXPECT_TRUE(torch::equal(avg, avg_live));  // the module ends holding what model.pt holds
+  ASSERT_EQ(seen.size(), plain_seen.size());
+  for (size_t i = 0; i < seen.size(); ++i) EXPECT_TRUE(torch::equal(seen[i], plain_seen[i]));  // training unchanged
+  // seen[k] are the weights before step k; the average of the weights after steps 1..N-1 plus the
+  // last step's (the plain run's final weights): the same formula as WeightAverage.
+  torch::Tensor expect = seen[0].clone();
+  for (size_t n = 0; n < seen.size(); ++n) {
+    const auto& after = n + 1 < seen.size() ? seen[n + 1] : plain;
+    const double d = std::min(0.8, (1.0 + double(n)) / (10.0 + double(n)));
+    expect = d * expect + (1 - d) * after;
+  }
+  EXPECT_LE((avg - expect).abs().max().item<double>(), 1e-6);
+  EXPECT_GT((avg - plain).abs().max().item<double>(), 1e-4);
 }
 
 }  // namespace

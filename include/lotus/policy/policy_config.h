@@ -173,6 +173,7 @@ struct TrainConfig : config::Section {
   double finetune_lr = 0.0;
   double weight_decay = 1e-4;
   double grad_clip = 100.0;
+  double ema = 0.0;
   double val_fraction = 0.1;
   int eval_every = 5;
   int checkpoint_every = 1;
@@ -204,6 +205,11 @@ struct TrainConfig : config::Section {
       0.0, 10.0);
     v("weight_decay", weight_decay, "AdamW weight decay", 0.0, 10.0);
     v("grad_clip", grad_clip, "global gradient-norm clip; 0 = none", 0.0, 1e9);
+    v("ema", ema,
+      "decay of an exponential moving average of the weights (and floating buffers), updated after every step "
+      "with warm-up min(ema, (1 + n) / (10 + n)); validation, model selection and the saved model use the "
+      "average; 0 = none (the paper's training)",
+      0.0, 0.99999);
     v("val_fraction", val_fraction,
       "fraction of each task's demos held out for model selection (never evaluation rollouts), at least one per "
       "task with two or more demos (so a lifelong stage also validates on its replayed tasks); 0 = keep the last epoch",

@@ -5,7 +5,7 @@
 //   <dir>/meta/        the same for the meta-controller
 //   <dir>/flat/        the same for the flat ResNet-T policy
 // While a unit trains, <dir>/<unit>/state.pt holds the last finished epoch (weights, AdamW state,
-// best validation loss), written atomically every train.checkpoint_every epochs. Calling the same
+// best validation loss, and with train.ema the weight average), written atomically every train.checkpoint_every epochs. Calling the same
 // function again after a kill resumes: finished units (done.json) are skipped, an interrupted one
 // continues from state.pt with the same result as an uninterrupted run (per-epoch seeds).
 // Skills (train.skill_training = batched, the default) train together, every optimiser step a step
@@ -16,7 +16,9 @@
 // A resumed batched stage equals an uninterrupted one to float rounding (about 1e-7), not bit for
 // bit: its skills then share steps with others at other points of their epochs.
 // Model selection: the lowest validation loss on held-out demos (train.val_fraction), evaluated
-// every train.eval_every epochs; with no validation demos the last epoch is kept.
+// every train.eval_every epochs; with no validation demos the last epoch is kept. With train.ema > 0
+// every unit keeps an exponential moving average of its weights, and the average is what is
+// validated, selected and written to model.pt (the live weights only to state.pt).
 #pragma once
 
 #include <cmath>
