@@ -16,6 +16,12 @@
 // run the transformer, sample actions. lotus runs the last transformer block and the heads at the
 // newest step only (TemporalTransformer::forward_at; the same values); the peer, like the reference
 // and LIBERO's policies, runs them at every step of the history and keeps the newest.
+//
+// Skill rollout cases (`rollout-skills-*`, issue 14): 9 skills, 20 envs whose observations differ and
+// a meta-controller whose skill head has random weights, so the envs spread over the skills (the
+// `one-active` case: the same observations for all, so all pick one skill); eval.batch_skills on
+// (every active skill in one batched call) against off (one call per skill, the reference's way),
+// both lotus, in the same command: a second table.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -42,6 +48,8 @@ struct Case {
   std::string name, kind, modality, encoder;
   int image_size = 0;
   int batch = 32;
+  int skills = 3;
+  bool spread = true;  // rollout-skills: envs spread over the skills (false: all pick one)
 };
 
 const std::vector<Case>& cases() {
@@ -55,6 +63,9 @@ const std::vector<Case>& cases() {
       {"meta-state", "meta", "state", "slim", 0, 32},
       {"rollout-state-20envs", "rollout", "state", "slim", 0, 20},
       {"rollout-rgb64-slim-20envs", "rollout", "rgb", "slim", 64, 20},
+      {"rollout-skills-state-9skills-20envs", "rollout-skills", "state", "slim", 0, 20, 9},
+      {"rollout-skills-state-9skills-20envs-one-active", "rollout-skills", "state", "slim", 0, 20, 9, false},
+      {"rollout-skills-rgb64-slim-9skills-20envs", "rollout-skills", "rgb", "slim", 64, 20, 9},
   };
   return c;
 }
@@ -178,8 +189,10 @@ Stats bench_training(const Case& c, int steps) {
   });
 }
 
-Stats bench_rollout(const Case& c, int steps) {
-  // An untrained hierarchical policy (3 skills + meta-controller) saved and loaded like a trained one.
+// A hierarchical policy of c.skills untrained skills + a meta-controller, saved and loaded like a
+// trained one. `spread`: a random skill head and per-env observations (the envs pick different
+// skills); `distinct` gets the mean number of skills per step.
+Stats bench_rollout(const Case& c, int steps, bool batch_skills = false, bool spread = false, double* distinct = nullptr) {
   torch::manual_seed(2);
   auto dir = fs::temp_directory_path() / ("lotus-policy-bench-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -187,32 +200,51 @@ Stats bench_rollout(const Case& c, int steps) {
   spec.language_dim = 768;
   LanguageConfig lc;
   spec.language_id = "builtin-hash-ngram-v1/768";
-  for (int k = 0; k < 3; ++k) {
+  for (int k = 0; k < c.skills; ++k) {
     SkillPolicy s(spec);
     const auto sd = dir / ("skill_" + std::to_string(k));
     save_weights(*s, sd / "model.pt");
     write_net_json(spec, sd);
   }
-  MetaController m(spec, 3);
+  MetaController m(spec, c.skills);
+  if (spread) {
+    torch::NoGradGuard ng;
+    // a skill head that reads the state sharply: nearby states pick different skills
+    for (auto& p : m->named_parameters())
+      if (p.key().rfind("skill_head.", 0) == 0) p.value().copy_(torch::randn_like(p.value()) * 3.0);
+  }
   save_weights(*m, dir / "meta" / "model.pt");
   write_net_json(spec, dir / "meta");
   LotusConfig cfg;
   cfg.policy.modality = c.modality;
-  auto pi = load_hierarchical_policy(dir, cfg, 3, 1);
+  cfg.eval.batch_skills = batch_skills;
+  auto pi = load_hierarchical_policy(dir, cfg, c.skills, 1);
   pi->reset(c.batch);
   Rng rng(3);
   std::vector<sim::Observation> obs(size_t(c.batch));
   for (auto& o : obs) {
     o.joint_states.assign(6, 0.1);
     o.object_states.assign(32, 0.2);
+    if (spread) {
+      for (auto& x : o.joint_states) x = rng.uniform(-2, 2);
+      for (auto& x : o.object_states) x = rng.uniform(-2, 2);
+    }
     o.image_size = c.image_size;
     o.agentview.resize(size_t(c.image_size * c.image_size * 3));
     o.eye_in_hand.resize(o.agentview.size());
     for (auto& x : o.agentview) x = uint8_t(rng.next_u64());
     for (auto& x : o.eye_in_hand) x = uint8_t(rng.next_u64());
   }
+  int64_t counted = 0, sum = 0;
   // Warm-up fills the histories (10 steps) so every measured step sees a full history.
-  auto st = time_steps(12, steps, c.batch, [&] { pi->act(obs, "turn on the stove"); });
+  auto st = time_steps(12, steps, c.batch, [&] {
+    pi->act(obs, "turn on the stove");
+    auto k = pi->current_skills();
+    std::sort(k.begin(), k.end());
+    sum += std::unique(k.begin(), k.end()) - k.begin();
+    ++counted;
+  });
+  if (distinct) *distinct = double(sum) / double(std::max<int64_t>(counted, 1));
   fs::remove_all(dir);
   return st;
 }
@@ -261,9 +293,23 @@ int main(int argc, char** argv) {
   auto info = runtime::init(threads);
   std::cout << runtime::describe(info) << "\n";
   strings::Table t({"case", "unit", "lotus C++ median [p25, p75]", "PyTorch Python median [p25, p75]", "C++ / Python"});
+  strings::Table sk({"case", "skills per step", "batched (one call) median [p25, p75]",
+                     "one call per skill median [p25, p75]", "batched / per skill"});
+  bool any_skills = false;
   for (const auto& c : cases()) {
     if (!only.empty() && std::find(only.begin(), only.end(), c.name) == only.end()) continue;
     const int n = c.encoder == "resnet18" ? std::max(3, steps / 3) : steps;
+    if (c.kind == "rollout-skills") {
+      double distinct = 0;
+      const Stats b = bench_rollout(c, n * 5, true, c.spread, &distinct);
+      const Stats one = bench_rollout(c, n * 5, false, c.spread);
+      auto fmt = [](const Stats& s) { return strings::format("%.1f [%.1f, %.1f]", s.median, s.p25, s.p75); };
+      sk.add_row({c.name, strings::format("%.1f of %d", distinct, c.skills), fmt(b), fmt(one),
+                  strings::format("%.2fx", b.median / one.median)});
+      any_skills = true;
+      std::cerr << c.name << " done\n";
+      continue;
+    }
     const Stats cpp = c.kind == "rollout" ? bench_rollout(c, n * 5) : bench_training(c, n);
     bool ok = false;
     const Stats py = peer ? run_peer(c, c.kind == "rollout" ? n * 5 : n, threads, &ok) : Stats{};
@@ -273,5 +319,6 @@ int main(int argc, char** argv) {
     std::cerr << c.name << " done\n";
   }
   std::cout << t.str();
+  if (any_skills) std::cout << "\nrollouts, env-steps/s (lotus both):\n" << sk.str();
   return 0;
 }

@@ -251,6 +251,8 @@ class HierarchicalRollout : public RolloutBase {
 
   // Every active skill in one batched call (eval.batch_skills): the envs of skill j are slot j's
   // rows, padded to the largest group with repeats of the group's first env (computed, not used).
+  // On a CPU this is slower than one call per skill when the groups are uneven (the padding costs
+  // more than the calls it saves; docs/results.md); it is there for devices where calls dominate.
   void act_batched(const StepBatch& all, const std::map<int, std::vector<int>>& groups, std::vector<Action>& out) {
     std::vector<int64_t> skills;
     size_t r = 0;

@@ -14,7 +14,7 @@ struct EvalConfig : config::Section {
   int record = 2;               // episodes per task recorded as GIFs for the report
   bool record_all_stages = false;  // record after every stage (default: after the last stage only)
   std::string metric = "paper"; // FWT/NBT/AUC formulas
-  bool batch_skills = true;     // hierarchical rollouts: every active skill in one batched call
+  bool batch_skills = false;    // hierarchical rollouts: every active skill in one batched call
 
   template <class V>
   void visit(V& v) {
@@ -29,7 +29,8 @@ struct EvalConfig : config::Section {
       config::Choices{"paper", "libero"});
     v("batch_skills", batch_skills,
       "hierarchical rollouts compute the skills the environments are executing as one batched network per "
-      "step (false: one call per skill; the same actions to float rounding)");
+      "step, every skill's envs padded to the largest group (false: one call per skill, faster on a CPU: see "
+      "docs/results.md; the same actions to float rounding)");
   }
 };
 

@@ -14,6 +14,8 @@
 // (its history advances on query steps only, as in training), z from the prior (meta.latent_eval),
 // skill = argmax of the logits masked to the library size; every env has its own skill id,
 // subgoal embedding and skill history, and a skill switch resets that env's skill history.
+// The envs of one skill run as one batch; eval.batch_skills runs all active skills as one batched
+// network (SkillStack) instead of one call per skill.
 #pragma once
 
 #include <array>
