@@ -220,16 +220,15 @@ class HierarchicalRollout : public RolloutBase {
     for (int e = 0; e < envs_; ++e) groups[skills_[size_t(e)]].push_back(e);
     if (stack_) {
       act_batched(all, groups, out);
-      for (auto& s : steps_) ++s;
-      return out;
-    }
-    for (const auto& [k, envs] : groups) {
-      auto& net = skills_nets_[size_t(k)];
-      const auto idx = torch::tensor(std::vector<int64_t>(envs.begin(), envs.end()), torch::kLong).to(device_);
-      skill_hist_.push(envs, net->encode_steps(all.index(idx)));
-      torch::Tensor last;
-      auto tokens = skill_hist_.gather(envs, &last);
-      emit(net->decode_at(tokens, omega_.index_select(0, idx), last), envs, out);
+    } else {
+      for (const auto& [k, envs] : groups) {
+        auto& net = skills_nets_[size_t(k)];
+        const auto idx = torch::tensor(std::vector<int64_t>(envs.begin(), envs.end()), torch::kLong).to(device_);
+        skill_hist_.push(envs, net->encode_steps(all.index(idx)));
+        torch::Tensor last;
+        auto tokens = skill_hist_.gather(envs, &last);
+        emit(net->decode_at(tokens, omega_.index_select(0, idx), last), envs, out);
+      }
     }
     for (auto& s : steps_) ++s;
     return out;

@@ -491,11 +491,8 @@ void SkillStack::update_average() {
   torch::NoGradGuard ng;
   // WeightAverage::update per slot: weight 1 - min(decay, (1 + n) / (10 + n)) at its n-th update.
   std::vector<float> w(static_cast<size_t>(active_));
-  for (int64_t s = 0; s < active_; ++s) {
-    auto& n = avg_updates_[static_cast<size_t>(s)];
-    w[static_cast<size_t>(s)] = float(1.0 - std::min(decay_, (1.0 + double(n)) / (10.0 + double(n))));
-    ++n;
-  }
+  for (int64_t s = 0; s < active_; ++s)
+    w[static_cast<size_t>(s)] = float(1.0 - ema_decay(decay_, avg_updates_[static_cast<size_t>(s)]++));
   auto wt = torch::tensor(w, torch::kFloat32).to(device_);
   avg_flat_.narrow(0, 0, active_).lerp_(flat_.narrow(0, 0, active_), wt.view({active_, 1}));
   for (auto& [name, a] : avg_buffers_) {
@@ -519,19 +516,15 @@ void SkillStack::swap_average(int64_t s) {
   }
 }
 
-void SkillStack::save_average(int64_t s, torch::serialize::OutputArchive& a) const {
+void SkillStack::save_average(int64_t s, torch::serialize::OutputArchive& e) const {
   if (!averaging()) return;
-  torch::serialize::OutputArchive e;
   e.write("flat", avg_flat_[s].clone());
   for (const auto& [name, b] : avg_buffers_) e.write("buffer." + name, b[s].clone());
   e.write("updates", torch::tensor(double(avg_updates_[static_cast<size_t>(s)]), torch::kFloat64));
-  a.write("ema", e);
 }
 
-void SkillStack::load_average(int64_t s, torch::serialize::InputArchive& a) {
+void SkillStack::load_average(int64_t s, torch::serialize::InputArchive& e) {
   if (!averaging()) return;
-  torch::serialize::InputArchive e;
-  a.read("ema", e);  // throws when the checkpoint has none
   torch::NoGradGuard ng;
   torch::Tensor f;
   e.read("flat", f);

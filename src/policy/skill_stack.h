@@ -79,7 +79,7 @@ class SkillStack {
   bool averaging() const { return decay_ > 0; }
   void update_average();
   void swap_average(int64_t s);
-  // Slot s's average and update count, for its checkpoint (as a WeightAverage would save it).
+  // Slot s's average and update count, into / from its checkpoint's "ema" archive.
   void save_average(int64_t s, torch::serialize::OutputArchive& a) const;
   void load_average(int64_t s, torch::serialize::InputArchive& a);
 

@@ -40,8 +40,8 @@ struct Slot {
   int64_t samples_before = 0, samples = 0;
   std::vector<int64_t> order;
   Rng rng{1};
-  std::shared_ptr<torch::serialize::InputArchive> adam;   // the AdamW state of a resumed skill
-  std::shared_ptr<torch::serialize::InputArchive> state;  // its whole checkpoint (the weight average)
+  std::shared_ptr<torch::serialize::InputArchive> adam;  // the AdamW state of a resumed skill
+  std::shared_ptr<torch::serialize::InputArchive> ema;   // its weight average (train.ema)
   bool finished = false;
   int64_t remaining() const { return int64_t(job->epochs - start) * batches; }
 };
@@ -71,7 +71,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
   stack.start_average(cfg.ema);
   for (size_t i = 0; i < slots.size(); ++i) {
     if (slots[i]->adam) adam.load_slot(static_cast<int64_t>(i), *slots[i]->adam);
-    if (slots[i]->state) stack.load_average(static_cast<int64_t>(i), *slots[i]->state);
+    if (slots[i]->ema) stack.load_average(static_cast<int64_t>(i), *slots[i]->ema);
   }
   std::vector<at::Generator> gens;
   // One generator per skill, of the device's kind (a clone of its default generator; seeded per
@@ -177,7 +177,11 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
     a.write("batched", torch::tensor(1.0, torch::kFloat64));
     a.write("model", am);
     a.write("adam", ao);
-    stack.save_average(i, a);
+    if (stack.averaging()) {
+      torch::serialize::OutputArchive ae;
+      stack.save_average(i, ae);
+      a.write("ema", ae);
+    }
     auto num = [&](const char* key, double v) { a.write(key, torch::tensor(v, torch::kFloat64)); };
     num("epoch", s.epoch + 1);
     num("best", s.best);
@@ -337,9 +341,10 @@ std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const Fra
       a.read("model", am);
       s.job->net->load(am);
       a.read("adam", *adam);
+      std::shared_ptr<torch::serialize::InputArchive> ema;
       if (cfg.ema > 0) {
-        torch::serialize::InputArchive e;
-        a.read("ema", e);  // a checkpoint without the average cannot continue it
+        ema = std::make_shared<torch::serialize::InputArchive>();
+        a.read("ema", *ema);  // a checkpoint without the average cannot continue it
       }
       s.start = static_cast<int>(read_scalar(a, "epoch"));
       s.best = read_scalar(a, "best");
@@ -352,7 +357,7 @@ std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const Fra
         throw Error("epoch " + std::to_string(s.start) + " is outside the unit's epochs");
       s.r.resumed = true;
       s.adam = adam;
-      s.state = std::make_shared<torch::serialize::InputArchive>(std::move(a));
+      s.ema = ema;
       LOTUS_LOG(info) << s.job->name << ": resuming after epoch " << s.start << " of " << s.job->epochs;
     } catch (const std::exception& e) {
       std::string what = e.what();

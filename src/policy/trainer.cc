@@ -306,8 +306,7 @@ WeightAverage::WeightAverage(torch::nn::Module& module, double decay) : decay_(d
 void WeightAverage::update() {
   if (!on()) return;
   torch::NoGradGuard ng;
-  const double d = std::min(decay_, (1.0 + double(updates_)) / (10.0 + double(updates_)));
-  ++updates_;
+  const double d = ema_decay(decay_, updates_++);
   for (size_t i = 0; i < live_.size(); ++i) avg_[i].lerp_(live_[i].detach(), 1.0 - d);
 }
 

@@ -5,6 +5,7 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -107,6 +108,9 @@ NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbe
 // train.ema: an exponential moving average of a module's parameters and floating-point buffers
 // (batch-norm statistics), decay min(ema, (1 + n) / (10 + n)) at the n-th update (TensorFlow's
 // ExponentialMovingAverage with num_updates). Off (every call a no-op) when the decay is 0.
+// The decay of the n-th update (from 0) of an average with train.ema = `decay`.
+inline double ema_decay(double decay, int64_t n) { return std::min(decay, (1.0 + double(n)) / (10.0 + double(n))); }
+
 class WeightAverage {
  public:
   WeightAverage(torch::nn::Module& module, double decay);
