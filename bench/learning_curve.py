@@ -47,6 +47,28 @@ def last_row(results):
     return [v for v in row if v is not None]
 
 
+def selected_unit(run):
+    """The base stage's rollout-selected unit (flat policy or meta-controller) of a finished run, or None."""
+    path = os.path.join(run, "stage_0", "training.json")
+    if not os.path.exists(path):
+        return None
+    for u in json.load(open(path))["units"]:
+        if u.get("selection") == "rollout":
+            return u
+    return None
+
+
+def selection_curve(run):
+    """{epoch: mean success of the selection rollouts} of the base stage, {} without rollout selection."""
+    u = selected_unit(run)
+    return {p["epoch"]: p["success"] for p in u["curve"]} if u else {}
+
+
+def selected_epoch(run):
+    u = selected_unit(run)
+    return u["best_epoch"] if u else None
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     root = os.path.dirname(here)
@@ -120,9 +142,27 @@ def main():
                     print(f"  {s:16s} {al:10s} e{e:>4s} seed {seed}: " + " ".join(f"{100 * v:3.0f}" for v in row) +
                           f"  mean {100 * sum(row) / len(row):5.1f}")
                 print(f"  {s:16s} {al:10s} e{e:>4s} mean over {len(means)} seed(s): {m:5.1f} +- {se:.1f}")
-                summary.append({"tag": a.tag, "suite": s, "algo": al, "epochs": int(e),
-                                "seeds": [sd for sd, _ in per], "success": [row for _, row in per],
-                                "mean": m, "se": se})
+                entry = {"tag": a.tag, "suite": s, "algo": al, "epochs": int(e),
+                         "seeds": [sd for sd, _ in per], "success": [row for _, row in per],
+                         "mean": m, "se": se}
+                # train.selection=rollout: the selection rollouts' success (held-out initial states) at
+                # every selection point of the base stage's flat policy or meta-controller.
+                curves = {}
+                for seed, _ in per:
+                    c = selection_curve(run_dir((s, al, int(e), seed)))
+                    if c:
+                        curves[seed] = c
+                if curves:
+                    epochs = sorted({ep for c in curves.values() for ep in c})
+                    print(f"  {s:16s} {al:10s} e{e:>4s} selection rollouts (mean over seeds, %) by epoch: " +
+                          " ".join(f"{ep}:{100 * mean_se([c[ep] for c in curves.values() if ep in c])[0]:.0f}"
+                                   for ep in epochs))
+                    for seed, c in curves.items():
+                        best = selected_epoch(run_dir((s, al, int(e), seed)))
+                        print(f"    seed {seed}: selected epoch {best}; " +
+                              " ".join(f"{ep}:{100 * v:.0f}" for ep, v in sorted(c.items())))
+                    entry["selection_curves"] = {str(k): {str(ep): v for ep, v in c.items()} for k, c in curves.items()}
+                summary.append(entry)
     if a.keep:
         for job in jobs:
             if not finished(job):

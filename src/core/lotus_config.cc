@@ -66,6 +66,21 @@ void validate(const LotusConfig& cfg) {
   if (cfg.clustering.k_min > cfg.clustering.k_max)
     throw ConfigError(strings::format("config: clustering.k_min = %d is larger than clustering.k_max = %d",
                                       cfg.clustering.k_min, cfg.clustering.k_max));
+  if (cfg.train.selection == "rollout") {
+    const int s0 = cfg.train.select_first_init_state, s1 = s0 + cfg.train.select_episodes;
+    const int e0 = cfg.eval.first_init_state, e1 = e0 + cfg.eval.episodes;
+    if (s1 > cfg.sim.num_init_states)
+      throw ConfigError(strings::format(
+          "config: train.select_first_init_state = %d with train.select_episodes = %d needs %d fixed initial states, "
+          "but sim.num_init_states = %d",
+          s0, cfg.train.select_episodes, s1, cfg.sim.num_init_states));
+    if (s0 < e1 && e0 < s1)
+      throw ConfigError(strings::format(
+          "config: the selection rollouts' initial states %d..%d (train.select_first_init_state, "
+          "train.select_episodes) overlap the evaluation's %d..%d (eval.first_init_state, eval.episodes); "
+          "model selection must not see the states it is scored on",
+          s0, s1 - 1, e0, e1 - 1));
+  }
 }
 
 }  // namespace lotus

@@ -1,5 +1,6 @@
 #include "lotus/lifelong/algorithm.h"
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -11,10 +12,12 @@
 #include "lotus/core/rng.h"
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
+#include "lotus/eval/evaluation.h"
 #include "lotus/features/feature_extractor.h"
 #include "lotus/policy/training.h"
 #include "lotus/policy/training_data.h"
 #include "lotus/skills/skill_discovery.h"
+#include "lotus/sim/task.h"
 #include "lotus/skills/skill_library.h"
 
 namespace lotus::lifelong {
@@ -38,12 +41,41 @@ void write_replay(const StageInput& in, const LotusConfig& cfg, bool keep_old) {
 
 config::Json reports_json(const std::vector<policy::UnitReport>& reports) {
   config::Json a = config::Json::array();
-  for (const auto& r : reports)
-    a.push_back({{"unit", r.unit}, {"action", r.action}, {"epochs", r.epochs}, {"train_windows", r.train_windows},
-                 {"val_windows", r.val_windows}, {"first_loss", r.first_loss}, {"train_loss", r.train_loss},
-                 {"val_loss", r.val_loss}, {"best_epoch", r.best_epoch}, {"accuracy", r.accuracy},
-                 {"seconds", r.seconds}, {"samples_per_second", r.samples_per_second}, {"resumed", r.resumed}});
+  for (const auto& r : reports) a.push_back(policy::to_json(r));
   return a;
+}
+
+// train.selection = rollout: the tasks a stage's selection rollouts score (train.select_tasks).
+std::vector<std::string> selection_tasks(const StageInput& in, const LotusConfig& cfg) {
+  std::vector<std::string> out;
+  for (const auto& t : in.tasks) out.push_back(t.name);
+  if (cfg.train.select_tasks == "seen")
+    for (const auto& e : in.replay.entries())
+      if (std::find(out.begin(), out.end(), e.task) == out.end()) out.push_back(e.task);
+  return out;
+}
+
+// Rolls out the policy `load` gives (the candidate training has just written) on the selection
+// tasks from the held-out initial states train.select_first_init_state.., one generator per
+// (unit, epoch, task).
+policy::RolloutScorer make_scorer(const StageInput& in, const LotusConfig& cfg, const std::string& unit,
+                                  std::function<std::unique_ptr<policy::RolloutPolicy>(uint64_t)> load) {
+  if (cfg.train.selection != "rollout") return {};
+  const std::vector<std::string> tasks = selection_tasks(in, cfg);
+  return [tasks, &cfg, unit, load](int epoch) {
+    const sim::Suite& suite = sim::get_suite(cfg.lifelong.suite);
+    std::vector<policy::TaskSuccess> out;
+    for (const auto& name : tasks) {
+      auto pi = load(derive_seed(cfg.seed, unit + "/select/" + std::to_string(epoch) + "/" + name));
+      eval::EvaluationOptions eo;
+      eo.episodes = cfg.train.select_episodes;
+      eo.first_init_state = cfg.train.select_first_init_state;
+      eo.horizon = cfg.eval.horizon;
+      eo.record = 0;
+      out.push_back({name, eval::evaluate_task(*pi, suite.task(name), cfg, eo).success_rate});
+    }
+    return out;
+  };
 }
 
 // The demos a stage trains on: the new tasks' demos, plus the replay buffer's when used.
@@ -74,6 +106,7 @@ class FlatAlgorithm : public Algorithm {
     policy::TrainOptions opt;
     opt.seed = derive_seed(cfg_.seed, unit);
     if (!in.previous.empty()) opt.previous = in.previous / "policy";
+    opt.scorer = make_scorer(in, cfg_, unit, [this, &in](uint64_t seed) { return policy(in.dir, seed); });
     policy::UnitReport r = policy::train_flat(store, in.dir / "policy", cfg_, opt);
     files::write_text_atomic(in.dir / "training.json", config::Json({{"units", reports_json({r})}}).dump(2) + "\n");
     write_replay(in, cfg_, true);
@@ -215,6 +248,8 @@ class HierarchicalAlgorithm : public Algorithm {
     // Skills whose partition received data are (fine-)tuned; the others are copied unchanged.
     if (fine_tune) opt.train_only.assign(new_data_skills.begin(), new_data_skills.end());
     auto reports = policy::train_skills(store, segments, lib.num_skills(), in.dir / "policy", cfg_, opt);
+    // The meta-controller's selection rolls it out with the skills just trained.
+    opt.scorer = make_scorer(in, cfg_, unit, [this, &in](uint64_t seed) { return policy(in.dir, seed); });
     reports.push_back(policy::train_meta(store, segments, lib.num_skills(), in.dir / "policy", cfg_, opt));
     files::write_text_atomic(in.dir / "training.json", config::Json({{"units", reports_json(reports)}}).dump(2) + "\n");
     write_replay(in, cfg_, true);

@@ -201,13 +201,15 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
       stack.export_slot(i, s.job->net);
       save_weights(*s.job->net, model);
       s.r.best_epoch = s.job->epochs;
+      s.r.selection = "last";
     } else {
+      s.r.selection = "loss";
       s.r.val_loss = s.best;
     }
     // Seconds: the wall time of the stack until this skill finished (the skills share it).
     s.r.seconds = s.seconds_before + elapsed();
     s.r.samples_per_second = s.r.seconds > 0 ? double(s.samples_before + s.samples) / s.r.seconds : 0;
-    files::write_text_atomic(s.job->dir / "done.json", report_json(s.r).dump(2) + "\n");
+    files::write_text_atomic(s.job->dir / "done.json", to_json(s.r).dump(2) + "\n");
     std::error_code ec;
     fs::remove(s.job->dir / "state.pt", ec);
     s.finished = true;

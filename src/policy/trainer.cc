@@ -247,31 +247,75 @@ NetSpec read_net_json(const fs::path& dir, config::Json* extra) {
 
 // ---------------------------------------------------------------------------------------------
 
-config::Json report_json(const UnitReport& r) {
-  auto num = [](double x) { return std::isfinite(x) ? config::Json(x) : config::Json(); };
-  return {{"unit", r.unit},         {"action", r.action},          {"epochs", r.epochs},
-          {"train_windows", r.train_windows}, {"val_windows", r.val_windows}, {"first_loss", num(r.first_loss)},
-          {"train_loss", num(r.train_loss)},  {"val_loss", num(r.val_loss)},  {"best_epoch", r.best_epoch},
-          {"accuracy", num(r.accuracy)},      {"seconds", r.seconds},        {"samples_per_second", r.samples_per_second},
-          {"resumed", r.resumed}};
+namespace {
+config::Json num_json(double x) { return std::isfinite(x) ? config::Json(x) : config::Json(); }
+double json_num(const config::Json& x) { return x.is_number() ? x.get<double>() : NAN; }
+
+config::Json curve_json(const std::vector<SelectionPoint>& curve) {
+  config::Json a = config::Json::array();
+  for (const auto& p : curve) {
+    config::Json tasks = config::Json::array();
+    for (const auto& t : p.tasks) tasks.push_back({{"task", t.task}, {"success", t.success}});
+    a.push_back({{"epoch", p.epoch}, {"success", p.success}, {"val_loss", num_json(p.val_loss)}, {"tasks", tasks}});
+  }
+  return a;
+}
+
+std::vector<SelectionPoint> curve_from_json(const config::Json& a, const std::string& where) {
+  std::vector<SelectionPoint> out;
+  if (!a.is_array()) throw Error(where + ": the selection curve is not a list");
+  for (const auto& j : a) {
+    SelectionPoint p;
+    p.epoch = j.at("epoch").get<int>();
+    p.success = j.at("success").get<double>();
+    p.val_loss = json_num(j.value("val_loss", config::Json()));
+    for (const auto& t : j.at("tasks")) p.tasks.push_back({t.at("task").get<std::string>(), t.at("success").get<double>()});
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+}  // namespace
+
+config::Json to_json(const UnitReport& r) {
+  config::Json j = {{"unit", r.unit},
+                    {"action", r.action},
+                    {"epochs", r.epochs},
+                    {"train_windows", r.train_windows},
+                    {"val_windows", r.val_windows},
+                    {"first_loss", num_json(r.first_loss)},
+                    {"train_loss", num_json(r.train_loss)},
+                    {"val_loss", num_json(r.val_loss)},
+                    {"best_epoch", r.best_epoch},
+                    {"accuracy", num_json(r.accuracy)},
+                    {"seconds", r.seconds},
+                    {"samples_per_second", r.samples_per_second},
+                    {"resumed", r.resumed}};
+  if (!r.selection.empty()) j["selection"] = r.selection;
+  if (r.selection == "rollout") {
+    j["success"] = num_json(r.success);
+    j["curve"] = curve_json(r.curve);
+  }
+  return j;
 }
 
 UnitReport report_from_json(const config::Json& j) {
-  auto num = [](const config::Json& x) { return x.is_number() ? x.get<double>() : NAN; };
   UnitReport r;
   r.unit = j.value("unit", "");
   r.action = j.value("action", "");
   r.epochs = j.value("epochs", 0);
   r.train_windows = j.value("train_windows", int64_t{0});
   r.val_windows = j.value("val_windows", int64_t{0});
-  r.first_loss = num(j["first_loss"]);
-  r.train_loss = num(j["train_loss"]);
-  r.val_loss = num(j["val_loss"]);
+  r.first_loss = json_num(j.value("first_loss", config::Json()));
+  r.train_loss = json_num(j.value("train_loss", config::Json()));
+  r.val_loss = json_num(j.value("val_loss", config::Json()));
   r.best_epoch = j.value("best_epoch", -1);
-  r.accuracy = num(j["accuracy"]);
+  r.accuracy = json_num(j.value("accuracy", config::Json()));
   r.seconds = j.value("seconds", 0.0);
   r.samples_per_second = j.value("samples_per_second", 0.0);
   r.resumed = j.value("resumed", false);
+  r.selection = j.value("selection", std::string());
+  r.success = json_num(j.value("success", config::Json()));
+  if (j.contains("curve")) r.curve = curve_from_json(j.at("curve"), "done.json of " + r.unit);
   return r;
 }
 
@@ -344,6 +388,9 @@ void WeightAverage::load(torch::serialize::InputArchive& a) {
 
 UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::string& action) {
   const fs::path done = u.dir / "done.json", state = u.dir / "state.pt", model = u.dir / "model.pt";
+  // train.selection = rollout: the best candidate so far and the curve, beside state.pt.
+  const fs::path best_file = u.dir / "best.pt", curve_file = u.dir / "selection.json";
+  const bool by_rollout = cfg.selection == "rollout" && u.scorer;
   if (fs::exists(done) && fs::exists(model)) {
     auto r = report_from_json(config::parse_text(files::read_text(done), done.string()));
     r.action = "skipped (done)";
@@ -365,8 +412,10 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   r.epochs = u.epochs;
   r.train_windows = u.train_windows;
   r.val_windows = u.val_windows;
+  r.selection = by_rollout ? "rollout" : "loss";
   int start = 0;
   double best = std::numeric_limits<double>::infinity();
+  double best_success = -1;  // rollout: the mean success of the selected epoch so far
   double seconds_before = 0;
   int64_t samples_before = 0;
   if (fs::exists(state)) {
@@ -391,6 +440,18 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       seconds_before = read_scalar(a, "seconds");
       samples_before = static_cast<int64_t>(read_scalar(a, "samples"));
       if (start < 0 || start > u.epochs) throw Error("epoch " + std::to_string(start) + " is outside the unit's epochs");
+      if (by_rollout) {
+        // The curve up to the checkpoint's epoch (points written after it are computed again).
+        best_success = read_scalar(a, "best_success");
+        if (fs::exists(curve_file))
+          for (auto& p : curve_from_json(config::read_json_file(curve_file), curve_file.string()))
+            if (p.epoch <= start) r.curve.push_back(std::move(p));
+        if (r.best_epoch > 0) {
+          if (!fs::exists(best_file)) throw Error("the selected epoch's weights " + best_file.string() + " are missing");
+          for (const auto& p : r.curve)
+            if (p.epoch == r.best_epoch) r.val_loss = p.val_loss;
+        }
+      }
       r.resumed = true;
       LOTUS_LOG(info) << u.name << ": resuming after epoch " << start << " of " << u.epochs;
     } catch (const std::exception& e) {
@@ -408,16 +469,20 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       ema = std::make_unique<WeightAverage>(module, cfg.ema);
       start = 0;
       best = std::numeric_limits<double>::infinity();
+      best_success = -1;
       r = UnitReport{};
       r.unit = u.name;
       r.action = action;
       r.epochs = u.epochs;
       r.train_windows = u.train_windows;
       r.val_windows = u.val_windows;
+      r.selection = by_rollout ? "rollout" : "loss";
       seconds_before = 0;
       samples_before = 0;
       std::error_code ec;
       fs::remove(state, ec);
+      fs::remove(best_file, ec);
+      fs::remove(curve_file, ec);
     }
   }
   if (u.train_windows == 0 && u.epochs > 0) throw Error(u.name + ": no training windows");
@@ -484,7 +549,30 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     }
     r.train_loss = sum / double(order.size());
     if (epoch == 0 || !std::isfinite(r.first_loss)) r.first_loss = r.train_loss;
-    if (u.val_windows > 0 && ((epoch + 1) % cfg.eval_every == 0 || epoch + 1 == u.epochs)) {
+    if (by_rollout && ((epoch + 1) % cfg.select_every == 0 || epoch + 1 == u.epochs)) {
+      ema->swap();  // the average is what is rolled out and kept
+      SelectionPoint p;
+      p.epoch = epoch + 1;
+      if (u.val_windows > 0) p.val_loss = evaluate(u.val_windows);
+      save_weights(module, model);  // the candidate the scorer loads
+      p.tasks = u.scorer(epoch + 1);
+      if (p.tasks.empty()) throw Error(u.name + ": the selection rollouts scored no task");
+      p.success = 0;
+      for (const auto& t : p.tasks) p.success += t.success / double(p.tasks.size());
+      // A tie keeps the later epoch: it has seen more of the data at a lower learning rate.
+      const bool better = p.success >= best_success;
+      if (better) {
+        best_success = p.success;
+        r.best_epoch = p.epoch;
+        r.val_loss = p.val_loss;
+        save_weights(module, best_file);
+      }
+      LOTUS_LOG(info) << u.name << strings::format(" epoch %d: selection rollouts %.3f%s", p.epoch, p.success,
+                                                   better ? " (best so far)" : "");
+      r.curve.push_back(std::move(p));
+      files::write_text_atomic(curve_file, curve_json(r.curve).dump(1) + "\n");
+      ema->swap();
+    } else if (!by_rollout && u.val_windows > 0 && ((epoch + 1) % cfg.eval_every == 0 || epoch + 1 == u.epochs)) {
       ema->swap();  // the average is what is validated and kept
       const double v = evaluate(u.val_windows);
       LOTUS_LOG(debug) << u.name << " epoch " << epoch + 1 << ": train " << r.train_loss << " val " << v;
@@ -506,6 +594,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       a.write("epoch", torch::tensor(double(epoch + 1), torch::kFloat64));
       a.write("best", torch::tensor(best, torch::kFloat64));
       a.write("best_epoch", torch::tensor(double(r.best_epoch), torch::kFloat64));
+      a.write("best_success", torch::tensor(best_success, torch::kFloat64));
       a.write("first_loss", torch::tensor(r.first_loss, torch::kFloat64));
       a.write("train_loss", torch::tensor(r.train_loss, torch::kFloat64));
       a.write("seconds", torch::tensor(seconds_before + el, torch::kFloat64));
@@ -514,13 +603,19 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     }
   }
   bar.finish();
-  if (u.val_windows == 0 || r.best_epoch < 0) {
+  const auto device = params.empty() ? torch::Device(torch::kCPU) : params.front().device();
+  if (by_rollout && r.best_epoch > 0) {
+    load_weights(module, best_file, device);
+    save_weights(module, model);
+    r.success = best_success;
+  } else if (by_rollout || u.val_windows == 0 || r.best_epoch < 0) {
     ema->swap();
     save_weights(module, model);
     r.best_epoch = u.epochs;
+    r.selection = "last";
   } else {
     r.val_loss = best;
-    load_weights(module, model, params.empty() ? torch::Device(torch::kCPU) : params.front().device());
+    load_weights(module, model, device);
   }
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.seconds = seconds_before + el;
@@ -530,8 +625,11 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     module.eval();
     r.accuracy = u.final_metric();
   }
-  files::write_text_atomic(done, report_json(r).dump(2) + "\n");
+  files::write_text_atomic(done, to_json(r).dump(2) + "\n");
   fs::remove(state);
+  std::error_code ec;
+  fs::remove(best_file, ec);
+  fs::remove(curve_file, ec);
   return r;
 }
 

@@ -85,15 +85,14 @@ struct TrainUnit {
   std::function<torch::Tensor(const torch::Tensor& ids, bool train, Rng& rng)> loss;
   // Optional metric over all validation (or training) windows after training (meta accuracy).
   std::function<double()> final_metric;
+  // train.selection = rollout: the scorer (TrainOptions::scorer); empty = selection by the loss.
+  RolloutScorer scorer;
 };
 
 // The learning rate of epoch `epoch` of `epochs`: cosine from lr (finetune_lr for a fine-tuned unit,
 // when set) down to lr_min (scaled by the same factor).
 double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs);
 
-// done.json of a unit.
-config::Json report_json(const UnitReport& r);
-UnitReport report_from_json(const config::Json& j);
 // A scalar tensor of a checkpoint archive.
 double read_scalar(torch::serialize::InputArchive& a, const char* key);
 

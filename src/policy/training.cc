@@ -35,6 +35,15 @@ NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbe
 
 namespace {
 
+// train.selection = rollout needs the caller's scorer (the lifelong algorithm rolls the stage's tasks out).
+RolloutScorer selection_scorer(const LotusConfig& cfg, const TrainOptions& options, const char* what) {
+  if (cfg.train.selection != "rollout") return {};
+  if (!options.scorer)
+    throw Error(std::string(what) + ": train.selection = rollout needs a rollout scorer (TrainOptions::scorer); "
+                "lotus run gives one, or use train.selection = loss");
+  return options.scorer;
+}
+
 void check_compatible(const NetSpec& prev, const DemoStore& s, const fs::path& where) {
   auto fail = [&](const std::string& what) {
     throw Error(where.string() + ": cannot fine-tune on this data: " + what);
@@ -404,6 +413,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
     return meta_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };
+  u.scorer = selection_scorer(cfg, options, "train_meta");
   u.final_metric = [&, net]() mutable {
     // Skill-id accuracy with z at the prior mean, over every step of the validation windows
     // (the training windows when there is no validation demo).
@@ -472,6 +482,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
     return flat_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };
+  u.scorer = selection_scorer(cfg, options, "train_flat");
   return run_unit(u, cfg.train, have_prev ? "fine-tuned" : "trained");
 }
 

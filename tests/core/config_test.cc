@@ -210,6 +210,34 @@ TEST(LotusConfig, ErrorsNameTheLayer) {
   }
 }
 
+// train.selection = rollout scores held-out initial states: a range that overlaps the evaluation's
+// or runs past sim.num_init_states is refused, naming the keys.
+TEST(LotusConfig, SelectionRolloutsNeverSeeTheEvaluationsStates) {
+  auto resolve = [](std::vector<std::string> sets) {
+    ConfigLayers layers;
+    layers.sets = std::move(sets);
+    return resolve_config(layers);
+  };
+  EXPECT_NO_THROW(resolve({"train.selection=rollout"}));  // states 20..39 beside eval's 0..19
+  EXPECT_NO_THROW(resolve({"train.selection=loss", "train.select_first_init_state=0"}));  // unused
+  try {
+    resolve({"train.selection=rollout", "train.select_first_init_state=10"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("10..29"), std::string::npos) << m;
+    EXPECT_NE(m.find("overlap the evaluation's 0..19"), std::string::npos) << m;
+  }
+  try {
+    resolve({"train.selection=rollout", "train.select_episodes=40"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("sim.num_init_states = 50"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(resolve({"train.selection=rollout", "train.select_first_init_state=0", "eval.first_init_state=20",
+                           "eval.episodes=10"}));
+}
+
 TEST(LotusConfig, EveryPresetResolves) {
   for (const auto& p : preset_names()) {
     ConfigLayers layers;

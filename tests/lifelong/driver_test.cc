@@ -106,14 +106,25 @@ config::Json fingerprint(const fs::path& out) {
   return f;
 }
 
+// Bit for bit, so the skills train one after another here: a batched skill stage killed part-way
+// resumes equal only to float rounding (training.h; SkillStack.InterruptedBatchedTrainingResumes...
+// covers it), and a 1e-7 difference in a skill can flip a rollout of the success matrix: the likely
+// reason this test (then batched) failed now and then under load, where more kills land in the skill
+// phase (not reproduced in 5 tries; the failing log was lost).
 TEST(Resume, KilledRunsResumeToTheSameResults) {
   test::TempDir d;
-  auto ref = test::run_lotus(tiny_args("lotus", d / "reference"));
+  auto tiny_sequential = [](const fs::path& out) {
+    auto a = tiny_args("lotus", out);
+    a.push_back("--set");
+    a.push_back("train.skill_training=sequential");
+    return a;
+  };
+  auto ref = test::run_lotus(tiny_sequential(d / "reference"));
   ASSERT_EQ(ref.exit_code, 0) << ref.err;
   // Kill the same run again and again at growing delays (SIGKILL: no clean-up runs), resuming
   // each time, until one sitting finishes. The first delay is short: on an idle machine the whole
   // tiny run takes under 3 s, and a sitting that starts at 2 s can finish after a single kill.
-  auto args = tiny_args("lotus", d / "killed");
+  auto args = tiny_sequential(d / "killed");
   std::string cmd;
   for (const auto& a : args) cmd += " '" + a + "'";
   int sittings = 0, kills = 0;
@@ -140,6 +151,54 @@ TEST(Resume, KilledRunsResumeToTheSameResults) {
   auto again = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
   EXPECT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(fingerprint(d / "killed"), fingerprint(d / "reference"));
+}
+
+// train.selection = rollout: the flat policy and the meta-controller are chosen by rollouts of the
+// stage's tasks (select_tasks = seen: and the earlier ones) every select_every epochs; the curve
+// lands in training.json, the skills keep their loss rule.
+TEST(Run, RolloutSelectionScoresTheStagesTasks) {
+  for (const std::string algo : {"er", "lotus"}) {
+    SCOPED_TRACE(algo);
+    test::TempDir d;
+    auto args = tiny_args(algo, d / "run");
+    for (const char* s : {"train.selection=rollout", "train.select_every=1", "train.select_episodes=2",
+                          "train.select_first_init_state=10", "train.select_tasks=seen"}) {
+      args.push_back("--set");
+      args.push_back(s);
+    }
+    auto r = test::run_lotus(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (int c = 0; c < 2; ++c) {
+      SCOPED_TRACE(c);
+      config::Json training = read_json(d / ("run/stage_" + std::to_string(c)) / "training.json");
+      int selected = 0;
+      for (const auto& u : training["units"]) {
+        const std::string unit = u["unit"];
+        if (u["action"] == "copied") continue;  // a skill no new data reached
+        if (unit != "flat" && unit != "meta") {
+          EXPECT_EQ(u["selection"], "last") << unit;  // skills: no validation demos in tiny
+          continue;
+        }
+        ++selected;
+        EXPECT_EQ(u["selection"], "rollout");
+        ASSERT_EQ(u["curve"].size(), 2u);  // epochs 1 and 2
+        const auto& tasks = u["curve"][1]["tasks"];
+        ASSERT_EQ(tasks.size(), c == 0 ? 2u : 3u);
+        if (c == 1) EXPECT_EQ(tasks[0]["task"], "put_the_wine_bottle_on_top_of_the_cabinet");  // the new task first
+        double best = -1;
+        int best_epoch = 0;
+        for (const auto& p : u["curve"])
+          if (p["success"].get<double>() >= best) {
+            best = p["success"];
+            best_epoch = p["epoch"];
+          }
+        EXPECT_EQ(u["best_epoch"], best_epoch);
+        EXPECT_EQ(u["success"].get<double>(), best);
+        EXPECT_FALSE(fs::exists(d / ("run/stage_" + std::to_string(c)) / "policy" / unit / "best.pt"));
+      }
+      EXPECT_EQ(selected, 1);
+    }
+  }
 }
 
 TEST(Run, RefusesToOverwriteOrChangeSettings) {

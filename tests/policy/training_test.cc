@@ -423,5 +423,70 @@ TEST(RunUnit, WithEmaTheModelIsTheAverage) {
   EXPECT_GT((avg - plain).abs().max().item<double>(), 1e-4);
 }
 
+// train.selection = rollout: the scorer sees each candidate as <unit>/model.pt every select_every
+// epochs and at the last; model.pt ends holding the best-scoring candidate (a tie: the later one),
+// done.json the curve; a unit killed part-way resumes to the same curve and weights.
+TEST(RunUnit, RolloutSelectionKeepsTheBestScoringEpoch) {
+  TrainConfig cfg;
+  cfg.batch_size = 4;
+  cfg.val_fraction = 0;
+  cfg.lr = 1e-2;
+  cfg.selection = "rollout";
+  cfg.select_every = 2;
+  torch::manual_seed(3);
+  auto data = torch::randn({16, 3});
+  const std::map<int, double> score = {{2, 0.25}, {4, 0.75}, {6, 0.5}, {7, 0.75}};  // a tie at 4 and 7 keeps 7
+  const std::map<int, double> peak = {{2, 0.25}, {4, 0.75}, {6, 0.5}, {7, 0.5}};
+  auto train = [&](const fs::path& dir, const std::map<int, double>& scores, int kill_at,
+                   std::map<int, torch::Tensor>* candidates) {
+    torch::manual_seed(4);
+    torch::nn::Linear lin(3, 1);
+    TrainUnit u = linear_unit(dir, lin, data, 7);
+    u.scorer = [&, dir, kill_at, candidates](int epoch) {
+      if (epoch == kill_at) throw Error("killed");
+      torch::nn::Linear seen(3, 1);
+      load_weights(*seen, dir / "model.pt", torch::kCPU);
+      if (candidates) (*candidates)[epoch] = seen->weight.detach().clone();
+      return std::vector<TaskSuccess>{{"a", scores.at(epoch)}, {"b", scores.at(epoch)}};
+    };
+    return run_unit(u, cfg, "trained");
+  };
+  auto model = [](const fs::path& dir) {
+    torch::nn::Linear m(3, 1);
+    load_weights(*m, dir / "model.pt", torch::kCPU);
+    return m->weight.detach().clone();
+  };
+  lotus::test::TempDir a, b, c;
+  std::map<int, torch::Tensor> cand;
+  UnitReport r = train(a.path(), score, -1, &cand);
+  EXPECT_EQ(r.selection, "rollout");
+  EXPECT_EQ(r.best_epoch, 7);
+  EXPECT_DOUBLE_EQ(r.success, 0.75);
+  ASSERT_EQ(r.curve.size(), 4u);
+  EXPECT_EQ(r.curve[1].epoch, 4);
+  EXPECT_EQ(r.curve[1].tasks.at(1).task, "b");
+  EXPECT_TRUE(torch::equal(model(a.path()), cand.at(7)));
+  EXPECT_FALSE(torch::equal(cand.at(4), cand.at(7)));
+  EXPECT_FALSE(fs::exists(a / "best.pt"));
+  EXPECT_FALSE(fs::exists(a / "selection.json"));
+  UnitReport saved = report_from_json(config::read_json_file(a / "done.json"));
+  EXPECT_EQ(saved.best_epoch, 7);
+  ASSERT_EQ(saved.curve.size(), 4u);
+  EXPECT_DOUBLE_EQ(saved.curve[2].success, 0.5);
+
+  UnitReport rp = train(b.path(), peak, -1, nullptr);  // the peak at epoch 4 is kept, not the last epoch
+  EXPECT_EQ(rp.best_epoch, 4);
+  EXPECT_TRUE(torch::equal(model(b.path()), cand.at(4)));
+
+  EXPECT_THROW(train(c.path(), peak, 6, nullptr), Error);  // killed at the third selection point
+  EXPECT_TRUE(fs::exists(c / "best.pt"));
+  UnitReport resumed = train(c.path(), peak, -1, nullptr);
+  EXPECT_TRUE(resumed.resumed);
+  EXPECT_EQ(resumed.best_epoch, 4);
+  ASSERT_EQ(resumed.curve.size(), 4u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ(resumed.curve[i].epoch, rp.curve[i].epoch);
+  EXPECT_TRUE(torch::equal(model(c.path()), cand.at(4)));
+}
+
 }  // namespace
 }  // namespace lotus::policy

@@ -176,6 +176,11 @@ struct TrainConfig : config::Section {
   double ema = 0.0;
   double val_fraction = 0.1;
   int eval_every = 5;
+  std::string selection = "loss";
+  int select_every = 5;
+  int select_episodes = 20;
+  int select_first_init_state = 20;
+  std::string select_tasks = "new";
   int checkpoint_every = 1;
   bool augment = true;
   int shift = 4;
@@ -215,6 +220,22 @@ struct TrainConfig : config::Section {
       "task with two or more demos (so a lifelong stage also validates on its replayed tasks); 0 = keep the last epoch",
       0.0, 0.9);
     v("eval_every", eval_every, "epochs between validation losses (the best is kept)", 1, 100000);
+    v("selection", selection,
+      "model selection of the flat policy and the meta-controller: loss = the lowest validation loss (every "
+      "eval_every epochs); rollout = the highest mean success of rollouts every select_every epochs and at the last "
+      "(LIBERO's and the reference's rule, here from held-out initial states the evaluation never uses; a tie keeps "
+      "the later epoch); skill policies are always selected by their validation loss",
+      config::Choices{"loss", "rollout"});
+    v("select_every", select_every, "selection = rollout: epochs between selection rollouts", 1, 100000);
+    v("select_episodes", select_episodes, "selection = rollout: episodes per task at every selection point", 1, 1000);
+    v("select_first_init_state", select_first_init_state,
+      "selection = rollout: first fixed initial state of the selection episodes (the range must not overlap the "
+      "evaluation's eval.first_init_state .. + eval.episodes - 1)",
+      0, 100000);
+    v("select_tasks", select_tasks,
+      "selection = rollout: the tasks rolled out: new = the stage's new tasks (LIBERO's rule), seen = also every "
+      "earlier task (the reference's meta-controller: the mean over all tasks so far)",
+      config::Choices{"new", "seen"});
     v("checkpoint_every", checkpoint_every, "epochs between resumable checkpoints", 1, 100000);
     v("augment", augment, "random shift + colour jitter of images (same for every image of a sample)");
     v("shift", shift, "random-shift padding in pixels (replicate pad, then crop)", 0, 64);

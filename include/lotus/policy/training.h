@@ -16,7 +16,12 @@
 // A resumed batched stage equals an uninterrupted one to float rounding (about 1e-7), not bit for
 // bit: its skills then share steps with others at other points of their epochs.
 // Model selection: the lowest validation loss on held-out demos (train.val_fraction), evaluated
-// every train.eval_every epochs; with no validation demos the last epoch is kept. With train.ema > 0
+// every train.eval_every epochs; with no validation demos the last epoch is kept. With
+// train.selection = rollout the flat policy and the meta-controller are selected instead by the
+// success of rollouts (TrainOptions::scorer) every train.select_every epochs and at the last: the
+// candidate is written to <unit>/model.pt, the scorer rolls the policy folder out, the best so far
+// is kept in <unit>/best.pt and the curve in <unit>/selection.json (both resumable; done.json gets
+// the curve, model.pt the selected weights). With train.ema > 0
 // every unit keeps an exponential moving average of its weights, and the average is what is
 // validated, selected and written to model.pt (the live weights only to state.pt).
 #pragma once
@@ -34,6 +39,18 @@
 
 namespace lotus::policy {
 
+// One point of a rollout-selection curve: the policy after `epoch` epochs.
+struct TaskSuccess {
+  std::string task;
+  double success = 0;
+};
+struct SelectionPoint {
+  int epoch = 0;
+  double success = 0;        // mean over the tasks
+  double val_loss = NAN;     // at the same epoch (NaN without validation demos)
+  std::vector<TaskSuccess> tasks;
+};
+
 struct UnitReport {
   std::string unit;         // "skill_3", "meta", "flat"
   std::string action;       // "trained", "fine-tuned", "copied", "skipped (done)"
@@ -47,7 +64,18 @@ struct UnitReport {
   double seconds = 0;
   double samples_per_second = 0;
   bool resumed = false;
+  std::string selection;  // how best_epoch was chosen: loss, last (no validation demos), rollout; empty: not trained
+  double success = NAN;                 // rollout: the selected epoch's mean success
+  std::vector<SelectionPoint> curve;    // rollout: every selection point
 };
+
+// done.json / training.json form of a unit's report, and back.
+config::Json to_json(const UnitReport& r);
+UnitReport report_from_json(const config::Json& j);
+
+// train.selection = rollout: the success per task of the policy whose candidate weights training
+// has just written (its unit's model.pt in the policy folder), after `epoch` epochs.
+using RolloutScorer = std::function<std::vector<TaskSuccess>(int epoch)>;
 
 struct TrainOptions {
   uint64_t seed = 1;               // e.g. derive_seed(cfg.seed, "stage3")
@@ -56,6 +84,9 @@ struct TrainOptions {
   // Called after every optimiser step of batched skill training with the number of steps so far
   // (tests interrupt training with it).
   std::function<void(int64_t)> after_skill_step;
+  // train.selection = rollout: scores the flat policy (train_flat) or the hierarchical policy with
+  // the meta-controller being trained (train_meta); required there with that setting.
+  RolloutScorer scorer;
 };
 
 // Trains (or fine-tunes from options.previous) the skill policies 0..num_skills-1 on their
