@@ -369,8 +369,8 @@ torch::Tensor SkillStack::loss(const Batch& batch, int64_t first, int64_t count,
 
   const auto& gm = pol.gmm;
   nn::GmmParams params = head(out.reshape({n, B * T, e}));
-  params.means = params.means.view({n, B, T, gm.modes, 7});
-  params.stds = params.stds.view({n, B, T, gm.modes, 7});
+  params.means = params.means.view({n, B, T, gm.modes, kActionDim});
+  params.stds = params.stds.view({n, B, T, gm.modes, kActionDim});
   params.logits = params.logits.view({n, B, T, gm.modes});
   auto lp = params.log_prob(batch.actions);  // (n, B, T)
   std::vector<float> valid(static_cast<size_t>(n * B), 0.f), inv(static_cast<size_t>(n));
@@ -408,8 +408,8 @@ nn::GmmParams SkillStack::head(const torch::Tensor& out) const {
   const auto& gm = spec_.policy.gmm;
   auto h = mlp(out, "head.trunk.", gm.layers + 1, nn::Activation::relu);
   nn::GmmParams params;
-  params.means = torch::tanh(linear(h, "head.mean")).view({out.size(0), out.size(1), gm.modes, 7});
-  params.stds = (torch::softplus(linear(h, "head.scale")) + gm.min_std).view({out.size(0), out.size(1), gm.modes, 7});
+  params.means = torch::tanh(linear(h, "head.mean")).view({out.size(0), out.size(1), gm.modes, kActionDim});
+  params.stds = (torch::softplus(linear(h, "head.scale")) + gm.min_std).view({out.size(0), out.size(1), gm.modes, kActionDim});
   params.logits = linear(h, "head.logits").view({out.size(0), out.size(1), gm.modes});
   return params;
 }
@@ -469,7 +469,7 @@ nn::GmmParams SkillStack::decode_at(const torch::Tensor& tokens, const torch::Te
   cur_b_ = nullptr;
   unbound_.clear();
   const auto& gm = spec_.policy.gmm;
-  params.means = params.means.reshape({j * r, gm.modes, 7});
+  params.means = params.means.reshape({j * r, gm.modes, kActionDim});
   params.stds = params.stds.reshape({j * r, gm.modes, 7});
   params.logits = params.logits.reshape({j * r, gm.modes});
   return params;

@@ -146,7 +146,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
       b.subgoals = frames.gather(id_tensor(sub).to(frames.device), /*agentview_only=*/true);
     }
     const int64_t n = static_cast<int64_t>(ids.size());
-    b.actions = frames.actions.index_select(0, id_tensor(flat).to(frames.device)).view({n, B, T, 7});
+    b.actions = frames.actions.index_select(0, id_tensor(flat).to(frames.device)).view({n, B, T, kActionDim});
     b.rows = rows;
     return b;
   };

@@ -170,7 +170,7 @@ torch::Tensor skill_loss(SkillPolicy& net, const FrameTensors& frames, const tor
   if (train && steps.agentview.defined() && cfg.augment)
     augment_batch({&steps.agentview, &steps.eye_in_hand, &sub.agentview}, {t, t, 1}, b, cfg, rng);
   auto params = net->forward(steps, sub, t);
-  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, 7})).mean();
+  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, kActionDim})).mean();
 }
 
 torch::Tensor meta_state(MetaController& net, const FrameTensors& frames, const MetaTargets& mt,
@@ -209,7 +209,7 @@ torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaT
   auto language = mt.language.index_select(0, mt.frame_task.index_select(0, flat));
   auto tokens = net->encode_steps(steps, language);
   auto params = net->decode(tokens.view({b, t, tokens.size(1), tokens.size(2)}));
-  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, 7})).mean();
+  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, kActionDim})).mean();
 }
 
 int count_skills(const fs::path& dir) {

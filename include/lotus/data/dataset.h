@@ -1,6 +1,6 @@
 // LIBERO/robomimic HDF5 demonstration datasets: reading, writing, validating.
 //
-// Layout (LIBERO's released files; notes/libero-benchmark.md section 3):
+// Layout (LIBERO's released demonstration files, robomimic's HDF5 format):
 //   /data                      attrs env_name, env_args (JSON), problem_info (JSON with
 //                              problem_name, domain_name, language_instruction), bddl_file_name,
 //                              macros_image_convention="opengl", num_demos, total, tag
@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "lotus/core/action.h"
 #include "lotus/core/config.h"
 #include "lotus/data/array.h"
 
@@ -39,8 +40,6 @@ inline constexpr const char* kEeStates = "ee_states";
 inline constexpr const char* kObjectStates = "lotus_object_states";
 // Demo-level extra dataset.
 inline constexpr const char* kPrimitiveIds = "lotus_primitive_ids";
-
-inline constexpr int kActionDim = 7;
 
 // One demonstration, T frames.
 struct Demo {

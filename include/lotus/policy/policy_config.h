@@ -1,6 +1,7 @@
 // Config of the networks, the hierarchical policy and its training. Owned by the nn/policy room.
-// Defaults are the paper's / reference's values (notes/lotus-reference.md sections 4-5,
-// notes/libero-benchmark.md section 5); presets shrink them for CPU runs.
+// Defaults are the paper's values, and where the paper is silent the public reference's (the LOTUS
+// code's skill and meta-controller configs, LIBERO's lifelong training loop); presets shrink them
+// for CPU runs.
 #pragma once
 
 #include <string>

@@ -25,12 +25,13 @@
 #include <string>
 #include <vector>
 
+#include "lotus/core/action.h"
 #include "lotus/lotus_config.h"
 #include "lotus/sim/observation.h"
 
 namespace lotus::policy {
 
-using Action = std::array<double, 7>;
+using Action = lotus::Action;
 
 class RolloutPolicy {
  public:

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "lotus/core/action.h"
 #include "lotus/lotus_config.h"
 #include "lotus/sim/observation.h"
 #include "lotus/skills/segment.h"
@@ -58,7 +59,7 @@ class DemoStore {
   // Appends one demo recorded as observations + actions (same length): proprio from the
   // proprio keys, objects (state), images (rgb). Features are not supported here.
   void add_demo(const std::string& task, const std::string& language, int demo,
-                const std::vector<sim::Observation>& observations, const std::vector<std::array<double, 7>>& actions,
+                const std::vector<sim::Observation>& observations, const std::vector<lotus::Action>& actions,
                 const std::vector<std::string>& proprio_keys);
 
   // The stored demo of (task, demo index), or -1.

@@ -28,6 +28,7 @@
 #include <memory>
 #include <vector>
 
+#include "lotus/core/action.h"
 #include "lotus/sim/observation.h"
 #include "lotus/sim/sim_config.h"
 #include "lotus/sim/task.h"
@@ -37,14 +38,13 @@ namespace lotus::sim {
 
 class Renderer;
 
-inline constexpr int kActionDim = 7;
 inline constexpr double kControlPeriod = 0.05;  // seconds per step (20 Hz)
 inline constexpr double kMaxTranslation = 0.05;  // metres per step at |action| = 1
 inline constexpr double kMaxRotation = 0.5;      // radians per step at |action| = 1
 inline constexpr int kJointStateDim = 6;
 inline constexpr int kRobotStateDim = 9;
 
-using Action = std::array<double, kActionDim>;
+using Action = lotus::Action;
 
 struct StepResult {
   bool success = false;  // the goal holds after this step

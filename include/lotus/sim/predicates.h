@@ -1,5 +1,5 @@
-// Goal predicates, checked after every step as LIBERO does (notes/libero-benchmark.md section 1.7),
-// adapted to our fixtures. Arguments are names in the scene: object bodies, region sites, joints.
+// Goal predicates, checked after every step as LIBERO does (its BDDL goal predicates On, In, Open,
+// Close, TurnOn, evaluated by the environment's check_success), adapted to our fixtures. Arguments are names in the scene: object bodies, region sites, joints.
 //
 //   On(a, b)  b an object body: p(b).z <= p(a).z, contact(a, b), |p(a).xy - p(b).xy| < 0.03 m
 //   On(a, r)  r a region site: d = R^T (p(a) - p(r)); size.z - 0.005 < d.z < size.z + 0.10,
