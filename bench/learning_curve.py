@@ -24,7 +24,6 @@ import argparse
 import json
 import math
 import os
-import shutil
 import sys
 
 import lotus_runs
@@ -168,16 +167,7 @@ def main():
             if not finished(job):
                 continue
             src = run_dir(job)
-            dst = os.path.join(a.keep, os.path.relpath(src, a.out))
-            os.makedirs(dst, exist_ok=True)
-            for f in ["config.json", "results.json", "run_info.json", "plan.json"]:
-                shutil.copy(os.path.join(src, f), os.path.join(dst, f))
-            for stage in sorted(os.listdir(src)):
-                for f in ["training.json", "discovery.json"]:
-                    path = os.path.join(src, stage, f)
-                    if stage.startswith("stage_") and os.path.exists(path):
-                        os.makedirs(os.path.join(dst, stage), exist_ok=True)
-                        shutil.copy(path, os.path.join(dst, stage, f))
+            lotus_runs.keep_small_files(src, os.path.join(a.keep, os.path.relpath(src, a.out)))
     if a.json:
         with open(a.json + ".tmp", "w") as f:
             json.dump(summary, f, indent=1)

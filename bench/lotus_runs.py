@@ -6,8 +6,23 @@ its datasets: while no job of a suite has finished its datagen, only one run of 
 """
 import json
 import os
+import shutil
 import subprocess
 import time
+
+
+def keep_small_files(src, dst):
+    """Copies a finished run's small files (config, results, run info, plan, every stage's training and
+    discovery reports; no datasets, checkpoints or recordings) from `src` to `dst`, to be committed."""
+    os.makedirs(dst, exist_ok=True)
+    for f in ["config.json", "results.json", "run_info.json", "plan.json"]:
+        shutil.copy(os.path.join(src, f), os.path.join(dst, f))
+    for stage in sorted(os.listdir(src)):
+        for f in ["training.json", "discovery.json"]:
+            path = os.path.join(src, stage, f)
+            if stage.startswith("stage_") and os.path.exists(path):
+                os.makedirs(os.path.join(dst, stage), exist_ok=True)
+                shutil.copy(path, os.path.join(dst, stage, f))
 
 
 def finished(run_dir):

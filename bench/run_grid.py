@@ -6,6 +6,7 @@ over several sittings. Not part of the tests.
 
   bench/run_grid.py                                   # cpu preset, both suites, all algorithms, seeds 1-3
   bench/run_grid.py --suites tabletop-goal --algos lotus,er --seeds 1 --parallel 2 --out runs/grid
+  bench/run_grid.py --summary-only --keep docs/results/grid   # the table, and the small files to commit
 
 Each run gets --threads <cores / parallel> (or --threads N). Runs of one suite share its datasets; while no
 dataset of a suite exists yet, only one run of that suite starts (it generates them).
@@ -41,6 +42,9 @@ def main():
     p.add_argument("--out", default=os.path.join(root, "runs", "grid"))
     p.add_argument("--lotus", default=os.path.join(root, "build", "apps", "lotus"))
     p.add_argument("--set", action="append", default=[], help="extra --set for every run")
+    p.add_argument("--keep", default="", help="copy the small files of every finished run under this folder "
+                   "(<keep>/<suite>/<algo>/seed<n>/: config, results, run info, training reports), to be committed")
+    p.add_argument("--summary-only", action="store_true", help="run nothing: compare (and --keep) what has finished")
     a = p.parse_args()
     if not os.access(a.lotus, os.X_OK):
         sys.exit(f"run_grid: {a.lotus} is not an executable; build first (make build)")
@@ -63,11 +67,16 @@ def main():
             cmd.append("--resume")
         return cmd
 
-    failed = lotus_runs.run_jobs(jobs, run_dir, command, a.parallel, "run_grid",
-                                 label=lambda j: f"{j[0]} {j[1]} seed {j[2]}")
+    failed = []
+    if not a.summary_only:
+        failed = lotus_runs.run_jobs(jobs, run_dir, command, a.parallel, "run_grid",
+                                     label=lambda j: f"{j[0]} {j[1]} seed {j[2]}")
     done = [run_dir(j) for j in jobs if lotus_runs.finished(run_dir(j))]
     if done:
         subprocess.run([a.lotus, "compare", *done, "--out", a.out, "--quiet"], check=False)
+    if a.keep:
+        for d in done:
+            lotus_runs.keep_small_files(d, os.path.join(a.keep, os.path.relpath(d, a.out)))
     if failed:
         sys.exit(f"run_grid: {len(failed)} run(s) failed")
 
