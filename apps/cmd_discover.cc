@@ -1,7 +1,6 @@
 // lotus discover: features -> temporal segmentation -> clustering into skills for the datasets
 // given, creating (base stage) or extending (lifelong stage) a skill library file. Prints a table per
 // task and, when the datasets carry ground-truth primitive ids, the discovery quality scores.
-#include <cmath>
 #include <iostream>
 
 #include "command.h"
@@ -21,12 +20,6 @@ std::string join_ints(const std::vector<int>& v) {
   std::vector<std::string> s;
   for (int x : v) s.push_back(std::to_string(x));
   return strings::join(s, " ");
-}
-
-config::Json quality_json(const skills::DiscoveryQuality& q) {
-  return {{"frames", q.frames}, {"ari", q.ari}, {"boundary_precision", q.boundary_precision},
-          {"boundary_recall", q.boundary_recall}, {"boundary_f1", q.boundary_f1},
-          {"true_boundaries", q.true_boundaries}, {"predicted_boundaries", q.predicted_boundaries}};
 }
 
 void setup(CLI::App& sub) {
@@ -75,11 +68,8 @@ void setup(CLI::App& sub) {
                       {"segments", report.segments}, {"segments_before_merge", report.segments_before_merge},
                       {"seconds", report.seconds}};
     if (!report.sweep.empty()) {
-      config::Json sw = config::Json::array();
-      for (const auto& e : report.sweep)
-        sw.push_back({{"k", e.k}, {"silhouette", std::isfinite(e.silhouette) ? config::Json(e.silhouette) : config::Json()}});
       j["k"] = report.k;
-      j["sweep"] = sw;
+      j["sweep"] = skills::sweep_json(report.sweep);
     }
     config::Json jt = config::Json::array();
     for (const auto& t : tasks) {
@@ -90,7 +80,7 @@ void setup(CLI::App& sub) {
         td["demos"].push_back({{"demo", d.demo}, {"frames", d.features.rows()}, {"segments", seg}});
       }
       auto tq = skills::discovery_quality(lib, {t}, tol);
-      if (tq.available) td["quality"] = quality_json(tq);
+      if (tq.available) td["quality"] = skills::to_json(tq);
       jt.push_back(td);
     }
     j["tasks"] = jt;
@@ -102,7 +92,7 @@ void setup(CLI::App& sub) {
                     {"segments", segs.size()}, {"frames", frames}});
     }
     j["skills"] = js;
-    if (q.available) j["quality"] = quality_json(q);
+    if (q.available) j["quality"] = skills::to_json(q);
 
     if (o->json) {
       std::cout << j.dump(2) << "\n";

@@ -197,21 +197,17 @@ class HierarchicalAlgorithm : public Algorithm {
     }
     skills::DiscoveryQuality q = skills::discovery_quality(lib, scored, cfg_.segmentation.window);
     lib.save(in.dir / "library.h5");
-    config::Json sweep = config::Json::array();
-    for (const auto& s : report.sweep) sweep.push_back({{"k", s.k}, {"silhouette", s.silhouette}});
     config::Json j = {{"stage", in.stage},
                       {"algorithm", name_},
                       {"extractor", ex->id()},
                       {"segments", report.segments},
                       {"segments_before_merge", report.segments_before_merge},
-                      {"sweep", sweep},
+                      {"sweep", skills::sweep_json(report.sweep)},
                       {"k", report.k},
                       {"num_skills", lib.num_skills()},
                       {"new_skills", report.new_skills},
                       {"seconds", report.seconds}};
-    if (q.available)
-      j["quality"] = {{"frames", q.frames}, {"ari", q.ari}, {"boundary_precision", q.boundary_precision},
-                      {"boundary_recall", q.boundary_recall}, {"boundary_f1", q.boundary_f1}};
+    if (q.available) j["quality"] = skills::to_json(q);
     files::write_text_atomic(in.dir / "discovery.json", j.dump(2) + "\n");
     LOTUS_LOG(info) << name_ << " stage " << in.stage << ": " << lib.num_skills() << " skills ("
                     << report.new_skills.size() << " new)"

@@ -203,12 +203,6 @@ std::vector<Piece> dissolve_short_clusters(const Summaries& sums, std::vector<Pi
   return out;
 }
 
-config::Json sweep_json(const std::vector<SweepEntry>& sweep) {
-  config::Json a = config::Json::array();
-  for (const auto& e : sweep) a.push_back({{"k", e.k}, {"silhouette", std::isfinite(e.silhouette) ? config::Json(e.silhouette) : config::Json(nullptr)}});
-  return a;
-}
-
 TaskRecord task_record(const TaskDemos& t, int stage) {
   TaskRecord r;
   r.name = t.task;
@@ -430,6 +424,23 @@ DiscoveryQuality discovery_quality(const SkillLibrary& library, const std::vecto
   q.true_boundaries = b.truth;
   q.predicted_boundaries = b.predicted;
   return q;
+}
+
+config::Json sweep_json(const std::vector<SweepEntry>& sweep) {
+  config::Json a = config::Json::array();
+  for (const auto& e : sweep)
+    a.push_back({{"k", e.k}, {"silhouette", std::isfinite(e.silhouette) ? config::Json(e.silhouette) : config::Json(nullptr)}});
+  return a;
+}
+
+config::Json to_json(const DiscoveryQuality& q) {
+  return {{"frames", q.frames},
+          {"ari", q.ari},
+          {"boundary_precision", q.boundary_precision},
+          {"boundary_recall", q.boundary_recall},
+          {"boundary_f1", q.boundary_f1},
+          {"true_boundaries", q.true_boundaries},
+          {"predicted_boundaries", q.predicted_boundaries}};
 }
 
 }  // namespace lotus::skills

@@ -81,4 +81,9 @@ struct DiscoveryQuality {
 };
 DiscoveryQuality discovery_quality(const SkillLibrary& library, const std::vector<TaskDemos>& tasks, int tolerance);
 
+// The run-folder forms (discovery.json, `lotus discover --json`, the library's stage notes) of the
+// quality scores and of the silhouette sweep ([{k, silhouette (null when undefined)}]).
+config::Json to_json(const DiscoveryQuality& q);
+config::Json sweep_json(const std::vector<SweepEntry>& sweep);
+
 }  // namespace lotus::skills
