@@ -22,6 +22,7 @@
 #include "lotus/eval/report_html.h"
 #include "lotus/eval/report_image.h"
 #include "lotus/eval/report_svg.h"
+#include "lotus/policy/training.h"
 #include "lotus/skills/skill_library.h"
 
 namespace lotus::eval {
@@ -571,6 +572,86 @@ std::string feature_map(Run& r, const skills::SkillLibrary& lib, const std::map<
   return s;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Training: every stage's units (stage_<c>/training.json) and the selection rollouts' curves.
+
+std::string training_section(Run& r) {
+  std::string s = "<section id=\"training\">\n<h2>Training</h2>\n";
+  std::vector<svg::Series> curves;
+  std::string rows;
+  double max_epoch = 1;
+  bool any = false;
+  for (int c = 0; c < r.matrix.num_stages(); ++c) {
+    JsonFile f = read_optional(stage_dir(r.dir, c) / "training.json");
+    if (!f.ok() || !f.json.contains("units") || !f.json["units"].is_array()) {
+      s += r.file_problem(f, "the training of " + stage_name(c));
+      continue;
+    }
+    std::vector<policy::UnitReport> units;
+    try {
+      for (const auto& u : f.json["units"]) units.push_back(policy::report_from_json(u));
+    } catch (const std::exception& e) {
+      s += r.missing(r.rel(f.path).string() + " could not be read (" + e.what() + "): the training of " +
+                     stage_name(c) + " not shown.");
+      continue;
+    }
+    any = true;
+    // Skills in one row (how many were trained, fine-tuned, copied), the others one row each.
+    std::map<std::string, int> skill_actions;
+    std::set<std::string> skill_rules;
+    for (const auto& u : units) {
+      if (u.unit.rfind("skill_", 0) == 0) {
+        ++skill_actions[u.action];
+        if (!u.selection.empty()) skill_rules.insert(u.selection);
+        continue;
+      }
+      std::string rule = u.selection.empty() ? "-" : u.selection;
+      std::string kept = u.best_epoch > 0 ? format("%d of %d", u.best_epoch, u.epochs) : "-";
+      std::string success = std::isfinite(u.success) ? html::percent(u.success) : "-";
+      rows += "<tr><td>" + escape(stage_name(c)) + "</td><td>" + escape(u.unit) + "</td><td>" + escape(u.action) +
+              "</td><td>" + escape(rule) + "</td><td class=\"num\">" + kept + "</td><td class=\"num\">" +
+              (std::isfinite(u.train_loss) ? format("%.3f", u.train_loss) : "-") + "</td><td class=\"num\">" +
+              (std::isfinite(u.val_loss) ? format("%.3f", u.val_loss) : "-") + "</td><td class=\"num\">" + success +
+              "</td></tr>\n";
+      if (!u.curve.empty()) {
+        svg::Series se{stage_name(c) + " " + u.unit, html::series_color(c), {}};
+        for (const auto& p : u.curve) {
+          se.points.push_back({double(p.epoch), p.success});
+          max_epoch = std::max(max_epoch, double(p.epoch));
+        }
+        curves.push_back(se);
+      }
+    }
+    if (!skill_actions.empty()) {
+      std::vector<std::string> parts;
+      for (const auto& [action, n] : skill_actions) parts.push_back(format("%d %s", n, action.c_str()));
+      rows += "<tr><td>" + escape(stage_name(c)) + "</td><td>skills</td><td>" + escape(strings::join(parts, ", ")) +
+              "</td><td>" + escape(skill_rules.empty() ? "-" : strings::join({skill_rules.begin(), skill_rules.end()}, ", ")) +
+              "</td><td class=\"num\">-</td><td class=\"num\">-</td><td class=\"num\">-</td>"
+              "<td class=\"num\">-</td></tr>\n";
+    }
+  }
+  if (!any) return s + "</section>\n";
+  s += "<div class=\"charts\"><div><table id=\"training-units\"><tr><th>stage</th><th>unit</th><th>action</th>"
+       "<th>selection</th><th class=\"num\">epoch kept</th><th class=\"num\">train loss</th>"
+       "<th class=\"num\">val loss</th><th class=\"num\">selection success</th></tr>\n" +
+       rows + "</table></div>\n";
+  if (!curves.empty()) {
+    svg::Axis x{"epoch", 0, max_epoch, {}};
+    const double step = max_epoch > 50 ? 20 : max_epoch > 20 ? 10 : max_epoch > 10 ? 5 : 1;
+    for (double e = 0; e <= max_epoch + 1e-9; e += step) x.ticks.push_back({e, format("%g", e)});
+    svg::Axis y{"selection success (%)", 0, 1, {}};
+    for (int k = 0; k <= 4; ++k) y.ticks.push_back({k / 4.0, std::to_string(25 * k)});
+    s += "<figure id=\"selection-curves\">" + svg::line_chart(curves, x, y) +
+         "<figcaption>train.selection = rollout: mean success of the selection rollouts (held-out initial states, the "
+         "stage's tasks) at every selection point; the epoch with the highest is kept.</figcaption></figure>\n";
+  }
+  s += "</div>\n<p class=\"note\">Selection: rollout = the epoch whose selection rollouts succeeded most; loss = the "
+       "lowest validation loss; last = the last epoch (no validation demos). Losses are negative log-likelihoods "
+       "(skills, flat policy) or the meta-controller's loss.</p>\n";
+  return s + "</section>\n";
+}
+
 std::string sweep_chart(const Json& note) {
   if (!note.contains("sweep") || !note["sweep"].is_array() || note["sweep"].empty()) return "";
   svg::Series se{"silhouette", html::series_color(0), {}};
@@ -894,11 +975,12 @@ std::string render_report(const fs::path& run_dir, const ReportConfig& cfg, std:
   std::string body = summary_section(r);
   body += results_section(r);
   body += skills_section(r);
+  body += training_section(r);
   body += rollouts_section(r);
   std::string page = html::page_begin(title);
   page += "<header class=\"top\"><h1>" + escape(title) + "</h1><div class=\"sub\">" + escape(fs::absolute(r.dir).lexically_normal().string()) +
           " \u00b7 report generated " + now_utc() + "</div>\n<nav><a href=\"#summary\">Summary</a><a href=\"#results\">Results</a>"
-          "<a href=\"#skills\">Skill library</a><a href=\"#rollouts\">Rollouts</a>" +
+          "<a href=\"#skills\">Skill library</a><a href=\"#training\">Training</a><a href=\"#rollouts\">Rollouts</a>" +
           std::string(r.notes.empty() ? "" : "<a href=\"#missing\">Missing inputs</a>") + "</nav></header>\n<main>\n";
   page += body;
   if (!r.notes.empty()) {

@@ -6,6 +6,6 @@ if(TARGET lotus_features)
 endif()
 lotus_add_library(policy
   SOURCES language.cc networks.cc rollout.cc skill_stack.cc skill_training.cc stage_inputs.cc trainer.cc training.cc
-          training_data.cc
+          training_data.cc unit_report.cc
   DEPS ${_policy_deps})
 target_compile_definitions(lotus_policy PRIVATE ${_policy_defs})

@@ -190,6 +190,20 @@ inline void write_run(const fs::path& dir, const Options& opt = {}) {
       if (c == 0) disc["quality"] = {{"frames", 180}, {"ari", 0.8}, {"boundary_f1", 0.5}};
       files::write_text_atomic(sd / "discovery.json", disc.dump(2));
     }
+    // training.json: the skills (stage 1 copies one), then the rollout-selected meta-controller or flat policy.
+    config::Json units = config::Json::array();
+    if (opt.hierarchical)
+      for (int k = 0; k < (c == 0 ? 3 : 4); ++k)
+        units.push_back({{"unit", "skill_" + std::to_string(k)}, {"action", c == 1 && k == 1 ? "copied" : "trained"},
+                         {"epochs", 4}, {"best_epoch", 4}, {"selection", "loss"}, {"train_loss", -3.5}, {"val_loss", -3.0}});
+    config::Json curve = config::Json::array();
+    for (int e = 2; e <= 4; e += 2)
+      curve.push_back({{"epoch", e}, {"success", e == 2 ? 0.5 : 0.25}, {"val_loss", -1.0},
+                       {"tasks", config::Json::array({{{"task", kTasks[static_cast<size_t>(c == 0 ? 0 : 2)]}, {"success", e == 2 ? 0.5 : 0.25}}})}});
+    units.push_back({{"unit", opt.hierarchical ? "meta" : "flat"}, {"action", c == 0 ? "trained" : "fine-tuned"},
+                     {"epochs", 4}, {"best_epoch", 2}, {"selection", "rollout"}, {"success", 0.5}, {"curve", curve},
+                     {"train_loss", 0.7}, {"val_loss", -1.0}});
+    files::write_text_atomic(sd / "training.json", config::Json({{"units", units}}).dump(2));
     for (int j = 0; j < 3; ++j) {
       if (!m.rates[c][j]) continue;
       const int successes = static_cast<int>(std::lround(*m.rates[c][j] * kEpisodes));

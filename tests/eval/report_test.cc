@@ -60,7 +60,7 @@ TEST_F(ReportTest, SectionsPresentAndSelfContained) {
   std::vector<std::string> notes;
   std::string page = render_report(run_, cfg_, &notes);
   EXPECT_TRUE(notes.empty()) << notes[0];
-  for (const char* id : {"summary", "results", "skills", "rollouts"})
+  for (const char* id : {"summary", "results", "skills", "training", "rollouts"})
     EXPECT_FALSE(section(page, id).empty()) << "section " << id;
   EXPECT_EQ(page.find("id=\"missing\""), std::string::npos);
   // Nothing to fetch: every src/href is a data URI or an in-page anchor; no scripts or stylesheets.
@@ -168,6 +168,26 @@ TEST_F(ReportTest, SkillLibrarySection) {
   // The PCA map draws every segment (9 + 6 + 9), rings for the stage-1 task.
   EXPECT_NE(s.find("id=\"feature-map\" data-points=\"24\""), std::string::npos);
   EXPECT_EQ(count(s, "fill=\"#ffffff\" stroke="), 9u);
+}
+
+// The training section: one row per stage for the skills, one per other unit with its selection
+// rule and kept epoch, and the selection rollouts' curves.
+TEST_F(ReportTest, TrainingSectionShowsUnitsAndSelectionCurves) {
+  std::string page = render_report(run_, cfg_);
+  std::string s = section(page, "training");
+  ASSERT_FALSE(s.empty());
+  EXPECT_NE(s.find("<td>skills</td><td>3 trained</td>"), std::string::npos) << s;
+  EXPECT_NE(s.find("<td>skills</td><td>1 copied, 3 trained</td>"), std::string::npos) << s;
+  EXPECT_EQ(count(s, "<td>meta</td>"), 2u);
+  EXPECT_EQ(count(s, "<td>rollout</td><td class=\"num\">2 of 4</td>"), 2u) << s;
+  EXPECT_NE(s.find("id=\"selection-curves\""), std::string::npos);
+  EXPECT_EQ(count(s, "<polyline"), 2u) << "one curve per stage";
+  // A damaged training.json is named, and the rest of the report still renders.
+  files::write_text_atomic(run_ / "stage_1/training.json", "{\"units\": [{\"unit\": \"meta\", \"curve\": 3}]}");
+  std::vector<std::string> notes;
+  page = render_report(run_, cfg_, &notes);
+  EXPECT_TRUE(noted(notes, "stage_1/training.json could not be read")) << (notes.empty() ? "" : notes[0]);
+  EXPECT_FALSE(section(page, "rollouts").empty());
 }
 
 TEST_F(ReportTest, RolloutsEmbedGifsWithOutcomeAndSkills) {

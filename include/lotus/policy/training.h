@@ -69,9 +69,12 @@ struct UnitReport {
   std::vector<SelectionPoint> curve;    // rollout: every selection point
 };
 
-// done.json / training.json form of a unit's report, and back.
+// done.json / training.json form of a unit's report, and back (src/policy/unit_report.cc); the
+// selection curve alone as in <unit>/selection.json (`where` names the file in errors).
 config::Json to_json(const UnitReport& r);
 UnitReport report_from_json(const config::Json& j);
+config::Json curve_json(const std::vector<SelectionPoint>& curve);
+std::vector<SelectionPoint> curve_from_json(const config::Json& a, const std::string& where);
 
 // train.selection = rollout: the success per task of the policy whose candidate weights training
 // has just written (its unit's model.pt in the policy folder), after `epoch` epochs.
