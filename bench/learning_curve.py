@@ -57,17 +57,6 @@ def selected_unit(run):
     return None
 
 
-def selection_curve(run):
-    """{epoch: mean success of the selection rollouts} of the base stage, {} without rollout selection."""
-    u = selected_unit(run)
-    return {p["epoch"]: p["success"] for p in u["curve"]} if u else {}
-
-
-def selected_epoch(run):
-    u = selected_unit(run)
-    return u["best_epoch"] if u else None
-
-
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     root = os.path.dirname(here)
@@ -146,19 +135,19 @@ def main():
                          "mean": m, "se": se}
                 # train.selection=rollout: the selection rollouts' success (held-out initial states) at
                 # every selection point of the base stage's flat policy or meta-controller.
-                curves = {}
+                curves, kept = {}, {}
                 for seed, _ in per:
-                    c = selection_curve(run_dir((s, al, int(e), seed)))
-                    if c:
-                        curves[seed] = c
+                    u = selected_unit(run_dir((s, al, int(e), seed)))
+                    if u:
+                        curves[seed] = {p["epoch"]: p["success"] for p in u["curve"]}
+                        kept[seed] = u["best_epoch"]
                 if curves:
                     epochs = sorted({ep for c in curves.values() for ep in c})
                     print(f"  {s:16s} {al:10s} e{e:>4s} selection rollouts (mean over seeds, %) by epoch: " +
                           " ".join(f"{ep}:{100 * mean_se([c[ep] for c in curves.values() if ep in c])[0]:.0f}"
                                    for ep in epochs))
                     for seed, c in curves.items():
-                        best = selected_epoch(run_dir((s, al, int(e), seed)))
-                        print(f"    seed {seed}: selected epoch {best}; " +
+                        print(f"    seed {seed}: selected epoch {kept[seed]}; " +
                               " ".join(f"{ep}:{100 * v:.0f}" for ep, v in sorted(c.items())))
                     entry["selection_curves"] = {str(k): {str(ep): v for ep, v in c.items()} for k, c in curves.items()}
                 summary.append(entry)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <functional>
 #include <map>
 #include <set>
 
@@ -55,18 +54,18 @@ std::vector<std::string> selection_tasks(const StageInput& in, const LotusConfig
   return out;
 }
 
-// Rolls out the policy `load` gives (the candidate training has just written) on the selection
-// tasks from the held-out initial states train.select_first_init_state.., one generator per
-// (unit, epoch, task).
-policy::RolloutScorer make_scorer(const StageInput& in, const LotusConfig& cfg, const std::string& unit,
-                                  std::function<std::unique_ptr<policy::RolloutPolicy>(uint64_t)> load) {
+// Rolls out the stage's policy as `algo` loads it (with the candidate training has just written) on
+// the selection tasks from the held-out initial states train.select_first_init_state.., one
+// generator per (unit, epoch, task).
+policy::RolloutScorer make_scorer(const Algorithm& algo, const StageInput& in, const LotusConfig& cfg,
+                                  const std::string& unit) {
   if (cfg.train.selection != "rollout") return {};
   const std::vector<std::string> tasks = selection_tasks(in, cfg);
-  return [tasks, &cfg, unit, load](int epoch) {
-    const sim::Suite& suite = sim::get_suite(cfg.lifelong.suite);
+  const sim::Suite& suite = sim::get_suite(cfg.lifelong.suite);
+  return [&algo, &suite, &cfg, tasks, unit, dir = in.dir](int epoch) {
     std::vector<policy::TaskSuccess> out;
     for (const auto& name : tasks) {
-      auto pi = load(derive_seed(cfg.seed, unit + "/select/" + std::to_string(epoch) + "/" + name));
+      auto pi = algo.policy(dir, derive_seed(cfg.seed, unit + "/select/" + std::to_string(epoch) + "/" + name));
       eval::EvaluationOptions eo;
       eo.episodes = cfg.train.select_episodes;
       eo.first_init_state = cfg.train.select_first_init_state;
@@ -106,7 +105,7 @@ class FlatAlgorithm : public Algorithm {
     policy::TrainOptions opt;
     opt.seed = derive_seed(cfg_.seed, unit);
     if (!in.previous.empty()) opt.previous = in.previous / "policy";
-    opt.scorer = make_scorer(in, cfg_, unit, [this, &in](uint64_t seed) { return policy(in.dir, seed); });
+    opt.scorer = make_scorer(*this, in, cfg_, unit);
     policy::UnitReport r = policy::train_flat(store, in.dir / "policy", cfg_, opt);
     files::write_text_atomic(in.dir / "training.json", config::Json({{"units", reports_json({r})}}).dump(2) + "\n");
     write_replay(in, cfg_, true);
@@ -245,7 +244,7 @@ class HierarchicalAlgorithm : public Algorithm {
     if (fine_tune) opt.train_only.assign(new_data_skills.begin(), new_data_skills.end());
     auto reports = policy::train_skills(store, segments, lib.num_skills(), in.dir / "policy", cfg_, opt);
     // The meta-controller's selection rolls it out with the skills just trained.
-    opt.scorer = make_scorer(in, cfg_, unit, [this, &in](uint64_t seed) { return policy(in.dir, seed); });
+    opt.scorer = make_scorer(*this, in, cfg_, unit);
     reports.push_back(policy::train_meta(store, segments, lib.num_skills(), in.dir / "policy", cfg_, opt));
     files::write_text_atomic(in.dir / "training.json", config::Json({{"units", reports_json(reports)}}).dump(2) + "\n");
     write_replay(in, cfg_, true);

@@ -334,13 +334,18 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   auto opt = make_optimizer();
   auto ema = std::make_unique<WeightAverage>(module, cfg.ema);
 
-  UnitReport r;
-  r.unit = u.name;
-  r.action = action;
-  r.epochs = u.epochs;
-  r.train_windows = u.train_windows;
-  r.val_windows = u.val_windows;
-  r.selection = by_rollout ? "rollout" : "loss";
+  // The report of a unit that has not run an epoch yet.
+  const auto fresh_report = [&] {
+    UnitReport f;
+    f.unit = u.name;
+    f.action = action;
+    f.epochs = u.epochs;
+    f.train_windows = u.train_windows;
+    f.val_windows = u.val_windows;
+    f.selection = by_rollout ? "rollout" : "loss";
+    return f;
+  };
+  UnitReport r = fresh_report();
   int start = 0;
   double best = std::numeric_limits<double>::infinity();
   double best_success = -1;  // rollout: the mean success of the selected epoch so far
@@ -398,13 +403,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       start = 0;
       best = std::numeric_limits<double>::infinity();
       best_success = -1;
-      r = UnitReport{};
-      r.unit = u.name;
-      r.action = action;
-      r.epochs = u.epochs;
-      r.train_windows = u.train_windows;
-      r.val_windows = u.val_windows;
-      r.selection = by_rollout ? "rollout" : "loss";
+      r = fresh_report();
       seconds_before = 0;
       samples_before = 0;
       std::error_code ec;
@@ -534,7 +533,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   const auto device = params.empty() ? torch::Device(torch::kCPU) : params.front().device();
   if (by_rollout && r.best_epoch > 0) {
     load_weights(module, best_file, device);
-    save_weights(module, model);
+    fs::rename(best_file, model);  // the selected epoch's file becomes model.pt
     r.success = best_success;
   } else if (by_rollout || u.val_windows == 0 || r.best_epoch < 0) {
     ema->swap();
