@@ -228,6 +228,8 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
   const auto val = split_validation(data, cfg.train.val_fraction, options.seed);
   const auto train = invert(val);
   const int T = cfg.policy.history, H = cfg.skill.subgoal_horizon;
+  TrainConfig tc = cfg.train;  // the skills' own fine-tuning rate (train.skill_finetune_lr)
+  if (tc.skill_finetune_lr > 0) tc.finetune_lr = tc.skill_finetune_lr;
   std::vector<UnitReport> reports;
   const int last_prev = last_skill_folder(options.previous);
   std::vector<SkillJob> jobs;
@@ -298,7 +300,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     for (const auto& [arch, members] : groups) {
       std::vector<SkillJob> group;
       for (size_t j : members) group.push_back(jobs[j]);
-      auto rs = train_skill_stack(group, frames, cfg.train, options.after_skill_step);
+      auto rs = train_skill_stack(group, frames, tc, options.after_skill_step);
       for (size_t i = 0; i < members.size(); ++i) reports[slot_of[members[i]]] = rs[i];
     }
   } else {
@@ -315,9 +317,9 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
       u.finetune = job.finetune;
       u.loss = [&, net = job.net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
         return skill_loss(net, frames, is_train ? job.train_frames : job.val_frames,
-                          is_train ? job.train_subgoals : job.val_subgoals, ids, is_train, cfg.train, rng);
+                          is_train ? job.train_subgoals : job.val_subgoals, ids, is_train, tc, rng);
       };
-      reports[slot_of[j]] = run_unit(u, cfg.train, job.action);
+      reports[slot_of[j]] = run_unit(u, tc, job.action);
     }
   }
   return reports;

@@ -297,5 +297,39 @@ TEST(SkillStack, FineTunedAndNewSkillsTrainTogether) {
   for (size_t k = 0; k < 3; ++k) EXPECT_LE(weight_difference(seq / rs[k].unit, bat / rb[k].unit), 1e-5) << k;
 }
 
+// train.skill_finetune_lr replaces train.finetune_lr for the skills alone, on both paths: skills
+// fine-tuned with (finetune_lr 1e-3, skill_finetune_lr 1e-4) match those fine-tuned with finetune_lr
+// 1e-4, and differ from those fine-tuned at 1e-3.
+TEST(SkillStack, SkillFineTuneRateAppliesToTheSkills) {
+  std::vector<skills::Segment> segments;
+  const DemoStore store = test::synthetic_store(2, 4, 24, 11, &segments);
+  auto cfg = test::tiny_config();
+  cfg.train.skill_epochs = 4;
+  lotus::test::TempDir first;
+  TrainOptions o;
+  o.seed = 2;
+  train_skills(store, segments, 2, first.path(), cfg, o);
+  TrainOptions next;
+  next.seed = 3;
+  next.previous = first.path();
+  for (const char* path : {"sequential", "batched"}) {
+    SCOPED_TRACE(path);
+    cfg.train.skill_training = path;
+    lotus::test::TempDir low, split, high;
+    cfg.train.finetune_lr = 1e-4;
+    cfg.train.skill_finetune_lr = 0;
+    train_skills(store, segments, 2, low.path(), cfg, next);
+    cfg.train.finetune_lr = 1e-3;
+    cfg.train.skill_finetune_lr = 1e-4;
+    train_skills(store, segments, 2, split.path(), cfg, next);
+    cfg.train.skill_finetune_lr = 0;
+    train_skills(store, segments, 2, high.path(), cfg, next);
+    for (const char* unit : {"skill_0", "skill_1"}) {
+      EXPECT_LE(weight_difference(low / unit, split / unit), 1e-7) << unit;
+      EXPECT_GT(weight_difference(high / unit, split / unit), 1e-4) << unit;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace lotus::policy

@@ -172,6 +172,7 @@ struct TrainConfig : config::Section {
   double lr = 1e-4;
   double lr_min = 1e-5;
   double finetune_lr = 0.0;
+  double skill_finetune_lr = 0.0;
   double weight_decay = 1e-4;
   double grad_clip = 100.0;
   double ema = 0.0;
@@ -208,6 +209,10 @@ struct TrainConfig : config::Section {
     v("finetune_lr", finetune_lr,
       "start of the cosine schedule of a unit fine-tuned from the previous stage (its end: lr_min scaled by "
       "finetune_lr / lr); 0 = lr, as for a unit trained from scratch",
+      0.0, 10.0);
+    v("skill_finetune_lr", skill_finetune_lr,
+      "finetune_lr for the skill policies only (a fine-tuned skill meets its new segments far from its weights, "
+      "the flat policy and the meta-controller need a gentler restart to keep the old tasks); 0 = finetune_lr",
       0.0, 10.0);
     v("weight_decay", weight_decay, "AdamW weight decay", 0.0, 10.0);
     v("grad_clip", grad_clip, "global gradient-norm clip; 0 = none", 0.0, 1e9);
