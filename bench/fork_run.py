@@ -35,7 +35,9 @@ def set_key(cfg, dotted, value):
             sys.exit(f"fork_run: config.json has no section '{k}' (key {dotted})")
         node = node[k]
     if keys[-1] not in node:
-        sys.exit(f"fork_run: config.json has no key {dotted}")
+        # A key of a newer build than the source run's (its section exists): added, so that the
+        # resumed run's resolved configuration matches; lotus run still refuses unknown keys.
+        print(f"fork_run: {dotted} is new to the source's config.json; added", file=sys.stderr)
     node[keys[-1]] = value
 
 

@@ -201,6 +201,60 @@ TEST(Run, RolloutSelectionScoresTheStagesTasks) {
   }
 }
 
+// lotus rollout: one episode of a finished run's policy as a per-step CSV trace.
+TEST(Run, RolloutTracesOneEpisodeOfTheRunsPolicy) {
+  for (const std::string algo : {"lotus"}) {  // hierarchical: the skill column is filled
+    SCOPED_TRACE(algo);
+    test::TempDir d;
+    auto r = test::run_lotus(tiny_args(algo, d / "run"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::vector<std::string> args = {"rollout", (d / "run").string(), "--task", "put_the_bowl_on_the_stove",
+                                           "--object", "bowl", "--init-state", "1", "--quiet"};
+    auto t = test::run_lotus(args);
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    std::istringstream in(t.out);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "step,skill,ee_x,ee_y,ee_z,finger_l,finger_r,bowl_x,bowl_y,bowl_z,a_x,a_y,a_z,a_rx,a_ry,a_rz,a_grip,success");
+    int rows = 0, successes = 0;
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+      ASSERT_EQ(f.size(), 18u) << line;
+      EXPECT_EQ(std::stoi(f[0]), rows);
+      if (algo == "er") EXPECT_EQ(f[1], "-1");
+      else EXPECT_GE(std::stoi(f[1]), 0);
+      EXPECT_GT(std::stod(f[9]), 0.5) << "the bowl stands on the table";
+      for (int i = 10; i < 17; ++i) EXPECT_LE(std::abs(std::stod(f[static_cast<size_t>(i)])), 1.0);
+      successes += f[17] == "1";
+      ++rows;
+    }
+    EXPECT_GE(rows, 1);
+    EXPECT_LE(rows, 40);  // the tiny preset's eval.horizon
+    EXPECT_LE(successes, 1);
+    if (rows < 40) EXPECT_EQ(successes, 1) << "an episode ends early only at success";
+    // Deterministic for a run, and --out writes the same trace to a file.
+    auto again = test::run_lotus(args);
+    EXPECT_EQ(again.out, t.out);
+    auto to_file = args;
+    to_file.insert(to_file.end(), {"--out", (d / "traces").string()});
+    ASSERT_EQ(test::run_lotus(to_file).exit_code, 0);
+    EXPECT_EQ(files::read_text(d / "traces" / "rollout_put_the_bowl_on_the_stove_init1.csv"), t.out);
+    // Wrong input: one line naming what is wrong, non-zero exit.
+    auto bad = [&](std::vector<std::string> a, const std::string& says) {
+      auto b = test::run_lotus(a);
+      EXPECT_NE(b.exit_code, 0) << says;
+      EXPECT_NE(b.err.find(says), std::string::npos) << b.err;
+    };
+    bad({"rollout", (d / "run").string(), "--task", "put_the_bowl_on_the_sofa"}, "put_the_bowl_on_the_sofa");
+    bad({"rollout", (d / "run").string(), "--task", "0", "--stage", "7"}, "stage 7 has not finished training");
+    bad({"rollout", (d / "run").string(), "--task", "0", "--object", "teapot"}, "--object teapot");
+    bad({"rollout", (d / "run").string(), "--task", "0", "--init-state", "999"}, "--init-state 999");
+    bad({"rollout", d.path().string(), "--task", "0"}, "no config.json");
+  }
+}
+
 TEST(Run, RefusesToOverwriteOrChangeSettings) {
   test::TempDir d;
   auto args = tiny_args("er", d / "run");
