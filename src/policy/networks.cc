@@ -70,6 +70,21 @@ void require(const torch::Tensor& t, const char* what, const std::string& modali
 
 }  // namespace
 
+torch::Tensor lowdim_mlp_input(const PolicyConfig& policy, const torch::Tensor& lowdim, const torch::Tensor& proprio) {
+  auto in = policy.lowdim_proprio ? torch::cat({lowdim, proprio}, -1) : lowdim;
+  const int64_t f = policy.lowdim_fourier;
+  if (f <= 0) return in;
+  // (..., D) -> (..., D, F) phases 2^k x, then [x, sin, cos] flattened to D * (1 + 2F).
+  auto freqs = torch::pow(2.0, torch::arange(f, in.options()));
+  auto phase = (in.unsqueeze(-1) * freqs).flatten(-2);
+  return torch::cat({in, torch::sin(phase), torch::cos(phase)}, -1);
+}
+
+int64_t lowdim_mlp_width(const PolicyConfig& policy, int64_t lowdim_dim, int64_t proprio_dim) {
+  const int64_t d = lowdim_dim + (policy.lowdim_proprio ? proprio_dim : 0);
+  return d * (1 + 2 * static_cast<int64_t>(std::max(0, policy.lowdim_fourier)));
+}
+
 // ---------------------------------------------------------------------------------------------
 
 ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : options(std::move(o)) {
@@ -87,7 +102,7 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
   } else {
     const int64_t in = m == "state" ? s.object_dim : s.feature_dim;
     if (in <= 0) throw Error("ObservationEncoder: modality " + m + " needs a positive input width");
-    const int64_t mlp_in = in + (s.policy.lowdim_proprio ? s.proprio_dim : 0);
+    const int64_t mlp_in = lowdim_mlp_width(s.policy, in, s.proprio_dim);
     lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(mlp_in, s.policy.lowdim_hidden));
     lowdim_out_ = register_module("lowdim_out", torch::nn::Linear(s.policy.lowdim_hidden, e));
     if (cond > 0) lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
@@ -154,8 +169,7 @@ torch::Tensor ObservationEncoderImpl::forward(const StepBatch& raw, const torch:
     tokens.push_back(eye_->forward(x.eye_in_hand, cond));
   }
   if (lowdim_in_) {
-    auto in = x.objects.defined() ? x.objects : x.features;
-    if (options.spec().policy.lowdim_proprio) in = torch::cat({in, x.proprio}, -1);
+    auto in = lowdim_mlp_input(options.spec().policy, x.objects.defined() ? x.objects : x.features, x.proprio);
     auto h = torch::relu(lowdim_in_->forward(in));
     if (lowdim_film_) h = lowdim_film_->forward(h, cond);
     tokens.push_back(lowdim_out_->forward(h));

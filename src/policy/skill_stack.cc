@@ -396,8 +396,7 @@ torch::Tensor SkillStack::observation_tokens(const StepBatch& frames, const Lowd
     if (has_w("obs.eye_in_hand.proj.weight"))
       tokens.push_back(image_encoder(frames.eye_in_hand, "obs.eye_in_hand.", real, per_row, rows_per_slot, train));
   } else {
-    auto in = x.objects.defined() ? x.objects : x.features;
-    if (pol.lowdim_proprio) in = torch::cat({in, x.proprio}, -1);
+    auto in = lowdim_mlp_input(pol, x.objects.defined() ? x.objects : x.features, x.proprio);
     tokens.push_back(linear(torch::relu(linear(in, "obs.lowdim_in")), "obs.lowdim_out"));
   }
   tokens.push_back(linear(x.proprio, "obs.proprio"));

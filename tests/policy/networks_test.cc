@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "policy_test_util.h"
 #include "support/test_support.h"
 #include "policy/trainer.h"
@@ -183,6 +185,37 @@ TEST(ObservationEncoder, LowdimProprioFeedsTheObjectToken) {
     EXPECT_EQ(object_token_moved, with);
     EXPECT_FALSE(torch::allclose(ta.select(1, 1), tb.select(1, 1)));  // the proprio token always
   }
+}
+
+// policy.lowdim_fourier: the MLP input is [x, sin(2^k x), cos(2^k x)] of the standardised inputs
+// (objects, then proprio with lowdim_proprio), computed here element by element.
+TEST(ObservationEncoder, FourierFeaturesOfTheLowdimInputs) {
+  PolicyConfig p;
+  p.lowdim_proprio = true;
+  p.lowdim_fourier = 3;
+  auto objects = torch::tensor({{0.5f, -1.25f}}), proprio = torch::tensor({{2.0f}});
+  auto in = lowdim_mlp_input(p, objects, proprio);
+  ASSERT_EQ(in.size(1), lowdim_mlp_width(p, 2, 1));
+  ASSERT_EQ(in.size(1), 3 * 7);
+  const float x[3] = {0.5f, -1.25f, 2.0f};
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_FLOAT_EQ(in[0][d].item<float>(), x[d]);
+    for (int k = 0; k < 3; ++k) {
+      const double phase = std::ldexp(static_cast<double>(x[d]), k);
+      EXPECT_NEAR(in[0][3 + d * 3 + k].item<float>(), std::sin(phase), 1e-6) << d << " " << k;
+      EXPECT_NEAR(in[0][12 + d * 3 + k].item<float>(), std::cos(phase), 1e-6) << d << " " << k;
+    }
+  }
+  p.lowdim_fourier = 0;
+  EXPECT_TRUE(torch::equal(lowdim_mlp_input(p, objects, proprio), torch::cat({objects, proprio}, 1)));
+  p.lowdim_proprio = false;
+  EXPECT_TRUE(torch::equal(lowdim_mlp_input(p, objects, proprio), objects));
+  // The encoders take the widened input (a policy and its checkpoint round trip).
+  auto s = spec_for("state");
+  s.policy.lowdim_fourier = 4;
+  ObservationEncoder enc{ObservationEncoderOptions(s)};
+  enc->eval();
+  EXPECT_EQ(enc->forward(random_steps(s, 2)).size(0), 2);
 }
 
 // A checkpoint of another architecture is refused by name (LibTorch's Module::load would take the

@@ -194,6 +194,16 @@ TEST(SkillStack, BatchedTrainingGivesTheWeightsOfOneSkillAfterAnother) {
   expect_same_training(store, segments, 3, state_case(), 1e-5);
 }
 
+// policy.lowdim_fourier with the proprioception in the object token: the stack builds the same input.
+TEST(SkillStack, BatchedTrainingWithFourierFeaturesGivesTheSameWeights) {
+  std::vector<skills::Segment> segments;
+  const DemoStore store = test::synthetic_store(2, 5, 24, 11, &segments);
+  auto cfg = state_case();
+  cfg.policy.lowdim_proprio = true;
+  cfg.policy.lowdim_fourier = 3;
+  expect_same_training(store, segments, 3, cfg, 1e-5);
+}
+
 // train.ema in the stack: per-skill averages, validated, selected and saved as run_unit's WeightAverage.
 TEST(SkillStack, BatchedTrainingWithEmaGivesTheWeightsOfOneSkillAfterAnother) {
   std::vector<skills::Segment> segments;

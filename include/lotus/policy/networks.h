@@ -50,6 +50,12 @@ struct StepBatch {
   int64_t size() const;
 };
 
+// The input of the MLP token encoder of the state / features modalities, from standardised inputs:
+// the object states (or features), then the proprioception (policy.lowdim_proprio), then their
+// Fourier features (policy.lowdim_fourier). Shared by ObservationEncoder and the batched SkillStack.
+torch::Tensor lowdim_mlp_input(const PolicyConfig& policy, const torch::Tensor& lowdim, const torch::Tensor& proprio);
+int64_t lowdim_mlp_width(const PolicyConfig& policy, int64_t lowdim_dim, int64_t proprio_dim);
+
 struct ObservationEncoderOptions {
   explicit ObservationEncoderOptions(NetSpec spec) : spec_(std::move(spec)) {}
   TORCH_ARG(NetSpec, spec);

@@ -77,6 +77,7 @@ struct PolicyConfig : config::Section {
   int embed_dim = 64;
   int lowdim_hidden = 128;
   bool lowdim_proprio = false;
+  int lowdim_fourier = 0;
   double std_floor = 0.01;
   double input_clip = 0.0;
   std::vector<std::string> proprio{"joint_states", "gripper_states"};
@@ -101,6 +102,12 @@ struct PolicyConfig : config::Section {
       "state / features: the MLP token encoder sees the proprioception beside the object states (or features), "
       "so its first layer can form object-to-gripper offsets (robosuite's object observation holds them); "
       "false: objects or features alone (the proprioception has its own token either way)");
+    v("lowdim_fourier", lowdim_fourier,
+      "state / features: F > 0 adds sin and cos of every standardised input of the MLP token encoder at 2^0 .. "
+      "2^(F-1) radians per standard deviation (Fourier features), so that a sharp function of a position (stop and "
+      "close the gripper 4 mm above an object, on an input whose demos span 25 cm) is learnable from few demos; "
+      "0 = the inputs as they are",
+      0, 16);
     v("std_floor", std_floor,
       "smallest standard deviation of a low-dim input's statistics (m, rad or unitless as the input): an input "
       "that barely varied in the first stage's demos (an object at rest) would otherwise turn a small deviation "
