@@ -282,19 +282,29 @@ TEST(SkillStack, InterruptedBatchedTrainingResumesToTheSameWeights) {
   for (const auto& r : again) EXPECT_EQ(r.action, "skipped (done)");
 }
 
-TEST(SkillStack, FineTunedAndNewSkillsTrainTogether) {
+// A first stage of skills 0 and 1 (skill 2's data unused) trained into `first`, and the options of
+// the next stage, which fine-tunes them.
+struct FirstStage {
   std::vector<skills::Segment> segments;
-  const DemoStore store = test::synthetic_store(2, 4, 24, 11, &segments);
-  auto cfg = test::tiny_config();
-  cfg.train.skill_epochs = 6;
+  DemoStore store;
+  LotusConfig cfg = test::tiny_config();
   lotus::test::TempDir first;
-  TrainOptions o;
-  o.seed = 2;
-  train_skills(store, segments, 2, first.path(), cfg, o);  // skills 0, 1 (skill 2's data unused)
-  cfg.train.finetune_lr = 1e-4;
   TrainOptions next;
-  next.seed = 3;
-  next.previous = first.path();
+  explicit FirstStage(int skill_epochs) : store(test::synthetic_store(2, 4, 24, 11, &segments)) {
+    cfg.train.skill_epochs = skill_epochs;
+    TrainOptions o;
+    o.seed = 2;
+    train_skills(store, segments, 2, first.path(), cfg, o);
+    next.seed = 3;
+    next.previous = first.path();
+  }
+};
+
+TEST(SkillStack, FineTunedAndNewSkillsTrainTogether) {
+  FirstStage f(6);
+  const auto& [segments, store, unused_cfg, first, next] = f;
+  auto cfg = f.cfg;
+  cfg.train.finetune_lr = 1e-4;
   lotus::test::TempDir seq, bat;
   cfg.train.skill_training = "sequential";
   auto rs = train_skills(store, segments, 3, seq.path(), cfg, next);
@@ -311,17 +321,9 @@ TEST(SkillStack, FineTunedAndNewSkillsTrainTogether) {
 // fine-tuned with (finetune_lr 1e-3, skill_finetune_lr 1e-4) match those fine-tuned with finetune_lr
 // 1e-4, and differ from those fine-tuned at 1e-3.
 TEST(SkillStack, SkillFineTuneRateAppliesToTheSkills) {
-  std::vector<skills::Segment> segments;
-  const DemoStore store = test::synthetic_store(2, 4, 24, 11, &segments);
-  auto cfg = test::tiny_config();
-  cfg.train.skill_epochs = 4;
-  lotus::test::TempDir first;
-  TrainOptions o;
-  o.seed = 2;
-  train_skills(store, segments, 2, first.path(), cfg, o);
-  TrainOptions next;
-  next.seed = 3;
-  next.previous = first.path();
+  FirstStage f(4);
+  const auto& [segments, store, unused_cfg, first, next] = f;
+  auto cfg = f.cfg;
   for (const char* path : {"sequential", "batched"}) {
     SCOPED_TRACE(path);
     cfg.train.skill_training = path;
