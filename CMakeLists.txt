@@ -33,8 +33,9 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(Dependencies)
 include(LotusHelpers)
 
-# The rooms of the library, in dependency order. Each builds one static library lotus_<room>.
-set(LOTUS_ROOMS core data sim features skills nn policy lifelong eval)
+# The rooms of the library (folders under src/, each one static library lotus_<room>), in dependency
+# order: a room links only rooms before it (eval reads lifelong's header-only algorithm_info.h, no more).
+set(LOTUS_ROOMS core data sim features skills nn policy eval lifelong)
 
 add_subdirectory(src)
 add_subdirectory(apps)

@@ -1,5 +1,3 @@
 foreach(room ${LOTUS_ROOMS})
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${room}/CMakeLists.txt")
-    add_subdirectory(${room})
-  endif()
+  add_subdirectory(${room})
 endforeach()

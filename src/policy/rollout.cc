@@ -10,9 +10,7 @@
 #include "lotus/policy/training.h"
 #include "skill_stack.h"
 #include "trainer.h"
-#if LOTUS_HAVE_FEATURES
 #include "lotus/features/feature_extractor.h"
-#endif
 
 namespace lotus::policy {
 
@@ -82,7 +80,6 @@ class RolloutBase : public RolloutPolicy {
     return b;
   }
   torch::Tensor features(const std::vector<sim::Observation>& obs, const NetSpec& spec) {
-#if LOTUS_HAVE_FEATURES
     if (!extractor_) {
       extractor_ = features::make_extractor(cfg_.features);
       if (extractor_->id() != spec.feature_id)
@@ -103,11 +100,6 @@ class RolloutBase : public RolloutPolicy {
     std::vector<float> out;
     extractor_->extract(fb, out);
     return torch::from_blob(out.data(), {n, extractor_->dim()}, torch::kFloat32).to(device_).clone();
-#else
-    (void)obs;
-    (void)spec;
-    throw Error("policy.modality = features needs the features library, which this build lacks");
-#endif
   }
   torch::Tensor language(const std::string& instruction, int64_t rows) {
     if (instruction != cached_instruction_ || !cached_language_.defined()) {
@@ -133,9 +125,7 @@ class RolloutBase : public RolloutPolicy {
   std::unique_ptr<LanguageEmbedding> lang_;
   std::string cached_instruction_;
   torch::Tensor cached_language_;
-#if LOTUS_HAVE_FEATURES
   std::unique_ptr<features::FeatureExtractor> extractor_;
-#endif
 };
 
 class HierarchicalRollout : public RolloutBase {

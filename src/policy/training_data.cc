@@ -10,9 +10,7 @@
 #include "lotus/core/rng.h"
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
-#if LOTUS_HAVE_FEATURES
 #include "lotus/features/feature_extractor.h"
-#endif
 
 namespace lotus::policy {
 
@@ -45,16 +43,12 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
   DemoStore s;
   s.modality = cfg.policy.modality;
   const bool rgb = s.modality == "rgb", state = s.modality == "state", feats = s.modality == "features";
-#if LOTUS_HAVE_FEATURES
   std::unique_ptr<features::FeatureExtractor> extractor;
   if (feats) {
     extractor = features::make_extractor(cfg.features);
     s.feature_id = extractor->id();
     s.feature_dim = extractor->dim();
   }
-#else
-  if (feats) throw Error("policy.modality = features needs the features library, which this build lacks");
-#endif
   for (const auto& src : sources) {
     data::DatasetReader reader(src.dataset);
     const std::string file = src.dataset.string();
@@ -71,9 +65,7 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
       }
     }
     std::vector<data::ArrayF32> feature_arrays;
-#if LOTUS_HAVE_FEATURES
     if (feats) feature_arrays = features::dataset_features(src.dataset, *extractor, cfg.features);
-#endif
     for (int k : ks) {
       StoredDemo d;
       d.task = reader.info().problem_name;
