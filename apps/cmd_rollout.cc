@@ -13,6 +13,7 @@
 #include "lotus/core/files.h"
 #include "lotus/core/rng.h"
 #include "lotus/core/strings.h"
+#include "lotus/eval/evaluation.h"
 #include "lotus/lifelong/algorithm.h"
 #include "lotus/lifelong/run_state.h"
 #include "lotus/sim/env.h"
@@ -33,8 +34,8 @@ struct RolloutArgs {
 
 int last_trained_stage(const lifelong::RunState& state, const fs::path& run) {
   int last = -1;
-  for (int c = 0; fs::exists(run / ("stage_" + std::to_string(c))); ++c)
-    if (state.done("stage" + std::to_string(c) + "/train")) last = c;
+  for (int c = 0; fs::exists(lifelong::stage_dir(run, c)); ++c)
+    if (state.done(lifelong::unit_name(c, "train"))) last = c;
   return last;
 }
 
@@ -58,7 +59,7 @@ Trace trace(const RolloutArgs& a, const CommonOptions& common) {
   if (stage < 0) {
     stage = last_trained_stage(state, run);
     if (stage < 0) throw Error(run.string() + ": no stage has finished training yet");
-  } else if (!state.done("stage" + std::to_string(stage) + "/train")) {
+  } else if (!state.done(lifelong::unit_name(stage, "train"))) {
     throw Error(strings::format("%s: stage %d has not finished training (state.json)", run.string().c_str(), stage));
   }
   const sim::Suite& suite = sim::get_suite(cfg.lifelong.suite);
@@ -77,13 +78,12 @@ Trace trace(const RolloutArgs& a, const CommonOptions& common) {
     object_index.push_back(found);
   }
 
-  const fs::path stage_dir = run / ("stage_" + std::to_string(stage));
   auto algo = lifelong::make_algorithm(cfg.lifelong.algo, cfg);
   // The evaluation's generator for this (stage, task), so a sampling policy draws as it did there.
-  const std::string unit = "stage" + std::to_string(stage) + "/eval/" + task.name;
-  auto pi = algo->policy(stage_dir, derive_seed(cfg.seed, unit));
+  auto pi = algo->policy(lifelong::stage_dir(run, stage),
+                         derive_seed(cfg.seed, lifelong::unit_name(stage, "eval/" + task.name)));
   sim::SimConfig sc = cfg.sim;
-  sc.render = cfg.policy.modality != "state";  // images only when the policy reads them, as the evaluation
+  sc.render = eval::needs_images(cfg);
   sim::Env env(task, sc);
   const int horizon = a.horizon > 0 ? a.horizon : cfg.eval.horizon > 0 ? cfg.eval.horizon : env.horizon();
 

@@ -17,8 +17,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-bool needs_images(const LotusConfig& cfg) { return cfg.policy.modality != "state"; }
-
 // Re-renders a recorded episode from its simulator states as an upright agentview animation.
 void write_recording(const sim::Task& task, const LotusConfig& cfg, const std::vector<std::vector<double>>& states,
                      bool success, const std::filesystem::path& path) {
@@ -48,6 +46,8 @@ void write_recording(const sim::Task& task, const LotusConfig& cfg, const std::v
   sim::write_gif(path, frames, 10);
 }
 }  // namespace
+
+bool needs_images(const LotusConfig& cfg) { return cfg.policy.modality != "state"; }
 
 TaskEvaluation evaluate_task(policy::RolloutPolicy& policy, const sim::Task& task, const LotusConfig& cfg,
                              const EvaluationOptions& opt) {

@@ -29,8 +29,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string unit_name(int stage, const std::string& what) { return "stage" + std::to_string(stage) + "/" + what; }
-
 // B_{c+1} = B_c U D'^m for every new task; written for every algorithm so later stages can read it.
 void write_replay(const StageInput& in, const LotusConfig& cfg, bool keep_old) {
   ReplayBuffer b = keep_old ? in.replay : ReplayBuffer{};

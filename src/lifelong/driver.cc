@@ -27,8 +27,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-fs::path stage_dir(const fs::path& out, int c) { return out / ("stage_" + std::to_string(c)); }
-
 // Keys whose values differ between two resolved configs (for a refused --resume).
 void diff_keys(const config::Json& a, const config::Json& b, const std::string& path, std::vector<std::string>& out) {
   if (a.is_object() && b.is_object()) {
@@ -133,7 +131,7 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
     const bool record = cfg.eval.record > 0 && (cfg.eval.record_all_stages || c == plan.num_stages() - 1);
     for (int j : plan.seen_after(c)) {
       const TaskData& t = tasks[static_cast<size_t>(j)];
-      const std::string unit = "stage" + std::to_string(c) + "/eval/" + t.name;
+      const std::string unit = unit_name(c, "eval/" + t.name);
       const fs::path file = in.dir / "eval" / (t.name + ".json");
       bool evaluate = !state.done(unit);
       if (!evaluate) {

@@ -43,6 +43,9 @@ struct EvaluationOptions {
   int stage = 0;                      // stored in the result
 };
 
+// Whether the policy of this configuration reads images (rgb, features), so rollouts must render.
+bool needs_images(const LotusConfig& cfg);
+
 // Runs the episodes. Images are rendered only when the policy's modality needs them (rgb,
 // features); recorded episodes are re-rendered afterwards from their saved simulator states.
 TaskEvaluation evaluate_task(policy::RolloutPolicy& policy, const sim::Task& task, const LotusConfig& cfg,

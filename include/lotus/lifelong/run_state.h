@@ -12,6 +12,11 @@
 
 namespace lotus::lifelong {
 
+// The run folder's stage folder (<run>/stage_<c>) and the name of a unit of stage c
+// ("stage<c>/<what>": "train", "discovery", "eval/<task>").
+std::filesystem::path stage_dir(const std::filesystem::path& run, int stage);
+std::string unit_name(int stage, const std::string& what);
+
 class RunState {
  public:
   // Reads <dir>/state.json when it exists (a corrupted file is an error naming it).
