@@ -7,6 +7,7 @@
 #include <set>
 
 #include "hdf5_util.h"
+#include "lotus/data/hdf5_memory.h"
 #include "lotus/data/hdf5_probe.h"
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
@@ -55,24 +56,27 @@ std::string describe_h5(const H5::Exception& e) {
 // ---------------------------------------------------------------------------------------------
 // Writer
 
+// The file is built in memory (hdf5_memory.h: a full disk never reaches libhdf5) and written to
+// `path` atomically by close().
 struct DatasetWriter::Impl {
-  files::AtomicFile file;
+  fs::path path;
   DatasetInfo info;
   WriterOptions options;
-  std::optional<H5::H5File> h5;
+  std::optional<MemoryH5File> h5;
   H5::Group data;
   int64_t demos = 0, total = 0;
   bool closed = false;
 
-  Impl(const fs::path& path, DatasetInfo i, WriterOptions o) : file(path), info(std::move(i)), options(o) {}
+  Impl(const fs::path& p, DatasetInfo i, WriterOptions o) : path(p), info(std::move(i)), options(o) {}
 };
 
 DatasetWriter::DatasetWriter(const fs::path& path, DatasetInfo info, WriterOptions options)
     : impl_(std::make_unique<Impl>(path, std::move(info), options)) {
   h5::Guard guard;
   try {
-    impl_->h5.emplace(impl_->file.temp_path().string(), H5F_ACC_TRUNC);
-    impl_->data = impl_->h5->createGroup("data");
+    // 16 MB increments: a dataset grows by image frames, tens of megabytes per task.
+    impl_->h5.emplace(path.filename().string(), size_t{16} << 20);
+    impl_->data = impl_->h5->file().createGroup("data");
   } catch (const H5::Exception& e) {
     throw Error("cannot create " + path.string() + ": " + describe_h5(e));
   }
@@ -83,18 +87,17 @@ DatasetWriter::~DatasetWriter() {
   if (impl_ && !impl_->closed) {
     try {
       impl_->data.close();
-      if (impl_->h5) impl_->h5->close();
     } catch (...) {
     }
   }
-  impl_.reset();  // closes the file under the lock; AtomicFile removes an uncommitted temporary
+  impl_.reset();  // drops the in-memory file under the lock; nothing was written to `path`
 }
 
 int64_t DatasetWriter::demos_written() const { return impl_->demos; }
 
 void DatasetWriter::add_demo(const Demo& d) {
   h5::Guard guard;
-  const fs::path& path = impl_->file.final_path();
+  const fs::path& path = impl_->path;
   const std::string name = "demo_" + std::to_string(impl_->demos);
   const int64_t T = d.length();
   auto bad = [&](const std::string& key, const std::string& msg) {
@@ -168,6 +171,7 @@ void DatasetWriter::close() {
   h5::Guard guard;
   if (impl_->closed) return;
   const DatasetInfo& i = impl_->info;
+  std::string image;
   try {
     H5::Group& data = impl_->data;
     config::Json problem_info = {{"problem_name", i.problem_name},
@@ -183,12 +187,14 @@ void DatasetWriter::close() {
     h5::write_string_attr(data, "tag", i.tag);
     if (!i.lotus_meta.is_null()) h5::write_string_attr(data, "lotus_meta", i.lotus_meta.dump());
     data.close();
-    impl_->h5->close();
+    image = impl_->h5->image();
     impl_->h5.reset();
   } catch (const H5::Exception& e) {
-    throw Error(impl_->file.final_path().string() + ": finishing the file failed: " + describe_h5(e));
+    throw Error(impl_->path.string() + ": finishing the file failed: " + describe_h5(e));
+  } catch (const Error& e) {
+    throw Error(impl_->path.string() + ": finishing the file failed: " + e.what());
   }
-  impl_->file.commit();
+  files::write_text_atomic(impl_->path, image);  // a write failure names the file and the system's reason
   impl_->closed = true;
 }
 

@@ -349,27 +349,11 @@ TEST(Run, ADeletedEvaluationFileIsEvaluatedAgain) {
   EXPECT_EQ(read_json(d / "run" / "results.json")["success_matrix"], results["success_matrix"]);
 }
 
-// A small tmpfs, mounted for the test and unmounted after it.
-struct Tmpfs {
-  fs::path dir;
-  bool mounted = false;
-  Tmpfs(const fs::path& d, const std::string& size) : dir(d) {
-    fs::create_directories(dir);
-    mounted = std::system(("mount -t tmpfs -o size=" + size + " tmpfs '" + dir.string() + "' 2>/dev/null").c_str()) == 0;
-  }
-  bool resize(const std::string& size) const {
-    return std::system(("mount -o remount,size=" + size + " '" + dir.string() + "' 2>/dev/null").c_str()) == 0;
-  }
-  ~Tmpfs() {
-    if (mounted) std::system(("umount '" + dir.string() + "' 2>/dev/null").c_str());
-  }
-};
-
 TEST(Run, AFullDiskStopsWithOneLineAndTheRunResumesToTheSameResults) {
   // Before: "terminate called after throwing c10::Error ... unexpected pos" (rc 134) while writing
   // a checkpoint, or a segfault after "cannot write the skill library: H5Dwrite failed".
   test::TempDir d;
-  Tmpfs disk(d / "disk", "200k");
+  test::Tmpfs disk(d / "disk", "200k");
   if (!disk.mounted) GTEST_SKIP() << "cannot mount a tmpfs here (needs root or a user namespace)";
   auto args = tiny_args("lotus", disk.dir / "run");
   auto full = test::run_lotus(args);

@@ -60,4 +60,17 @@ CommandResult run_lotus(const std::vector<std::string>& args) {
 
 fs::path source_dir() { return LOTUS_SOURCE_DIR; }
 
+Tmpfs::Tmpfs(const fs::path& d, const std::string& size) : dir(d) {
+  fs::create_directories(dir);
+  mounted = std::system(("mount -t tmpfs -o size=" + size + " tmpfs '" + dir.string() + "' 2>/dev/null").c_str()) == 0;
+}
+
+bool Tmpfs::resize(const std::string& size) const {
+  return std::system(("mount -o remount,size=" + size + " '" + dir.string() + "' 2>/dev/null").c_str()) == 0;
+}
+
+Tmpfs::~Tmpfs() {
+  if (mounted) std::system(("umount '" + dir.string() + "' 2>/dev/null").c_str());
+}
+
 }  // namespace lotus::test

@@ -35,4 +35,16 @@ CommandResult run_shell(const std::string& command);
 // Path of the source tree (for configs/ and scripts/).
 std::filesystem::path source_dir();
 
+// A small tmpfs mounted at `dir` for a test and unmounted when the object dies. `mounted` is false
+// where mounting is not permitted (no root, no user namespace): the test then skips.
+struct Tmpfs {
+  std::filesystem::path dir;
+  bool mounted = false;
+  Tmpfs(const std::filesystem::path& d, const std::string& size);
+  ~Tmpfs();
+  Tmpfs(const Tmpfs&) = delete;
+  Tmpfs& operator=(const Tmpfs&) = delete;
+  bool resize(const std::string& size) const;  // e.g. "64m"
+};
+
 }  // namespace lotus::test

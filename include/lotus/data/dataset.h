@@ -84,8 +84,10 @@ struct WriterOptions {
   int gzip_level = 4;  // deflate level of image datasets; 0 = none
 };
 
-// Writes a dataset atomically: everything goes to a temporary beside `path`; close() writes the
-// final attributes and renames it into place. Destroyed without close(), nothing appears at `path`.
+// Writes a dataset atomically: the file is built in memory (data/hdf5_memory.h, so a full disk is
+// one clear error, never a libhdf5 crash); close() writes the final attributes, then the bytes to a
+// temporary beside `path`, renamed into place. Destroyed without close(), nothing appears at `path`.
+// Memory: the file's size while it is built, twice that during close().
 class DatasetWriter {
  public:
   DatasetWriter(const fs::path& path, DatasetInfo info, WriterOptions options = {});
