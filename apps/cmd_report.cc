@@ -3,6 +3,7 @@
 
 #include "command.h"
 #include "lotus/core/error.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
 #include "lotus/core/strings.h"
@@ -18,7 +19,7 @@ eval::ReportConfig report_settings(const std::string& run_dir, const CommonOptio
   eval::ReportConfig rc;
   std::filesystem::path run_cfg = std::filesystem::path(run_dir) / "config.json";
   if (std::filesystem::exists(run_cfg)) {
-    config::Json j = config::Json::parse(files::read_text(run_cfg), nullptr, false);
+    config::Json j = config::parse_text_or_discarded(files::read_text(run_cfg));
     if (j.is_object() && j.contains("report")) {
       try {
         config::load(j["report"], rc, "report");

@@ -1,4 +1,5 @@
 #include "lotus/core/config.h"
+#include "lotus/core/json_text.h"
 
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
@@ -148,5 +149,14 @@ Json parse_text(const std::string& text, const std::string& source) {
 }
 
 Json read_json_file(const std::string& path) { return parse_text(files::read_text(path), path); }
+
+Json parse_text_or_discarded(const std::string& text) {
+  try {
+    check_nesting(text, "");
+  } catch (const ConfigError&) {
+    return Json(Json::value_t::discarded);
+  }
+  return Json::parse(text, nullptr, /*allow_exceptions=*/false);
+}
 
 }  // namespace lotus::config

@@ -10,6 +10,7 @@
 #include "lotus/data/hdf5_memory.h"
 #include "lotus/data/hdf5_probe.h"
 #include "lotus/core/error.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
 
@@ -263,12 +264,12 @@ DatasetReader::DatasetReader(const fs::path& path) : impl_(std::make_unique<Impl
     info.env_name = h5::read_string_attr(impl_->data, "env_name");
     std::string env_args = h5::read_string_attr(impl_->data, "env_args");
     if (!env_args.empty()) {
-      info.env_args = config::Json::parse(env_args, nullptr, false);
+      info.env_args = config::parse_text_or_discarded(env_args);
       if (info.env_args.is_discarded()) info.env_args = env_args;  // keep as text when not JSON
     }
     std::string pi = h5::read_string_attr(impl_->data, "problem_info");
     if (!pi.empty()) {
-      config::Json j = config::Json::parse(pi, nullptr, false);
+      config::Json j = config::parse_text_or_discarded(pi);
       if (j.is_object()) {
         info.problem_name = j.value("problem_name", "");
         info.domain_name = j.value("domain_name", "");
@@ -282,7 +283,7 @@ DatasetReader::DatasetReader(const fs::path& path) : impl_(std::make_unique<Impl
     info.num_demos = static_cast<int64_t>(impl_->names.size());
     std::string meta = h5::read_string_attr(impl_->data, "lotus_meta");
     if (!meta.empty()) {
-      info.lotus_meta = config::Json::parse(meta, nullptr, false);
+      info.lotus_meta = config::parse_text_or_discarded(meta);
       if (info.lotus_meta.is_discarded()) info.lotus_meta = nullptr;
     }
     int64_t total = 0;
@@ -675,12 +676,12 @@ ValidationReport Validator::run(const fs::path& p) {
     if (pi.empty()) {
       add("", "data", "attribute problem_info (with language_instruction) is missing");
     } else {
-      config::Json j = config::Json::parse(pi, nullptr, false);
+      config::Json j = config::parse_text_or_discarded(pi);
       if (!j.is_object()) add("", "data", "attribute problem_info is not JSON");
       else if (j.value("language_instruction", "").empty()) add("", "data", "problem_info has no language_instruction");
     }
     std::string env_args = h5::read_string_attr(data, "env_args");
-    if (!env_args.empty() && config::Json::parse(env_args, nullptr, false).is_discarded())
+    if (!env_args.empty() && config::parse_text_or_discarded(env_args).is_discarded())
       add("", "data", "attribute env_args is not JSON");
     int64_t nd = h5::read_int_attr(data, "num_demos", -1);
     if (nd >= 0 && nd != static_cast<int64_t>(demos.size()))

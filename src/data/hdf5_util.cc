@@ -55,6 +55,10 @@ H5::PredType mem_type<uint8_t>() { return H5::PredType::NATIVE_UINT8; }
 template <>
 H5::PredType mem_type<int32_t>() { return H5::PredType::NATIVE_INT32; }
 
+}  // namespace lotus::data::h5
+
+namespace lotus::data {
+
 void check_read_size(const H5::DataSet& ds, const std::vector<int64_t>& shape, size_t mem_elem_size) {
   // Elements, with overflow checked: a crafted dataspace can declare 2^40 x 7.
   uint64_t n = 1;
@@ -87,6 +91,10 @@ void check_read_size(const H5::DataSet& ds, const std::vector<int64_t>& shape, s
     throw Error(strings::format("declares %s of data but the file stores %llu bytes for it (truncated or corrupted?)",
                                 mb(double(n) * double(file_elem)).c_str(), static_cast<unsigned long long>(stored)));
 }
+
+}  // namespace lotus::data
+
+namespace lotus::data::h5 {
 
 namespace {
 template <class T>

@@ -9,6 +9,7 @@
 
 #include "lotus/data/array.h"
 #include "lotus/data/hdf5_lock.h"
+#include "lotus/data/hdf5_probe.h"
 
 namespace lotus::data::h5 {
 
@@ -29,15 +30,11 @@ bool is_float(const H5::DataSet& ds);
 bool is_uint8(const H5::DataSet& ds);
 bool is_integer(const H5::DataSet& ds);
 
-// Bounds on what one read of a dataset may allocate, checked before anything is allocated:
-// kMaxReadBytes in memory, and no more than kMaxCompression times the bytes the file stores for
-// the dataset (deflate cannot compress more than about 1032:1), so a small file cannot declare a
-// huge array.
-inline constexpr uint64_t kMaxReadBytes = uint64_t{8} << 30;  // 8 GiB
-inline constexpr uint64_t kMaxCompression = 1100;
-// Throws lotus::Error (without the file name; callers add it) when reading `shape` elements of `ds`
-// into a memory type of `mem_elem_size` bytes breaks either bound.
-void check_read_size(const H5::DataSet& ds, const std::vector<int64_t>& shape, size_t mem_elem_size);
+// check_read_size, kMaxReadBytes and kMaxCompression are public (lotus/data/hdf5_probe.h): the
+// skill library and the feature cache bound their reads with them too.
+using data::check_read_size;
+using data::kMaxCompression;
+using data::kMaxReadBytes;
 
 // Whole-dataset reads, converting to the requested memory type.
 ArrayF64 read_f64(const H5::DataSet& ds);

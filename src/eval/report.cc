@@ -11,6 +11,7 @@
 #include <set>
 
 #include "lotus/core/error.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
 #include "lotus/core/run_info.h"
@@ -50,8 +51,8 @@ JsonFile read_optional(const fs::path& path) {
   if (!fs::exists(path)) return f;
   f.present = true;
   try {
-    f.json = Json::parse(files::read_text(path), nullptr, false);
-    if (f.json.is_discarded()) f.error = "not valid JSON";
+    f.json = config::parse_text_or_discarded(files::read_text(path));
+    if (f.json.is_discarded()) f.error = "not valid JSON (or nested more than 64 levels deep)";
   } catch (const std::exception& e) {
     f.error = e.what();
   }
@@ -141,8 +142,8 @@ Run load_run(const fs::path& dir, const ReportConfig& cfg) {
     throw Error(results_path.string() + ": missing; the run has not finished" + done +
                 ". Finish it with `lotus run --resume` before making its report");
   }
-  r.results = Json::parse(files::read_text(results_path), nullptr, false);
-  if (r.results.is_discarded() || !r.results.is_object()) throw Error(results_path.string() + ": not valid JSON (an object)");
+  r.results = config::parse_text_or_discarded(files::read_text(results_path));
+  if (r.results.is_discarded() || !r.results.is_object()) throw Error(results_path.string() + ": not valid JSON (an object, nested at most 64 levels deep)");
   try {
     r.matrix = matrix_from_json(r.results);
     for (const char* key : {"fwt", "nbt", "auc"})
@@ -779,8 +780,12 @@ std::string skills_section(Run& r) {
   for (int c = 0; c < C; ++c) {
     JsonFile d = read_optional(stage_dir(r.dir, c) / "discovery.json");
     if (!d.present) continue;
+    if (!d.ok()) {
+      disc += r.file_problem(d, "the discovery details of " + stage_name(c));
+      continue;
+    }
     disc += "<details><summary>" + escape(r.rel(d.path).string()) + "</summary><pre>" +
-            escape(d.ok() ? d.json.dump(2).substr(0, 20000) : "unreadable: " + d.error) + "</pre></details>\n";
+            escape(d.json.dump(2).substr(0, 20000)) + "</pre></details>\n";
   }
   s += disc.empty() ? r.missing("no stage_<c>/discovery.json files: discovery details are not shown.")
                     : "<h3>Discovery details</h3>\n" + disc;

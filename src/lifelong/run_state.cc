@@ -1,6 +1,7 @@
 #include "lotus/lifelong/run_state.h"
 
 #include "lotus/core/error.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
 #include "lotus/core/run_info.h"
 
@@ -15,7 +16,7 @@ std::string unit_name(int stage, const std::string& what) { return "stage" + std
 RunState::RunState(std::filesystem::path dir) : dir_(std::move(dir)) {
   auto path = dir_ / "state.json";
   if (!std::filesystem::exists(path)) return;
-  config::Json j = config::Json::parse(files::read_text(path), nullptr, false);
+  config::Json j = config::parse_text_or_discarded(files::read_text(path));
   if (j.is_discarded() || !j.is_object() || !j.contains("units") || !j["units"].is_object())
     throw Error(path.string() + ": corrupted run state (not the JSON lotus writes); remove the run folder or use another --out");
   units_ = j["units"];

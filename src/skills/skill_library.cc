@@ -29,12 +29,6 @@ uint64_t fnv1a(const void* data, size_t n, uint64_t h = 1469598103934665603ull) 
   return h;
 }
 
-std::string checksum(const std::string& meta, const RowMatrixF& f) {
-  uint64_t h = fnv1a(meta.data(), meta.size());
-  h = fnv1a(f.data(), sizeof(float) * static_cast<size_t>(f.size()), h);
-  return strings::format("%016llx", static_cast<unsigned long long>(h));
-}
-
 void write_string_attr(H5::H5Object& obj, const char* name, const std::string& value) {
   H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
   H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
@@ -49,6 +43,12 @@ config::Json to_json(const LibraryProvenance& p) {
 }
 
 }  // namespace
+
+std::string library_checksum(const std::string& meta, const RowMatrixF& f) {
+  uint64_t h = fnv1a(meta.data(), meta.size());
+  h = fnv1a(f.data(), sizeof(float) * static_cast<size_t>(f.size()), h);
+  return strings::format("%016llx", static_cast<unsigned long long>(h));
+}
 
 const TaskRecord* SkillLibrary::find_task(const std::string& name) const {
   for (const auto& t : tasks_)
@@ -163,14 +163,22 @@ void SkillLibrary::validate(const std::string& where) const {
   if (features_.rows() != static_cast<Eigen::Index>(segments_.size()))
     fail(strings::format("%zu segments but %lld feature rows", segments_.size(), (long long)features_.rows()));
   if (!features_.allFinite()) fail("segment features contain NaN or infinite values");
+  // Each demo's segments in stored order, found once (linear in the library's size).
+  std::map<std::pair<std::string, int>, std::vector<const Segment*>> by_demo;
+  for (const auto& s : segments_) by_demo[{s.task, s.demo}].push_back(&s);
   std::set<std::string> names;
   for (const auto& t : tasks_) {
     if (!names.insert(t.name).second) fail("task '" + t.name + "' appears twice");
     if (t.demos.size() != t.lengths.size()) fail("task '" + t.name + "': demos and lengths differ in count");
+    for (size_t d = 0; d < t.lengths.size(); ++d)
+      if (t.lengths[d] > kMaxDemoFrames)
+        fail(strings::format("task '%s' demo %d: %d frames, more than the %d a demo may have", t.name.c_str(), t.demos[d],
+                             t.lengths[d], kMaxDemoFrames));
     for (size_t d = 0; d < t.demos.size(); ++d) {
-      auto segs = segments_of_demo(t.name, t.demos[d]);
       int at = 0;
-      for (const auto& s : segs) {
+      auto found = by_demo.find({t.name, t.demos[d]});
+      for (const Segment* sp : found == by_demo.end() ? std::vector<const Segment*>{} : found->second) {
+        const Segment& s = *sp;
         if (s.start != at || s.end <= s.start)
           fail(strings::format("task '%s' demo %d: segment [%d, %d) does not continue at frame %d", t.name.c_str(),
                                t.demos[d], s.start, s.end, at));
@@ -210,7 +218,7 @@ void SkillLibrary::save(const fs::path& path) const {
     write_string_attr(f, "format", kFormat);
     H5::Attribute v = f.createAttribute("version", H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
     v.write(H5::PredType::NATIVE_INT, &kVersion);
-    write_string_attr(f, "checksum", checksum(text, features_));
+    write_string_attr(f, "checksum", library_checksum(text, features_));
     hsize_t mdims[1] = {text.size()};
     H5::DataSet m = f.createDataSet("metadata", H5::PredType::NATIVE_UINT8, H5::DataSpace(1, mdims));
     m.write(text.data(), H5::PredType::NATIVE_UINT8);
@@ -225,6 +233,14 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
   if (!fs::exists(path)) throw Error(where + ": no such skill library file");
   std::string text, stored_sum;
   RowMatrixF features;
+  // Declared sizes are checked before anything is allocated (data/hdf5_probe.h's bounds).
+  auto check_size = [&](const H5::DataSet& ds, const std::vector<int64_t>& shape, size_t elem, const char* key) {
+    try {
+      data::check_read_size(ds, shape, elem);
+    } catch (const Error& e) {
+      throw Error(where + ": corrupted skill library (" + key + ": " + e.what() + ")");
+    }
+  };
   try {
     auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
     H5::Exception::dontPrint();
@@ -238,8 +254,10 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
                                   kVersion));
     stored_sum = read_string_attr(f, "checksum");
     H5::DataSet m = f.openDataSet("metadata");
+    if (m.getSpace().getSimpleExtentNdims() != 1) throw Error(where + ": metadata is not 1-D");
     hsize_t mdims[1];
     m.getSpace().getSimpleExtentDims(mdims);
+    check_size(m, {static_cast<int64_t>(mdims[0])}, 1, "metadata");
     text.resize(mdims[0]);
     if (mdims[0] > 0) m.read(text.data(), H5::PredType::NATIVE_UINT8);
     H5::DataSet d = f.openDataSet("segment_features");
@@ -247,17 +265,18 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
     if (space.getSimpleExtentNdims() != 2) throw Error(where + ": segment_features is not 2-D");
     hsize_t fdims[2];
     space.getSimpleExtentDims(fdims);
+    check_size(d, {static_cast<int64_t>(fdims[0]), static_cast<int64_t>(fdims[1])}, sizeof(float), "segment_features");
     features.resize(static_cast<Eigen::Index>(fdims[0]), static_cast<Eigen::Index>(fdims[1]));
     if (features.size() > 0) d.read(features.data(), H5::PredType::NATIVE_FLOAT);
   } catch (const H5::Exception& e) {
     throw Error(where + ": corrupted skill library (" + e.getDetailMsg() + ")");
   }
-  if (checksum(text, features) != stored_sum)
+  if (library_checksum(text, features) != stored_sum)
     throw Error(where + ": corrupted skill library (checksum mismatch: the file was changed or damaged)");
 
   SkillLibrary lib;
   try {
-    config::Json meta = config::Json::parse(text);
+    config::Json meta = config::parse_text(text, "JSON");  // nesting bounded
     // Integers checked against int's range (an end frame of 4294967348 must not become 52).
     auto get_int = [](const config::Json& j, const std::string& path) {
       int v = 0;

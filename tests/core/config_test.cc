@@ -1,4 +1,5 @@
 #include "lotus/core/config.h"
+#include "lotus/core/json_text.h"
 
 #include <gtest/gtest.h>
 
@@ -166,6 +167,17 @@ TEST(Config, DeepNestingAndHugeNumbersAreErrors) {
   EXPECT_NO_THROW(config::parse_text("// \"[[[[\n{\"a\": [1, [2]]} /* ]]]] \" */", "c.json"));
   EXPECT_THROW(config::parse_text(R"({"train": {"lr": 1e400}})", "big.json"), ConfigError);
   EXPECT_THROW(config::parse_assignment("train.lr=1e400"), ConfigError);
+}
+
+TEST(Config, ParseTextOrDiscardedBoundsNestingAndNeverThrows) {
+  EXPECT_EQ(config::parse_text_or_discarded(R"({"a": [1, {"b": 2}]})")["a"][1]["b"], 2);
+  EXPECT_TRUE(config::parse_text_or_discarded("{ not json").is_discarded());
+  EXPECT_TRUE(config::parse_text_or_discarded("[1e400]").is_discarded());
+  EXPECT_TRUE(config::parse_text_or_discarded(std::string(65, '[') + std::string(65, ']')).is_discarded());
+  EXPECT_FALSE(config::parse_text_or_discarded(std::string(64, '[') + std::string(64, ']')).is_discarded());
+  // Brackets inside strings do not count.
+  EXPECT_FALSE(config::parse_text_or_discarded("[\"" + std::string(100, '[') + "\"]").is_discarded());
+  EXPECT_TRUE(config::parse_text_or_discarded(std::string(200000, '[') + std::string(200000, ']')).is_discarded());
 }
 
 TEST(LotusConfig, AConfigLayerMustBeAnObject) {

@@ -340,6 +340,28 @@ TEST_F(ReportTest, TaskNamesThatAreNotFileNamesAreRefused) {
   }
 }
 
+TEST_F(ReportTest, DeeplyNestedJsonIsAnUnreadableFileNotACrash) {
+  // A discovery.json nested 200,000 deep segfaulted `lotus report` (stack overflow).
+  const std::string deep = "{\"k\": " + std::string(200000, '[') + std::string(200000, ']') + "}";
+  for (const std::string name : {"stage_0/discovery.json", "stage_0/training.json", "state.json", "run_info.json",
+                                 "plan.json", "stage_1/eval/open_the_drawer.json"}) {
+    const std::string before = files::read_text(run_ / name);
+    files::write_text_atomic(run_ / name, deep);
+    std::string page;
+    EXPECT_NO_THROW(page = render_report(run_, cfg_)) << name;
+    EXPECT_NE(page.find("could not be read (not valid JSON (or nested more than 64 levels deep))"), std::string::npos)
+        << name;
+    files::write_text_atomic(run_ / name, before);
+  }
+  files::write_text_atomic(run_ / "results.json", deep);
+  try {
+    render_report(run_, cfg_);
+    ADD_FAILURE() << "no error for a deeply nested results.json";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("results.json: not valid JSON"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ReportTest, PlanDatasetsOutsideTheRunAndItsDataDirAreNotOpened) {
   config::Json plan = config::Json::parse(files::read_text(run_ / "plan.json"));
   plan["tasks"][0]["dataset"] = "/etc/passwd";

@@ -29,12 +29,16 @@ TEST(RunState, PersistsFinishedUnitsAndPhaseTimes) {
 
 TEST(RunState, CorruptedFileIsAnError) {
   test::TempDir d;
-  files::write_text_atomic(d / "state.json", "{ not json");
-  try {
-    RunState s(d.path());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("state.json: corrupted run state"), std::string::npos);
+  // Not JSON; nested 200,000 deep inside a unit (that overflowed the stack).
+  for (const std::string text : {std::string("{ not json"),
+                                 "{\"units\": {\"a\": {\"info\": " + std::string(200000, '[') + std::string(200000, ']') + "}}}"}) {
+    files::write_text_atomic(d / "state.json", text);
+    try {
+      RunState s(d.path());
+      ADD_FAILURE() << text.substr(0, 40);
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("state.json: corrupted run state"), std::string::npos);
+    }
   }
 }
 

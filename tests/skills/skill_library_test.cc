@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "library_file.h"
 #include "lotus/core/error.h"
 #include "support/test_support.h"
 
@@ -103,6 +104,33 @@ TEST(SkillLibrary, CorruptedFilesAreRejected) {
   std::ofstream(dir / "text.h5") << "hello";
   expect_load_error(dir / "text.h5", "not a skill library");
   expect_load_error(dir / "missing.h5", "no such skill library");
+}
+
+TEST(SkillLibrary, CraftedFilesWithAValidChecksumAreRejectedBeforeAllocating) {
+  // A checksum finds damage, not a crafted file: the content is checked like any other.
+  test::TempDir dir;
+  using test_fixtures::write_library_file;
+  const std::string meta =
+      R"({"suite": "s", "extractor": "e", "frame_dim": 4, "segment_feature": "global_pooling",
+          "skills": [{"id": 0, "stage": 0, "first_task": "t"}], "tasks": [{"name": "t", "stage": 0, "demos": [0],
+          "lengths": [LEN]}], "segments": [[0, 0, 0, LEN, 0]], "stages": []})";
+  auto with_length = [&](const std::string& len) {
+    std::string m = meta;
+    for (size_t at; (at = m.find("LEN")) != std::string::npos;) m.replace(at, 3, len);
+    return m;
+  };
+  // The parts are right: it loads.
+  write_library_file(dir / "ok.h5", with_length("30"), RowMatrixF::Zero(1, 4));
+  EXPECT_EQ(SkillLibrary::load(dir / "ok.h5").frame_skills("t", 0).size(), 30u);
+  // A demo of 2^31 - 1 frames: frame_skills would allocate 8 GB from a file of a few KB.
+  write_library_file(dir / "long.h5", with_length("2147483647"), RowMatrixF::Zero(1, 4));
+  expect_load_error(dir / "long.h5", "more than the 1048576 a demo may have");
+  // segment_features declared (2^40, 4) in a small file: refused before anything is allocated.
+  write_library_file(dir / "huge.h5", with_length("30"), RowMatrixF::Zero(0, 4), hsize_t{1} << 40);
+  expect_load_error(dir / "huge.h5", "segment_features: declares");
+  // Metadata nested 100,000 deep (it overflowed the stack).
+  write_library_file(dir / "deep.h5", std::string(100000, '[') + std::string(100000, ']'), RowMatrixF::Zero(0, 4));
+  expect_load_error(dir / "deep.h5", "nested more than 64 levels deep");
 }
 
 TEST(SkillLibrary, WrongSuiteOrExtractorIsRejected) {

@@ -13,8 +13,10 @@
 
 #include <H5Cpp.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace lotus::data {
 
@@ -28,5 +30,15 @@ void probe_hdf5_file(const std::filesystem::path& path, double timeout_seconds =
 // strings read directly, variable-length ones from the child's reading of the file. Every string
 // attribute lotus reads goes through here.
 std::string read_string_attribute(const H5::H5Object& obj, const std::string& name);
+
+// Bounds on what one read of a dataset may allocate, checked before anything is allocated:
+// kMaxReadBytes in memory, and no more than kMaxCompression times the bytes the file stores for
+// the dataset (deflate cannot compress more than about 1032:1), so a small file cannot declare a
+// huge array; nor may a dataset claim to store more bytes than its file holds.
+inline constexpr uint64_t kMaxReadBytes = uint64_t{8} << 30;  // 8 GiB
+inline constexpr uint64_t kMaxCompression = 1100;
+// Throws lotus::Error (without the file name; callers add it) when reading `shape` elements of `ds`
+// into a memory type of `mem_elem_size` bytes breaks a bound.
+void check_read_size(const H5::DataSet& ds, const std::vector<int64_t>& shape, size_t mem_elem_size);
 
 }  // namespace lotus::data

@@ -46,6 +46,10 @@ struct TaskRecord {
   std::vector<int> lengths;   // frames of each demo
 };
 
+// The most frames a demo may have in a library (LIBERO's demos have a few hundred): per-frame
+// arrays (frame_skills) are allocated from a library's lengths, so a file cannot ask for gigabytes.
+inline constexpr int kMaxDemoFrames = 1 << 20;
+
 class SkillLibrary {
  public:
   SkillLibrary() = default;
@@ -104,5 +108,9 @@ class SkillLibrary {
   RowMatrixF features_;
   config::Json stages_ = config::Json::array();
 };
+
+// The file's checksum attribute for a metadata text and segment feature matrix (FNV-1a 64 in hex:
+// it finds damage, it is no protection against a crafted file, which load() checks like any other).
+std::string library_checksum(const std::string& metadata, const RowMatrixF& features);
 
 }  // namespace lotus::skills
