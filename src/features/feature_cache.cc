@@ -85,6 +85,13 @@ bool read_cache(const fs::path& cache, const std::string& id, int dim, const Fin
       if (d.getSpace().getSimpleExtentNdims() != 2) return false;
       d.getSpace().getSimpleExtentDims(dims);
       if (int64_t(dims[0]) != reader.demo_length(k) || int64_t(dims[1]) != dim) return false;
+      try {
+        data::check_read_size(d, {int64_t(dims[0]), int64_t(dims[1])}, sizeof(float));  // a lying chunk index
+      } catch (const Error& e) {
+        LOTUS_LOG(warn) << cache.string() << ": " << name << ": " << e.what()
+                        << " (a feature cache: the features are computed again)";
+        return false;
+      }
       data::ArrayF32 a({int64_t(dims[0]), int64_t(dims[1])});
       if (!a.data.empty()) d.read(a.data.data(), H5::PredType::NATIVE_FLOAT);
       arrays.push_back(std::move(a));
