@@ -135,6 +135,44 @@ LanguageTable language_table(const DemoStore& s, const LanguageEmbedding& lang, 
   return lt;
 }
 
+// Where a unit's network comes from: the previous stage's architecture and weights when it has
+// them, else a new network built from the config.
+struct UnitNet {
+  std::string name;     // "skill_3", "meta", "flat": the seed of its initial weights is "init/<name>"
+  fs::path out;         // the unit's folder (net.json is written there unless the unit is done)
+  fs::path prev;        // the previous stage's folder of the unit
+  bool have_prev = false;
+};
+
+// The unit's network on `dev`, set up the same way for every unit: the previous stage's spec
+// (checked against this data and, for nets with language, the embedding) or a new one; initial
+// weights from the seed; input noise; the previous weights, or the input statistics of
+// `stat_frames` for a new network; net.json. (A new network with language also needs its
+// language_norm statistics: the caller sets them.)
+template <class Net, class... Args>
+Net set_up_net(const UnitNet& u, const LotusConfig& cfg, const DemoStore& data, const FrameTensors& frames,
+               const std::vector<int64_t>& stat_frames, uint64_t seed, torch::Device dev,
+               const LanguageEmbedding* lang, Args&&... args) {
+  NetSpec spec = make_spec(cfg, data, lang);
+  if (u.have_prev) {
+    spec = read_net_json(u.prev);
+    check_compatible(spec, data, u.prev);
+    if (lang && spec.language_id != lang->id())
+      throw Error(u.prev.string() + ": trained with language embedding " + spec.language_id);
+  }
+  torch::manual_seed(derive_seed(seed, "init/" + u.name));  // initial weights follow the seed
+  Net net(spec, std::forward<Args>(args)...);
+  net->to(dev);
+  net->obs->set_input_noise(cfg.train.lowdim_noise);
+  if (u.have_prev) {
+    load_weights(*net, u.prev / "model.pt", dev);
+  } else {
+    set_statistics(net->obs, frames, stat_frames);
+  }
+  if (!fs::exists(u.out / "done.json")) write_net_json(spec, u.out);
+  return net;
+}
+
 std::vector<bool> invert(const std::vector<bool>& v) {
   std::vector<bool> o(v.size());
   for (size_t i = 0; i < v.size(); ++i) o[i] = !v[i];
@@ -258,21 +296,8 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
       reports.push_back(r);
       continue;
     }
-    NetSpec spec = make_spec(cfg, data, nullptr);
-    if (have_prev) {
-      spec = read_net_json(prev);
-      check_compatible(spec, data, prev);
-    }
-    torch::manual_seed(derive_seed(options.seed, "init/" + name));  // initial weights follow the seed
-    SkillPolicy net(spec);
-    net->to(dev);
-    net->obs->set_input_noise(cfg.train.lowdim_noise);
-    if (have_prev) {
-      load_weights(*net, prev / "model.pt", dev);
-    } else {
-      set_statistics(net->obs, frames, tw.frames);
-    }
-    if (!fs::exists(out / "done.json")) write_net_json(spec, out);
+    SkillPolicy net = set_up_net<SkillPolicy>({name, out, prev, have_prev}, cfg, data, frames, tw.frames, options.seed,
+                                              dev, nullptr);
 
     SkillJob job;
     job.name = name;
@@ -382,23 +407,10 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
 
   const fs::path out = dir / "meta", prev = options.previous.empty() ? fs::path() : options.previous / "meta";
   const bool have_prev = previous_model(prev, /*expected=*/true);
-  NetSpec spec = make_spec(cfg, data, lang.get());
-  if (have_prev) {
-    spec = read_net_json(prev);
-    check_compatible(spec, data, prev);
-    if (spec.language_id != lang->id()) throw Error(prev.string() + ": trained with language embedding " + spec.language_id);
-  }
-  torch::manual_seed(derive_seed(options.seed, "init/meta"));
-  MetaController net(spec, num_skills);
-  net->to(dev);
-  net->obs->set_input_noise(cfg.train.lowdim_noise);
-  if (have_prev) {
-    load_weights(*net, prev / "model.pt", dev);
-  } else {
-    set_statistics(net->obs, frames, tw.frames);
-    net->language_norm->set_statistics(lt.table);
-  }
-  if (!fs::exists(out / "done.json")) write_net_json(spec, out);
+  MetaController net = set_up_net<MetaController>({"meta", out, prev, have_prev}, cfg, data, frames, tw.frames,
+                                                  options.seed, dev, lang.get(), num_skills);
+  if (!have_prev) net->language_norm->set_statistics(lt.table);
+  const NetSpec& spec = net->spec;
 
   auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
   auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
@@ -451,23 +463,9 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
 
   const fs::path out = dir / "flat", prev = options.previous.empty() ? fs::path() : options.previous / "flat";
   const bool have_prev = previous_model(prev, /*expected=*/true);
-  NetSpec spec = make_spec(cfg, data, lang.get());
-  if (have_prev) {
-    spec = read_net_json(prev);
-    check_compatible(spec, data, prev);
-    if (spec.language_id != lang->id()) throw Error(prev.string() + ": trained with language embedding " + spec.language_id);
-  }
-  torch::manual_seed(derive_seed(options.seed, "init/flat"));
-  FlatPolicy net(spec);
-  net->to(dev);
-  net->obs->set_input_noise(cfg.train.lowdim_noise);
-  if (have_prev) {
-    load_weights(*net, prev / "model.pt", dev);
-  } else {
-    set_statistics(net->obs, frames, tw.frames);
-    net->language_norm->set_statistics(lt.table);
-  }
-  if (!fs::exists(out / "done.json")) write_net_json(spec, out);
+  FlatPolicy net =
+      set_up_net<FlatPolicy>({"flat", out, prev, have_prev}, cfg, data, frames, tw.frames, options.seed, dev, lang.get());
+  if (!have_prev) net->language_norm->set_statistics(lt.table);
 
   auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
   auto vw_frames = vw.size() ? long_tensor(vw.frames, {vw.size(), T}, dev) : torch::Tensor();
