@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -182,10 +183,20 @@ std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_s
   }
 }
 
-std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::path& canon, const Key& key,
-                                             double timeout_seconds) {
+// What a child sent and how it ended.
+struct ChildEnd {
+  std::string bytes;
+  bool timed_out = false;
+  int status = 0;  // waitpid's
+};
+
+// Forks; the child runs `child_main(write_fd)` (which must _exit); the parent collects what the
+// child writes until it closes the pipe, exits or runs past `timeout_seconds` (then it is killed),
+// at most `max_bytes` (plus a margin).
+ChildEnd run_child(const fs::path& path, const std::function<void(int)>& child_main, double timeout_seconds,
+                   size_t max_bytes) {
   int fds[2];
-  if (::pipe(fds) != 0) throw Error(path.string() + ": cannot read its attributes (pipe: " + std::strerror(errno) + ")");
+  if (::pipe(fds) != 0) throw Error(path.string() + ": cannot read it (pipe: " + std::strerror(errno) + ")");
   pid_t pid;
   {
     // No other thread may be inside libhdf5 while this one forks.
@@ -195,21 +206,21 @@ std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::pat
   if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
-    throw Error(path.string() + ": cannot read its attributes (fork: " + std::strerror(errno) + ")");
+    throw Error(path.string() + ": cannot read it (fork: " + std::strerror(errno) + ")");
   }
   if (pid == 0) {
     ::close(fds[0]);
-    child(canon.string(), fds[1]);
+    child_main(fds[1]);
+    _exit(kChildPipe);  // child_main does not return
   }
   ::close(fds[1]);
-  std::string bytes;
+  ChildEnd end;
   const auto start = std::chrono::steady_clock::now();
-  bool timed_out = false;
   for (;;) {
     const double left =
         timeout_seconds - std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (left <= 0) {
-      timed_out = true;
+      end.timed_out = true;
       break;
     }
     pollfd p{fds[0], POLLIN, 0};
@@ -220,24 +231,38 @@ std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::pat
     const ssize_t n = ::read(fds[0], buf, sizeof buf);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;  // end of file: the child closed its end or exited
-    bytes.append(buf, static_cast<size_t>(n));
-    if (bytes.size() > kMaxBytes + (size_t{1} << 20)) break;  // the child bounds itself; a safety net
+    end.bytes.append(buf, static_cast<size_t>(n));
+    if (end.bytes.size() > max_bytes + (size_t{1} << 20)) break;  // the child bounds itself; a safety net
   }
   ::close(fds[0]);
-  if (timed_out) ::kill(pid, SIGKILL);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  if (end.timed_out) ::kill(pid, SIGKILL);
+  while (::waitpid(pid, &end.status, 0) < 0 && errno == EINTR) {
   }
-  const std::string what = path.string() + ": corrupt HDF5 file: ";
-  if (timed_out)
-    throw Error(what + "reading its string attributes did not finish within " +
-                std::to_string(static_cast<int>(timeout_seconds)) + " s; the file is not read");
-  if (WIFSIGNALED(status))
-    throw Error(what + "the HDF5 library crashed (signal " + std::to_string(WTERMSIG(status)) + ", " +
-                strsignal(WTERMSIG(status)) + ") reading its string attributes; the file is not read");
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return end;
+}
+
+// A lotus::Error for a child that ran too long, crashed or met a sanitizer error; otherwise its
+// exit code.
+int exit_code(const ChildEnd& end, const std::string& what, const std::string& reading, double timeout_seconds) {
+  if (end.timed_out)
+    throw Error(what + reading + " did not finish within " + std::to_string(static_cast<int>(timeout_seconds)) +
+                " s; the file is not read");
+  if (WIFSIGNALED(end.status))
+    throw Error(what + "the HDF5 library crashed (signal " + std::to_string(WTERMSIG(end.status)) + ", " +
+                strsignal(WTERMSIG(end.status)) + ") " + reading + "; the file is not read");
+  const int code = WIFEXITED(end.status) ? WEXITSTATUS(end.status) : -1;
   if (code == kChildSanitizer)
-    throw Error(what + "the HDF5 library made a memory error (found by the sanitizer) reading its string attributes; the file is not read");
+    throw Error(what + "the HDF5 library made a memory error (found by the sanitizer) " + reading +
+                "; the file is not read");
+  return code;
+}
+
+std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::path& canon, const Key& key,
+                                             double timeout_seconds) {
+  const ChildEnd end = run_child(path, [&](int out) { child(canon.string(), out); }, timeout_seconds, kMaxBytes);
+  const std::string what = path.string() + ": corrupt HDF5 file: ";
+  const int code = exit_code(end, what, "reading its string attributes", timeout_seconds);
+  const std::string& bytes = end.bytes;
   if (code == kChildCannotOpen) return nullptr;
   if (code == kChildTooLarge)
     throw Error(what + "its string attributes declare more than " + std::to_string(kMaxStrings) +
@@ -271,6 +296,43 @@ std::string h5_name(hid_t id, ssize_t (*get)(hid_t, char*, size_t)) {
 }  // namespace
 
 void probe_hdf5_file(const fs::path& path, double timeout_seconds) { strings_of(path, timeout_seconds); }
+
+std::string read_in_child_process(const fs::path& path, const std::function<std::string()>& work,
+                                  double timeout_seconds, size_t max_bytes) {
+  // The child sends one byte (0: the result follows, 1: a lotus::Error's message follows), then
+  // the text, and exits 0.
+  auto child_main = [&](int out) {
+    if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(child_died);
+    g_out = out;
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    char tag = 0;
+    std::string text;
+    try {
+      text = work();
+      if (text.size() > max_bytes) {
+        tag = 1;
+        text = "it holds more than " + std::to_string(max_bytes >> 20) + " MB to read";
+      }
+    } catch (const std::exception& e) {
+      tag = 1;
+      text = e.what();
+    } catch (...) {
+      tag = 1;
+      text = "an unknown error";
+    }
+    put(&tag, 1);
+    put(text.data(), text.size());
+    ::close(g_out);
+    _exit(kChildOk);  // no destructors, no atexit handlers, no stdio flush of the parent's buffers
+  };
+  const ChildEnd end = run_child(path, child_main, timeout_seconds, max_bytes);
+  const std::string what = path.string() + ": corrupt HDF5 file: ";
+  const int code = exit_code(end, what, "reading it", timeout_seconds);
+  if (code != kChildOk || end.bytes.empty())
+    throw Error(what + "the reading process ended with code " + std::to_string(code) + "; the file is not read");
+  if (end.bytes[0] != 0) throw Error(end.bytes.substr(1));
+  return end.bytes.substr(1);
+}
 
 std::string read_string_attribute(const H5::H5Object& obj, const std::string& name) {
   auto hdf5 = hdf5_lock();

@@ -35,8 +35,6 @@ void write_string_attr(H5::H5Object& obj, const char* name, const std::string& v
   a.write(type, value);
 }
 
-std::string read_string_attr(const H5::H5Object& obj, const char* name) { return data::read_string_attribute(obj, name); }
-
 config::Json to_json(const LibraryProvenance& p) {
   return {{"suite", p.suite}, {"extractor", p.extractor}, {"frame_dim", p.frame_dim},
           {"segment_feature", p.segment_feature}};
@@ -241,35 +239,85 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
       throw Error(where + ": corrupted skill library (" + key + ": " + e.what() + ")");
     }
   };
-  try {
-    auto hdf5 = data::hdf5_lock();  // HDF5 is entered by one thread at a time
-    H5::Exception::dontPrint();
-    if (!H5::H5File::isHdf5(where)) throw Error(where + ": not a skill library (not an HDF5 file, or corrupted)");
-    H5::H5File f(where, H5F_ACC_RDONLY);
-    if (read_string_attr(f, "format") != kFormat) throw Error(where + ": not a lotus skill library (no format tag)");
-    int version = 0;
-    f.openAttribute("version").read(H5::PredType::NATIVE_INT, &version);
-    if (version != kVersion)
-      throw Error(strings::format("%s: skill library version %d; this build reads version %d", where.c_str(), version,
-                                  kVersion));
-    stored_sum = read_string_attr(f, "checksum");
-    H5::DataSet m = f.openDataSet("metadata");
-    if (m.getSpace().getSimpleExtentNdims() != 1) throw Error(where + ": metadata is not 1-D");
-    hsize_t mdims[1];
-    m.getSpace().getSimpleExtentDims(mdims);
-    check_size(m, {static_cast<int64_t>(mdims[0])}, 1, "metadata");
-    text.resize(mdims[0]);
-    if (mdims[0] > 0) m.read(text.data(), H5::PredType::NATIVE_UINT8);
-    H5::DataSet d = f.openDataSet("segment_features");
-    H5::DataSpace space = d.getSpace();
-    if (space.getSimpleExtentNdims() != 2) throw Error(where + ": segment_features is not 2-D");
-    hsize_t fdims[2];
-    space.getSimpleExtentDims(fdims);
-    check_size(d, {static_cast<int64_t>(fdims[0]), static_cast<int64_t>(fdims[1])}, sizeof(float), "segment_features");
-    features.resize(static_cast<Eigen::Index>(fdims[0]), static_cast<Eigen::Index>(fdims[1]));
-    if (features.size() > 0) d.read(features.data(), H5::PredType::NATIVE_FLOAT);
-  } catch (const H5::Exception& e) {
-    throw Error(where + ": corrupted skill library (" + e.getDetailMsg() + ")");
+  // The file is read in a child process (data/hdf5_probe.h): libhdf5 never touches a library in
+  // this process, so a crafted one cannot damage libhdf5's state for the files read after it. The
+  // child sends back the metadata text, the checksum and the features.
+  auto put_u64 = [](std::string& out, uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  const std::string parts = data::read_in_child_process(path, [&] {
+    std::string out;
+    try {
+      H5::Exception::dontPrint();
+      if (!H5::H5File::isHdf5(where)) throw Error(where + ": not a skill library (not an HDF5 file, or corrupted)");
+      H5::H5File f(where, H5F_ACC_RDONLY);
+      // String attributes read directly: this is the child.
+      auto attr = [&](const char* name) {
+        std::string v;
+        if (!f.attrExists(name)) return v;
+        H5::Attribute a = f.openAttribute(name);
+        if (a.getTypeClass() != H5T_STRING || a.getSpace().getSimpleExtentNpoints() != 1) return v;
+        a.read(a.getStrType(), v);
+        return v;
+      };
+      if (attr("format") != kFormat) throw Error(where + ": not a lotus skill library (no format tag)");
+      int version = 0;
+      f.openAttribute("version").read(H5::PredType::NATIVE_INT, &version);
+      if (version != kVersion)
+        throw Error(strings::format("%s: skill library version %d; this build reads version %d", where.c_str(), version,
+                                    kVersion));
+      const std::string sum = attr("checksum");
+      H5::DataSet m = f.openDataSet("metadata");
+      if (m.getSpace().getSimpleExtentNdims() != 1) throw Error(where + ": metadata is not 1-D");
+      hsize_t mdims[1];
+      m.getSpace().getSimpleExtentDims(mdims);
+      check_size(m, {static_cast<int64_t>(mdims[0])}, 1, "metadata");
+      std::string meta(mdims[0], '\0');
+      if (mdims[0] > 0) m.read(meta.data(), H5::PredType::NATIVE_UINT8);
+      H5::DataSet d = f.openDataSet("segment_features");
+      H5::DataSpace space = d.getSpace();
+      if (space.getSimpleExtentNdims() != 2) throw Error(where + ": segment_features is not 2-D");
+      hsize_t fdims[2];
+      space.getSimpleExtentDims(fdims);
+      check_size(d, {static_cast<int64_t>(fdims[0]), static_cast<int64_t>(fdims[1])}, sizeof(float),
+                 "segment_features");
+      RowMatrixF feats(static_cast<Eigen::Index>(fdims[0]), static_cast<Eigen::Index>(fdims[1]));
+      if (feats.size() > 0) d.read(feats.data(), H5::PredType::NATIVE_FLOAT);
+      put_u64(out, meta.size());
+      out += meta;
+      put_u64(out, sum.size());
+      out += sum;
+      put_u64(out, static_cast<uint64_t>(feats.rows()));
+      put_u64(out, static_cast<uint64_t>(feats.cols()));
+      out.append(reinterpret_cast<const char*>(feats.data()), sizeof(float) * static_cast<size_t>(feats.size()));
+    } catch (const H5::Exception& e) {
+      throw Error(where + ": corrupted skill library (" + e.getDetailMsg() + ")");
+    }
+    return out;
+  });
+  {
+    size_t at = 0;
+    auto u64 = [&]() {
+      uint64_t v = 0;
+      if (parts.size() - at < sizeof v) throw Error(where + ": corrupted skill library (garbled by its reader)");
+      std::memcpy(&v, parts.data() + at, sizeof v);
+      at += sizeof v;
+      return v;
+    };
+    auto str = [&]() {
+      const uint64_t n = u64();
+      if (parts.size() - at < n) throw Error(where + ": corrupted skill library (garbled by its reader)");
+      std::string v = parts.substr(at, n);
+      at += n;
+      return v;
+    };
+    text = str();
+    stored_sum = str();
+    const uint64_t rows = u64(), cols = u64();
+    if (cols != 0 && rows > (parts.size() - at) / sizeof(float) / cols)
+      throw Error(where + ": corrupted skill library (garbled by its reader)");
+    features.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
+    if (parts.size() - at != sizeof(float) * static_cast<size_t>(features.size()))
+      throw Error(where + ": corrupted skill library (garbled by its reader)");
+    if (features.size() > 0) std::memcpy(features.data(), parts.data() + at, parts.size() - at);
   }
   if (library_checksum(text, features) != stored_sum)
     throw Error(where + ": corrupted skill library (checksum mismatch: the file was changed or damaged)");

@@ -1,5 +1,6 @@
 #include "lotus/skills/skill_library.h"
 
+#include <H5Cpp.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -131,6 +132,22 @@ TEST(SkillLibrary, CraftedFilesWithAValidChecksumAreRejectedBeforeAllocating) {
   // Metadata nested 100,000 deep (it overflowed the stack).
   write_library_file(dir / "deep.h5", std::string(100000, '[') + std::string(100000, ']'), RowMatrixF::Zero(0, 4));
   expect_load_error(dir / "deep.h5", "nested more than 64 levels deep");
+}
+
+TEST(SkillLibrary, ACraftedLibraryIsReadOutsideTheProcess) {
+  // Found by fuzz/fuzz_report: this library, read in-process, left libhdf5's free lists damaged,
+  // so that reading an intact file after it leaked memory and read freed memory (ASan). The
+  // library is now read by a child process: an error here, and this process's libhdf5 untouched.
+  const auto bad = std::filesystem::path(LOTUS_SOURCE_DIR) / "tests/data/files/fuzz-library-damages-hdf5-state.h5";
+  test::TempDir dir;
+  small_library().save(dir / "lib.h5");
+  const SkillLibrary before = SkillLibrary::load(dir / "lib.h5");
+  const ssize_t open_before = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
+  for (int i = 0; i < 3; ++i) expect_load_error(bad, "corrupt");
+  EXPECT_EQ(H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL), open_before);
+  const SkillLibrary after = SkillLibrary::load(dir / "lib.h5");
+  EXPECT_EQ(after.segment_features(), before.segment_features());
+  EXPECT_EQ(after.skill_sequence("t0", 0), before.skill_sequence("t0", 0));
 }
 
 TEST(SkillLibrary, WrongSuiteOrExtractorIsRejected) {
