@@ -139,18 +139,10 @@ class HierarchicalRollout : public RolloutBase {
       throw Error(strings::format("%s: the library has %d skills but only skill_0..skill_%d are trained",
                                   dir.string().c_str(), num_skills, present - 1));
     for (int k = 0; k < num_skills; ++k) {
-      const fs::path sd = dir / ("skill_" + std::to_string(k));
-      SkillPolicy s(read_net_json(sd));
-      s->to(device_);
-      load_weights(*s, sd / "model.pt", device_);
-      s->eval();
-      skills_nets_.push_back(s);
+      skills_nets_.push_back(load_trained<SkillPolicy>(dir / ("skill_" + std::to_string(k)), device_));
     }
     if (cfg.eval.batch_skills && same_architecture(skills_nets_)) stack_ = std::make_unique<SkillStack>(skills_nets_, device_);
-    meta_ = MetaController(read_net_json(dir / "meta"), num_skills);
-    meta_->to(device_);
-    load_weights(*meta_, dir / "meta" / "model.pt", device_);
-    meta_->eval();
+    meta_ = load_trained<MetaController>(dir / "meta", device_, num_skills);
     lang_ = make_language_embedding(cfg.policy.language);
     if (lang_->id() != meta_->spec.language_id)
       throw Error("the meta-controller was trained with language embedding " + meta_->spec.language_id +
@@ -284,10 +276,7 @@ class HierarchicalRollout : public RolloutBase {
 class FlatRollout : public RolloutBase {
  public:
   FlatRollout(const fs::path& dir, const LotusConfig& cfg, uint64_t seed) : RolloutBase(cfg, seed) {
-    net_ = FlatPolicy(read_net_json(dir / "flat"));
-    net_->to(device_);
-    load_weights(*net_, dir / "flat" / "model.pt", device_);
-    net_->eval();
+    net_ = load_trained<FlatPolicy>(dir / "flat", device_);
     lang_ = make_language_embedding(cfg.policy.language);
     if (lang_->id() != net_->spec.language_id)
       throw Error("the flat policy was trained with language embedding " + net_->spec.language_id +

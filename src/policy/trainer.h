@@ -72,6 +72,17 @@ void load_weights(torch::nn::Module& module, const std::filesystem::path& path, 
 void write_net_json(const NetSpec& spec, const std::filesystem::path& dir, const config::Json& extra = {});
 NetSpec read_net_json(const std::filesystem::path& dir, config::Json* extra = nullptr);
 
+// A trained unit's network (its folder's net.json and model.pt) on `device`, in eval mode; `args`
+// are the constructor's arguments after the spec (the meta-controller's number of skills).
+template <class Net, class... Args>
+Net load_trained(const std::filesystem::path& dir, torch::Device device, Args&&... args) {
+  Net net(read_net_json(dir), std::forward<Args>(args)...);
+  net->to(device);
+  load_weights(*net, dir / "model.pt", device);
+  net->eval();
+  return net;
+}
+
 // One training unit for the generic loop.
 struct TrainUnit {
   std::string name;

@@ -377,10 +377,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
       if (fr.empty()) continue;
       const fs::path sd = dir / ("skill_" + std::to_string(k));
       if (!has_model(sd)) throw Error(sd.string() + ": skill " + std::to_string(k) + " is not trained yet (train-skills first)");
-      SkillPolicy skill(read_net_json(sd));
-      skill->to(dev);
-      load_weights(*skill, sd / "model.pt", dev);
-      skill->eval();
+      SkillPolicy skill = load_trained<SkillPolicy>(sd, dev);
       if (skill->spec.skill.subgoal_dim != cfg.skill.subgoal_dim)
         throw Error(sd.string() + ": subgoal_dim differs from skill.subgoal_dim");
       for (size_t s = 0; s < fr.size(); s += 256) {
