@@ -102,7 +102,7 @@ Trace trace(const RolloutArgs& a, const CommonOptions& common) {
     out << buf;
     for (int k : object_index)
       for (int i = 0; i < 3; ++i) {
-        std::snprintf(buf, sizeof(buf), ",%.5f", obs.object_states[static_cast<size_t>(7 * k + i)]);
+        std::snprintf(buf, sizeof(buf), ",%.5f", obs.object_states[static_cast<size_t>(sim::kObjectPoseDim * k + i)]);
         out << buf;
       }
     for (double x : actions[0]) {

@@ -14,6 +14,7 @@
 #include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
+#include "lotus/core/run_folder.h"
 #include "lotus/core/run_info.h"
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
@@ -116,7 +117,6 @@ struct Run {
   }
 };
 
-fs::path stage_dir(const fs::path& dir, int c) { return dir / ("stage_" + std::to_string(c)); }
 
 Run load_run(const fs::path& dir, const ReportConfig& cfg) {
   if (!fs::exists(dir)) throw Error(dir.string() + ": no such run folder");

@@ -7,10 +7,6 @@
 
 namespace lotus::lifelong {
 
-std::filesystem::path stage_dir(const std::filesystem::path& run, int stage) {
-  return run / ("stage_" + std::to_string(stage));
-}
-
 std::string unit_name(int stage, const std::string& what) { return "stage" + std::to_string(stage) + "/" + what; }
 
 RunState::RunState(std::filesystem::path dir) : dir_(std::move(dir)) {

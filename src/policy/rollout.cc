@@ -114,7 +114,7 @@ class RolloutBase : public RolloutPolicy {
     auto a = (cfg_.policy.gmm.eval == "mode" ? p.mode() : p.sample(rng_)).to(torch::kCPU, torch::kFloat64).contiguous();
     const double* d = a.data_ptr<double>();
     for (size_t i = 0; i < envs.size(); ++i)
-      for (int j = 0; j < 7; ++j) out[size_t(envs[i])][size_t(j)] = std::clamp(d[i * 7 + j], -1.0, 1.0);
+      for (int j = 0; j < kActionDim; ++j) out[size_t(envs[i])][size_t(j)] = std::clamp(d[i * kActionDim + j], -1.0, 1.0);
   }
 
   LotusConfig cfg_;

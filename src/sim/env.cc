@@ -264,6 +264,7 @@ void Env::fill_lowdim(Observation& obs) const {
   obs.object_states.resize(static_cast<size_t>(object_state_dim(*suite_)));
   size_t k = 0;
   for (int b : object_bodies_) {
+    static_assert(kObjectPoseDim == 3 + 4, "an object's entry is its position and quaternion");
     for (int i = 0; i < 3; ++i) obs.object_states[k++] = d->xpos[3 * b + i];
     for (int i = 0; i < 4; ++i) obs.object_states[k++] = d->xquat[4 * b + i];
   }

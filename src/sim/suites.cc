@@ -207,7 +207,7 @@ const Suite& get_suite(const std::string& name) {
 const Task& get_task(const std::string& suite, const std::string& task) { return get_suite(suite).task(task); }
 
 int object_state_dim(const Suite& suite) {
-  return static_cast<int>(7 * suite.objects.size() + suite.fixture_joints.size());
+  return static_cast<int>(kObjectPoseDim * suite.objects.size() + suite.fixture_joints.size());
 }
 
 }  // namespace lotus::sim

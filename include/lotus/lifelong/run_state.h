@@ -9,12 +9,13 @@
 #include <string>
 
 #include "lotus/core/config.h"
+#include "lotus/core/run_folder.h"
 
 namespace lotus::lifelong {
 
-// The run folder's stage folder (<run>/stage_<c>) and the name of a unit of stage c
-// ("stage<c>/<what>": "train", "discovery", "eval/<task>").
-std::filesystem::path stage_dir(const std::filesystem::path& run, int stage);
+// The run folder's stage folder (<run>/stage_<c>, lotus/core/run_folder.h) and the name of a unit
+// of stage c ("stage<c>/<what>": "train", "discovery", "eval/<task>").
+using lotus::stage_dir;
 std::string unit_name(int stage, const std::string& what);
 
 class RunState {

@@ -72,8 +72,9 @@ const Suite& get_suite(const std::string& name);
 // Shorthand for get_suite(suite).task(task).
 const Task& get_task(const std::string& suite, const std::string& task);
 
-// Width of `lotus_object_states` for a suite: 7 per object (position, quaternion wxyz) plus one
-// per fixture joint.
+// One object's entry in `lotus_object_states`: position (3), then quaternion wxyz (4).
+inline constexpr int kObjectPoseDim = 7;
+// Width of `lotus_object_states` for a suite: kObjectPoseDim per object plus one per fixture joint.
 int object_state_dim(const Suite& suite);
 
 }  // namespace lotus::sim
