@@ -55,11 +55,11 @@ void setup(CLI::App& sub) {
     if (k_min < 2 || k_max < k_min)
       throw Error(strings::format("--k %s: K must be at least 2 and the range ascending", o->k.c_str()));
     skills::RowMatrixF x = skills::read_feature_matrix(o->input, o->dataset);
-    skills::ClusteringResult r =
-        skills::cluster_with_sweep(x, k_min, k_max, cfg, derive_seed(ctx.cfg.seed, "cluster"));
+    skills::ClusteringResult r = skills::cluster_with_sweep(x, k_min, k_max, cfg, derive_seed(ctx.cfg.seed, "cluster"));
     config::Json sweep = config::Json::array();
     for (const auto& e : r.sweep)
-      sweep.push_back({{"k", e.k}, {"silhouette", std::isfinite(e.silhouette) ? config::Json(e.silhouette) : config::Json()}});
+      sweep.push_back(
+          {{"k", e.k}, {"silhouette", std::isfinite(e.silhouette) ? config::Json(e.silhouette) : config::Json()}});
     config::Json j = {{"input", o->input},
                       {"rows", x.rows()},
                       {"cols", x.cols()},

@@ -52,8 +52,8 @@ void setup(CLI::App& sub) {
     skills::StageReport report;
     skills::SkillLibrary lib;
     if (o->stage == "base") {
-      lib = skills::discover_base(tasks, {suite, extractor->id(), extractor->dim(), cfg.clustering.segment_feature}, opt,
-                                  &report);
+      lib = skills::discover_base(tasks, {suite, extractor->id(), extractor->dim(), cfg.clustering.segment_feature},
+                                  opt, &report);
     } else {
       lib = skills::SkillLibrary::load(o->library);
       lib.check_compatible(suite, extractor->id(), o->library);
@@ -63,9 +63,10 @@ void setup(CLI::App& sub) {
 
     const int tol = o->tolerance >= 0 ? o->tolerance : cfg.segmentation.window;
     const skills::DiscoveryQuality q = skills::discovery_quality(lib, tasks, tol);
-    config::Json j = {{"library", o->library}, {"suite", suite}, {"extractor", extractor->id()},
-                      {"stage", report.stage}, {"num_skills", lib.num_skills()}, {"new_skills", report.new_skills},
-                      {"segments", report.segments}, {"segments_before_merge", report.segments_before_merge},
+    config::Json j = {{"library", o->library},          {"suite", suite},
+                      {"extractor", extractor->id()},   {"stage", report.stage},
+                      {"num_skills", lib.num_skills()}, {"new_skills", report.new_skills},
+                      {"segments", report.segments},    {"segments_before_merge", report.segments_before_merge},
                       {"seconds", report.seconds}};
     if (!report.sweep.empty()) {
       j["k"] = report.k;
@@ -88,8 +89,11 @@ void setup(CLI::App& sub) {
     for (const auto& [k, segs] : lib.partitions()) {
       int64_t frames = 0;
       for (const auto& s : segs) frames += s.length();
-      js.push_back({{"id", k}, {"stage", lib.skills()[k].stage}, {"first_task", lib.skills()[k].first_task},
-                    {"segments", segs.size()}, {"frames", frames}});
+      js.push_back({{"id", k},
+                    {"stage", lib.skills()[k].stage},
+                    {"first_task", lib.skills()[k].first_task},
+                    {"segments", segs.size()},
+                    {"frames", frames}});
     }
     j["skills"] = js;
     if (q.available) j["quality"] = skills::to_json(q);
@@ -118,18 +122,19 @@ void setup(CLI::App& sub) {
         st.add_row({std::to_string(s["id"].get<int>()), std::to_string(s["stage"].get<int>()),
                     s["first_task"].get<std::string>(), std::to_string(s["segments"].get<size_t>()),
                     std::to_string(s["frames"].get<int64_t>())});
-      std::cout << "skills (" << lib.num_skills() << ", " << report.new_skills.size() << " new in stage " << report.stage
-                << ")\n" << st.str();
+      std::cout << "skills (" << lib.num_skills() << ", " << report.new_skills.size() << " new in stage "
+                << report.stage << ")\n"
+                << st.str();
       if (!report.sweep.empty()) {
         std::vector<std::string> sw;
         for (const auto& e : report.sweep) sw.push_back(strings::format("%d:%.3f", e.k, e.silhouette));
         std::cout << "silhouette sweep (K:value): " << strings::join(sw, " ") << " -> K_1 = " << report.k << "\n";
       }
       if (q.available)
-        std::cout << strings::format("quality vs ground-truth primitives (%lld frames): ARI %.3f, boundary precision "
-                                     "%.3f recall %.3f F1 %.3f (tolerance %d frames)\n",
-                                     (long long)q.frames, q.ari, q.boundary_precision, q.boundary_recall, q.boundary_f1,
-                                     tol);
+        std::cout << strings::format(
+            "quality vs ground-truth primitives (%lld frames): ARI %.3f, boundary precision "
+            "%.3f recall %.3f F1 %.3f (tolerance %d frames)\n",
+            (long long)q.frames, q.ari, q.boundary_precision, q.boundary_recall, q.boundary_f1, tol);
       std::cout << "library: " << o->library << " (" << extractor->id() << ")\n";
     }
     if (!common->out.empty()) {
@@ -139,7 +144,8 @@ void setup(CLI::App& sub) {
   });
 }
 
-Registrar reg{{"discover", "discover skills in datasets: segment demos, cluster segments, write the skill library", setup}};
+Registrar reg{
+    {"discover", "discover skills in datasets: segment demos, cluster segments, write the skill library", setup}};
 
 }  // namespace
 }  // namespace lotus::app

@@ -51,14 +51,16 @@ sim::Image compose(const uint8_t* agent, const uint8_t* eye, int size, const Ren
 void render_dataset(const RenderOptions& o, const fs::path& out) {
   data::DatasetReader reader(o.dataset);
   if (o.demo < 0 || o.demo >= reader.num_demos())
-    throw Error(strings::format("%s has %d demos; there is no --demo %d", o.dataset.c_str(), reader.num_demos(), o.demo));
+    throw Error(
+        strings::format("%s has %d demos; there is no --demo %d", o.dataset.c_str(), reader.num_demos(), o.demo));
   const int64_t T = reader.demo_length(o.demo);
   data::ArrayU8 agent = reader.read_images(o.demo, data::kAgentview, 0, T, data::ImageOrder::upright);
   data::ArrayU8 eye;
   bool has_eye = false;
   for (const auto& k : reader.obs_keys(o.demo)) has_eye = has_eye || k == data::kEyeInHand;
   if (o.camera != "agentview") {
-    if (!has_eye) throw Error(o.dataset + ": demo has no obs/" + std::string(data::kEyeInHand) + " (use --camera agentview)");
+    if (!has_eye)
+      throw Error(o.dataset + ": demo has no obs/" + std::string(data::kEyeInHand) + " (use --camera agentview)");
     eye = reader.read_images(o.demo, data::kEyeInHand, 0, T, data::ImageOrder::upright);
   }
   const int size = static_cast<int>(agent.dim(1));
@@ -71,8 +73,8 @@ void render_dataset(const RenderOptions& o, const fs::path& out) {
   }
   std::string name = reader.demo_names()[static_cast<size_t>(o.demo)] + ".gif";
   sim::write_gif(out / name, frames, 5 * o.every);
-  std::cout << "wrote " << frames.size() << " frames of " << o.dataset << " " << reader.demo_names()[static_cast<size_t>(o.demo)]
-            << " to " << out.string() << " (" << name << ")\n";
+  std::cout << "wrote " << frames.size() << " frames of " << o.dataset << " "
+            << reader.demo_names()[static_cast<size_t>(o.demo)] << " to " << out.string() << " (" << name << ")\n";
 }
 
 void render_init_states(const RenderOptions& o, const LotusConfig& cfg, const fs::path& out) {
@@ -106,7 +108,9 @@ void setup(CLI::App& sub) {
   sub.add_option("--camera", o->camera, "agentview, eye_in_hand or both (side by side)")
       ->check(CLI::IsMember({"agentview", "eye_in_hand", "both"}))
       ->capture_default_str();
-  sub.add_option("--every", o->every, "keep every n-th frame of a demo")->check(CLI::PositiveNumber)->capture_default_str();
+  sub.add_option("--every", o->every, "keep every n-th frame of a demo")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub.add_option("--scale", o->scale, "enlarge images n times")->check(CLI::Range(1, 16))->capture_default_str();
   sub.add_flag("--gif-only", o->no_png, "write only the animated GIF");
   sub.footer("Images are flipped upright for people (datasets and observations store them bottom-up).");
@@ -123,7 +127,8 @@ void setup(CLI::App& sub) {
   });
 }
 
-Registrar reg{{"render", "write PNG frames and an animated GIF of a dataset demo or of a task's initial states", setup}};
+Registrar reg{
+    {"render", "write PNG frames and an animated GIF of a dataset demo or of a task's initial states", setup}};
 
 }  // namespace
 }  // namespace lotus::app

@@ -3,8 +3,8 @@
 
 #include "command.h"
 #include "lotus/core/error.h"
-#include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/log.h"
 #include "lotus/core/strings.h"
 #include "lotus/eval/report.h"
@@ -46,7 +46,8 @@ void setup(CLI::App& sub) {
   sub.callback([=] {
     prepare(*common);  // validates every --config/--set against the whole configuration
     eval::ReportConfig rc = report_settings(*dir, *common);
-    std::filesystem::path out = common->out.empty() ? std::filesystem::path() : std::filesystem::path(common->out) / "report.html";
+    std::filesystem::path out =
+        common->out.empty() ? std::filesystem::path() : std::filesystem::path(common->out) / "report.html";
     eval::ReportResult res = eval::write_report(*dir, rc, out);
     for (const auto& n : res.notes) LOTUS_LOG(warn) << n;
     std::cout << "wrote " << res.path.string() << " (" << strings::format("%.1f MiB", res.bytes / 1048576.0) << ")";

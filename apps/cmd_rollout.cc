@@ -73,8 +73,8 @@ Trace trace(const RolloutArgs& a, const CommonOptions& common) {
     for (size_t i = 0; i < suite.objects.size(); ++i)
       if (suite.objects[i] == name) found = static_cast<int>(i);
     if (found < 0)
-      throw Error("--object " + name + ": suite " + suite.name + " has no such object (objects: " +
-                  strings::join(suite.objects, ", ") + ")");
+      throw Error("--object " + name + ": suite " + suite.name +
+                  " has no such object (objects: " + strings::join(suite.objects, ", ") + ")");
     object_index.push_back(found);
   }
 
@@ -137,13 +137,15 @@ void setup(CLI::App& sub) {
       return;
     }
     files::ensure_dir(common->out);
-    const fs::path file = fs::path(common->out) / ("rollout_" + t.task + "_init" + std::to_string(a->init_state) + ".csv");
+    const fs::path file =
+        fs::path(common->out) / ("rollout_" + t.task + "_init" + std::to_string(a->init_state) + ".csv");
     files::write_text_atomic(file, t.csv);
     std::cout << "wrote " << file.string() << "\n";
   });
 }
 
-Registrar reg{{"rollout", "one episode of a run's policy on a task as a per-step CSV trace (skill, gripper, objects, action)",
+Registrar reg{{"rollout",
+               "one episode of a run's policy on a task as a per-step CSV trace (skill, gripper, objects, action)",
                setup}};
 
 }  // namespace

@@ -17,7 +17,8 @@ void setup(CLI::App& sub) {
   auto algo = std::make_shared<std::string>();
   auto resume = std::make_shared<bool>(false);
   auto no_report = std::make_shared<bool>(false);
-  sub.add_option("--suite", *suite, "task suite (tabletop-goal, tabletop-object); sets lifelong.suite")->check(non_empty());
+  sub.add_option("--suite", *suite, "task suite (tabletop-goal, tabletop-object); sets lifelong.suite")
+      ->check(non_empty());
   sub.add_option("--algo", *algo, strings::join(lifelong::algorithm_names(), ", ") + "; sets lifelong.algo")
       ->check(non_empty());
   sub.add_flag("--resume", *resume, "continue the run already in --out (finished units are kept)");

@@ -1,9 +1,10 @@
 // lotus train-meta: train (or fine-tune) the meta-controller of one stage (after train-skills).
+#include <iostream>
+
 #include "command.h"
 #include "lotus/core/error.h"
 #include "lotus/core/log.h"
 #include "lotus/policy/stage_inputs.h"
-#include <iostream>
 
 namespace lotus::app {
 namespace {
@@ -31,7 +32,8 @@ void setup(CLI::App& sub) {
     o.previous = *previous;
     LOTUS_LOG(info) << "training the meta-controller over " << in.num_skills << " skills on " << in.store.demos.size()
                     << " demos";
-    std::cout << policy::format_reports({policy::train_meta(in.store, in.segments, in.num_skills, common->out, ctx.cfg, o)});
+    std::cout << policy::format_reports(
+        {policy::train_meta(in.store, in.segments, in.num_skills, common->out, ctx.cfg, o)});
   });
 }
 

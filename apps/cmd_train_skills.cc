@@ -1,9 +1,10 @@
 // lotus train-skills: train (or fine-tune) the skill policies of one stage.
+#include <iostream>
+
 #include "command.h"
 #include "lotus/core/error.h"
 #include "lotus/core/log.h"
 #include "lotus/policy/stage_inputs.h"
-#include <iostream>
 
 namespace lotus::app {
 namespace {
@@ -34,7 +35,8 @@ void setup(CLI::App& sub) {
     o.train_only = *only;
     LOTUS_LOG(info) << "training " << in.num_skills << " skills on " << in.store.demos.size() << " demos ("
                     << in.store.frames << " frames, " << ctx.cfg.policy.modality << ")";
-    std::cout << policy::format_reports(policy::train_skills(in.store, in.segments, in.num_skills, common->out, ctx.cfg, o));
+    std::cout << policy::format_reports(
+        policy::train_skills(in.store, in.segments, in.num_skills, common->out, ctx.cfg, o));
   });
 }
 

@@ -52,11 +52,14 @@ std::shared_ptr<CommonOptions> add_common(CLI::App& sub, const std::string& defa
       ->group(g)
       ->check(non_empty());
   sub.add_option("--config", c->configs, "JSON config file applied over the preset (repeatable)")
-      ->group(g)->check(CLI::ExistingFile);
+      ->group(g)
+      ->check(CLI::ExistingFile);
   sub.add_option("--set", c->sets, "override one key: --set eval.episodes=10 (repeatable)")->group(g);
   sub.add_option("--seed", c->seed, "seed of every random choice (0 to 2^64-1)")->group(g)->check(uint64_value());
   sub.add_option("--out", c->out, "output folder")->group(g)->check(non_empty());
-  sub.add_option("--threads", c->threads, "LibTorch threads (default: all cores)")->group(g)->check(CLI::Range(0, 1024));
+  sub.add_option("--threads", c->threads, "LibTorch threads (default: all cores)")
+      ->group(g)
+      ->check(CLI::Range(0, 1024));
   sub.add_flag("-v,--verbose", c->verbose, "debug log lines and the runtime settings")->group(g);
   sub.add_flag("-q,--quiet", c->quiet, "warnings and errors only; no progress bars")->group(g);
   return c;
@@ -79,8 +82,6 @@ Context prepare(const CommonOptions& common) {
   return ctx;
 }
 
-void Context::write_run_info(const std::string& dir) const {
-  lotus::write_run_info(dir, resolved, cfg.seed, argv);
-}
+void Context::write_run_info(const std::string& dir) const { lotus::write_run_info(dir, resolved, cfg.seed, argv); }
 
 }  // namespace lotus::app

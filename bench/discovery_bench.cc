@@ -11,14 +11,14 @@
 //
 // Cases: "default" = the built-in defaults (reference depth cut: 2 segments per demo);
 // "count8" = 8 segments per demo (cut=count), about 4x the segments to cluster.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
-
-#include <unistd.h>
 
 #include "lotus/core/config.h"
 #include "lotus/core/files.h"
@@ -94,9 +94,12 @@ int main(int argc, char** argv) {
   std::string keep;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--reps" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--no-peer") peer = false;
-    else if (a == "--keep" && i + 1 < argc) keep = argv[++i];
+    if (a == "--reps" && i + 1 < argc)
+      reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--no-peer")
+      peer = false;
+    else if (a == "--keep" && i + 1 < argc)
+      keep = argv[++i];
     else {
       std::cerr << "usage: discovery_bench [--reps N] [--no-peer] [--keep DIR]\n";
       return 2;
@@ -124,7 +127,8 @@ int main(int argc, char** argv) {
   cases[1].opt.segmentation.segments = 8;
   for (auto& c : cases) c.opt.seed = 1;
 
-  fs::path dir = keep.empty() ? fs::temp_directory_path() / ("lotus-discovery-bench-" + std::to_string(::getpid())) : fs::path(keep);
+  fs::path dir = keep.empty() ? fs::temp_directory_path() / ("lotus-discovery-bench-" + std::to_string(::getpid()))
+                              : fs::path(keep);
   fs::create_directories(dir);
   if (peer) write_npy(dir / "features.npy", base, fresh);
 
@@ -147,18 +151,19 @@ int main(int argc, char** argv) {
       segments = static_cast<int>(lib.segments().size());
     }
     Stats st = stats(t);
-    std::printf("%-8s %-10s %9.4f %10.4f..%-10.4f %10.4f..%-10.4f %6d %7d %9d\n", c.name.c_str(), "lotus C++", st.median,
-                st.p25, st.p75, st.min, st.max, k, skills, segments);
+    std::printf("%-8s %-10s %9.4f %10.4f..%-10.4f %10.4f..%-10.4f %6d %7d %9d\n", c.name.c_str(), "lotus C++",
+                st.median, st.p25, st.p75, st.min, st.max, k, skills, segments);
     std::fflush(stdout);
     if (!peer) continue;
     const fs::path script = fs::path(LOTUS_SOURCE_DIR) / "bench" / "peers" / "discovery_peer.py";
     std::string cmd = strings::format(
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 /usr/bin/python3 '%s' --features '%s' --base %d "
         "--reps %d --cut %s --segments %d > '%s'",
-        script.c_str(), (dir / "features.npy").c_str(), kBaseDemos, std::max(3, reps / 3), c.opt.segmentation.cut.c_str(),
-        c.opt.segmentation.segments, (dir / ("peer-" + c.name + ".json")).c_str());
+        script.c_str(), (dir / "features.npy").c_str(), kBaseDemos, std::max(3, reps / 3),
+        c.opt.segmentation.cut.c_str(), c.opt.segmentation.segments, (dir / ("peer-" + c.name + ".json")).c_str());
     if (std::system(cmd.c_str()) != 0) {
-      std::printf("%-8s %-10s (peer failed: needs /usr/bin/python3 with numpy and scikit-learn)\n", c.name.c_str(), "numpy+sklearn");
+      std::printf("%-8s %-10s (peer failed: needs /usr/bin/python3 with numpy and scikit-learn)\n", c.name.c_str(),
+                  "numpy+sklearn");
       continue;
     }
     auto j = config::parse_text(files::read_text(dir / ("peer-" + c.name + ".json")), "peer output");

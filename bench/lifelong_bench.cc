@@ -7,6 +7,8 @@
 //   lifelong_bench [--preset demo] [--suite tabletop-goal] [--algo lotus] [--out DIR] [--repeats 1]
 //                  [--set key=value ...]
 // A fresh dataset folder is used (under --out) so datagen is measured too.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,8 +17,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-#include <sys/resource.h>
 
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
@@ -47,13 +47,20 @@ Args parse(int argc, char** argv) {
       if (i + 1 >= argc) throw Error(k + " needs a value");
       return argv[++i];
     };
-    if (k == "--preset") a.preset = next();
-    else if (k == "--suite") a.suite = next();
-    else if (k == "--algo") a.algo = next();
-    else if (k == "--out") a.out = next();
-    else if (k == "--repeats") a.repeats = std::stoi(next());
-    else if (k == "--set") a.sets.push_back(next());
-    else throw Error("unknown option " + k + " (see the comment at the top of bench/lifelong_bench.cc)");
+    if (k == "--preset")
+      a.preset = next();
+    else if (k == "--suite")
+      a.suite = next();
+    else if (k == "--algo")
+      a.algo = next();
+    else if (k == "--out")
+      a.out = next();
+    else if (k == "--repeats")
+      a.repeats = std::stoi(next());
+    else if (k == "--set")
+      a.sets.push_back(next());
+    else
+      throw Error("unknown option " + k + " (see the comment at the top of bench/lifelong_bench.cc)");
   }
   return a;
 }
@@ -126,9 +133,10 @@ int main(int argc, char** argv) {
       }
       eval_rate.push_back(seconds > 0 ? steps / seconds : 0);
       limit_rate.push_back(simulator_limit(cfg, busiest, cfg.eval.episodes, 200));
-      std::printf("repeat %d: FWT %.3f NBT %.3f AUC %.3f; %lld env steps in %.1f s of evaluation (%.0f%% in the policy)\n",
-                  r, o.metrics.fwt, o.metrics.nbt, o.metrics.auc, (long long)steps, seconds,
-                  seconds > 0 ? 100 * policy_seconds / seconds : 0.0);
+      std::printf(
+          "repeat %d: FWT %.3f NBT %.3f AUC %.3f; %lld env steps in %.1f s of evaluation (%.0f%% in the policy)\n", r,
+          o.metrics.fwt, o.metrics.nbt, o.metrics.auc, (long long)steps, seconds,
+          seconds > 0 ? 100 * policy_seconds / seconds : 0.0);
     }
     strings::Table t({"phase", "median s", "min s", "max s"});
     auto row = [&](const std::string& name, std::vector<double> v) {
@@ -142,8 +150,10 @@ int main(int argc, char** argv) {
     std::printf("\n%s-preset run of %s on %s, %d repeat(s)\n%s", a.preset.c_str(), a.algo.c_str(), a.suite.c_str(),
                 a.repeats, t.str().c_str());
     double e = median(eval_rate), l = median(limit_rate);
-    std::printf("\nevaluation: %.0f env steps/s (median); simulator alone (same VectorEnv, zero actions): %.0f env "
-                "steps/s; ratio %.2f\n", e, l, l > 0 ? e / l : 0.0);
+    std::printf(
+        "\nevaluation: %.0f env steps/s (median); simulator alone (same VectorEnv, zero actions): %.0f env "
+        "steps/s; ratio %.2f\n",
+        e, l, l > 0 ? e / l : 0.0);
     struct rusage ru {};
     getrusage(RUSAGE_SELF, &ru);
     std::printf("peak resident memory: %.0f MB\n", ru.ru_maxrss / 1024.0);  // ru_maxrss is in KiB on Linux

@@ -192,7 +192,8 @@ Stats bench_training(const Case& c, int steps) {
 // A hierarchical policy of c.skills untrained skills + a meta-controller, saved and loaded like a
 // trained one. `spread`: a random skill head and per-env observations (the envs pick different
 // skills); `distinct` gets the mean number of skills per step.
-Stats bench_rollout(const Case& c, int steps, bool batch_skills = false, bool spread = false, double* distinct = nullptr) {
+Stats bench_rollout(const Case& c, int steps, bool batch_skills = false, bool spread = false,
+                    double* distinct = nullptr) {
   torch::manual_seed(2);
   auto dir = fs::temp_directory_path() / ("lotus-policy-bench-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -281,10 +282,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--steps" && i + 1 < argc) steps = std::atoi(argv[++i]);
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--cases" && i + 1 < argc) only = strings::split(argv[++i], ',');
-    else if (a == "--no-peer") peer = false;
+    if (a == "--steps" && i + 1 < argc)
+      steps = std::atoi(argv[++i]);
+    else if (a == "--threads" && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (a == "--cases" && i + 1 < argc)
+      only = strings::split(argv[++i], ',');
+    else if (a == "--no-peer")
+      peer = false;
     else {
       std::cerr << "usage: policy_bench [--steps N] [--threads N] [--cases a,b] [--no-peer]\n";
       return 2;

@@ -82,9 +82,12 @@ int main(int argc, char** argv) {
   std::string task_arg = "tabletop-goal/put_the_bowl_on_the_stove";
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string k = argv[i];
-    if (k == "--repeats") repeats = std::max(1, std::atoi(argv[i + 1]));
-    else if (k == "--steps") steps = std::max(10, std::atoi(argv[i + 1]));
-    else if (k == "--task") task_arg = argv[i + 1];
+    if (k == "--repeats")
+      repeats = std::max(1, std::atoi(argv[i + 1]));
+    else if (k == "--steps")
+      steps = std::max(10, std::atoi(argv[i + 1]));
+    else if (k == "--task")
+      task_arg = argv[i + 1];
     else {
       std::fprintf(stderr, "usage: %s [--repeats N] [--steps N] [--task suite/task]\n", argv[0]);
       return 2;
@@ -122,7 +125,8 @@ int main(int argc, char** argv) {
       Stat full = measure(repeats, steps, [&] { run_steps(renv, actions, true, nullptr); });
       // Isolated costs: one physics step plus rendering both cameras.
       double isolated = 1.0 / (1.0 / phys.median + 2.0 / render.median);
-      std::printf("%-46s %s frames/s\n", strings::format("render, 2 cameras %dx%d", size, size).c_str(), fmt(render).c_str());
+      std::printf("%-46s %s frames/s\n", strings::format("render, 2 cameras %dx%d", size, size).c_str(),
+                  fmt(render).c_str());
       std::printf("%-46s %s control steps/s  (%.2fx the isolated physics+render rate %.1f)\n",
                   strings::format("step + observe, 2 cameras %dx%d", size, size).c_str(), fmt(full).c_str(),
                   full.median / isolated, isolated);
@@ -142,12 +146,15 @@ int main(int argc, char** argv) {
         for (int i = 0; i < B; ++i) init[static_cast<size_t>(i)] = i;
         vec.reset(init);
         for (int t = 0; t < vsteps; ++t) {
-          for (int i = 0; i < B; ++i) batch[static_cast<size_t>(i)] = actions[static_cast<size_t>((t + 13 * i) % steps)];
+          for (int i = 0; i < B; ++i)
+            batch[static_cast<size_t>(i)] = actions[static_cast<size_t>((t + 13 * i) % steps)];
           vec.step(batch);
         }
       });
       std::printf("%-46s %s env steps/s\n",
-                  strings::format("VectorEnv B=%d, %d threads, %s", B, vec.threads(), render ? "2 cameras 128x128" : "no rendering").c_str(),
+                  strings::format("VectorEnv B=%d, %d threads, %s", B, vec.threads(),
+                                  render ? "2 cameras 128x128" : "no rendering")
+                      .c_str(),
                   fmt(v).c_str());
     }
     std::printf("renderer: %s, shadows %s, MSAA %d, LP_NUM_THREADS=%s\n", active_gl_backend().c_str(),

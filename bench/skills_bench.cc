@@ -14,13 +14,13 @@
 // encoder at 64x64). Default partitions: the training windows of the 8 skills of tabletop-goal's
 // base stage in docs/results/learning/lang-seg30/tabletop-goal/lotus/e50/seed1/stage_0/training.json
 // (--scale multiplies them, e.g. 0.1 for rgb to keep the frames in memory small).
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <numeric>
-
-#include <unistd.h>
 
 #include "lotus/core/config.h"
 #include "lotus/core/files.h"
@@ -196,7 +196,8 @@ int main(int argc, char** argv) {
     };
     std::vector<Path> paths{{"lotus sequential (one skill after another)", "sequential", 0},
                             {"lotus batched, one stack", "batched", 1}};
-    if (threads > 1) paths.push_back({strings::format("lotus batched, %d stacks x 1 thread", threads), "batched", threads});
+    if (threads > 1)
+      paths.push_back({strings::format("lotus batched, %d stacks x 1 thread", threads), "batched", threads});
     Stats py;
     const bool have_peer = peer && run_peer(cfg, partitions, threads, repeats, &py);
     double seq = 0;

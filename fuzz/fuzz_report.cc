@@ -24,8 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path g_run;
-std::vector<fs::path> g_files;          // the run folder's files, sorted
-std::vector<std::string> g_originals;   // their contents
+std::vector<fs::path> g_files;         // the run folder's files, sorted
+std::vector<std::string> g_originals;  // their contents
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {

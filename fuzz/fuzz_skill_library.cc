@@ -68,7 +68,8 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
     if (a[0] == '-' || !fs::is_directory(a)) continue;
     if (fs::is_empty(a)) {
       seed_library().save(g_dir / "seed.h5");
-      lotus::files::write_text_atomic(fs::path(a) / "seed_file", std::string(1, '\0') + lotus::files::read_text(g_dir / "seed.h5"));
+      lotus::files::write_text_atomic(fs::path(a) / "seed_file",
+                                      std::string(1, '\0') + lotus::files::read_text(g_dir / "seed.h5"));
       const std::string meta =
           R"({"suite": "s", "extractor": "e", "frame_dim": 4, "segment_feature": "global_pooling", "skills": [{"id": 0, "stage": 0, "first_task": "t"}, {"id": 1, "stage": 1, "first_task": "u"}], "tasks": [{"name": "t", "stage": 0, "demos": [0, 2], "lengths": [30, 12]}, {"name": "u", "stage": 1, "demos": [1], "lengths": [9]}], "segments": [[0, 0, 0, 10, 0], [0, 0, 10, 30, 1], [0, 2, 0, 12, 1], [1, 1, 0, 9, 1]], "stages": [{"stage": 0}]})";
       lotus::files::write_text_atomic(fs::path(a) / "seed_metadata", std::string("\x01\x04\x04", 3) + meta);

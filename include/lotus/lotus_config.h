@@ -57,10 +57,10 @@ struct LotusConfig : config::Section {
 
 // Where the settings of a run come from, in increasing priority.
 struct ConfigLayers {
-  std::string preset;                 // preset name or path to a JSON file; empty = defaults only
-  std::vector<std::string> files;     // --config FILE, in order
-  std::vector<std::string> sets;      // --set key.path=value, in order
-  std::optional<uint64_t> seed;       // --seed
+  std::string preset;              // preset name or path to a JSON file; empty = defaults only
+  std::vector<std::string> files;  // --config FILE, in order
+  std::vector<std::string> sets;   // --set key.path=value, in order
+  std::optional<uint64_t> seed;    // --seed
 };
 
 // Resolves and validates; errors name the layer (preset, file or --set) and the key path.

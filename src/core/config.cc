@@ -1,26 +1,31 @@
 #include "lotus/core/config.h"
-#include "lotus/core/json_text.h"
 
 #include "lotus/core/files.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/strings.h"
 
 namespace lotus::config {
 namespace detail {
 
-std::string join_path(const std::string& root, const std::string& key) {
-  return root.empty() ? key : root + "." + key;
-}
+std::string join_path(const std::string& root, const std::string& key) { return root.empty() ? key : root + "." + key; }
 
 std::string type_name_of(const Json& j) {
   switch (j.type()) {
-    case Json::value_t::boolean: return "bool";
+    case Json::value_t::boolean:
+      return "bool";
     case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned: return "int";
-    case Json::value_t::number_float: return "float";
-    case Json::value_t::string: return "string";
-    case Json::value_t::array: return "list";
-    case Json::value_t::object: return "object";
-    default: return "null";
+    case Json::value_t::number_unsigned:
+      return "int";
+    case Json::value_t::number_float:
+      return "float";
+    case Json::value_t::string:
+      return "string";
+    case Json::value_t::array:
+      return "list";
+    case Json::value_t::object:
+      return "object";
+    default:
+      return "null";
   }
 }
 
@@ -39,7 +44,8 @@ void fail_range(const std::string& path, const Json& value, const Json& lo, cons
 }
 
 void fail_choice(const std::string& path, const std::string& value, const Choices& c) {
-  std::string msg = "config: " + path + " = \"" + value + "\" is not allowed; choose one of: " + strings::join(c.values, ", ");
+  std::string msg =
+      "config: " + path + " = \"" + value + "\" is not allowed; choose one of: " + strings::join(c.values, ", ");
   std::string near = strings::closest(value, c.values);
   if (!near.empty()) msg += " (did you mean \"" + near + "\"?)";
   throw ConfigError(msg);
@@ -94,12 +100,16 @@ void check_nesting(const std::string& text, const std::string& source) {
       continue;
     }
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
       continue;
     }
-    if (c == '"') in_string = true;
+    if (c == '"')
+      in_string = true;
     else if (c == '[' || c == '{') {
       if (++depth > kMaxNesting)
         throw ConfigError(source + ": nested more than " + std::to_string(kMaxNesting) + " levels deep");
@@ -121,7 +131,7 @@ Json parse_assignment(const std::string& assignment) {
   try {
     value = Json::parse(text);
   } catch (const Json::parse_error&) {
-    value = text;  // a bare word: a string
+    value = text;                       // a bare word: a string
   } catch (const Json::exception& e) {  // e.g. 1e400: a number out of range
     throw ConfigError("--set " + key + ": " + std::string(e.what()));
   }

@@ -6,14 +6,13 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
-#include <vector>
-
-#include <atomic>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "lotus/core/error.h"
 
@@ -122,7 +121,8 @@ int remove_stale_temporaries(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return 0;
   std::vector<fs::path> stale;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec); it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
     if (ec) break;
     const std::string name = it->path().filename().string();
     if (name.find(".lotus-tmp-") == std::string::npos) continue;
@@ -175,14 +175,16 @@ FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::
   ensure_dir(dir);
   const fs::path p = dir / name;
   fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw Error("cannot lock " + what + " " + dir.string() + ": cannot open " + p.string() + ": " + std::strerror(errno));
+  if (fd_ < 0)
+    throw Error("cannot lock " + what + " " + dir.string() + ": cannot open " + p.string() + ": " +
+                std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int err = errno;
     ::close(fd_);
     fd_ = -1;
     if (err == EWOULDBLOCK)
-      throw Error(dir.string() + ": another lotus process is working in this " + what +
-                  " (it holds " + p.string() + "); wait for it to finish, or choose another folder");
+      throw Error(dir.string() + ": another lotus process is working in this " + what + " (it holds " + p.string() +
+                  "); wait for it to finish, or choose another folder");
     throw Error("cannot lock " + what + " " + dir.string() + ": " + std::strerror(err));
   }
   register_lock(fd_);

@@ -13,10 +13,14 @@ std::atomic<int> g_level{static_cast<int>(Level::info)};
 std::mutex g_write_mu;
 const char* name(Level l) {
   switch (l) {
-    case Level::error: return "error";
-    case Level::warn: return "warn ";
-    case Level::info: return "info ";
-    case Level::debug: return "debug";
+    case Level::error:
+      return "error";
+    case Level::warn:
+      return "warn ";
+    case Level::info:
+      return "info ";
+    case Level::debug:
+      return "debug";
   }
   return "?";
 }

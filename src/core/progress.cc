@@ -84,8 +84,8 @@ void Progress::draw_locked(bool final) {
     eta = " ETA " + strings::human_duration((total_ - done_) / rate);
   else if (final)
     eta = " in " + strings::human_duration(el);
-  std::string line = strings::format("%s %s%s %.1f %s/s%s", label_.c_str(), bar.c_str(),
-                                     counts.c_str(), rate, unit_.c_str(), eta.c_str());
+  std::string line = strings::format("%s %s%s %.1f %s/s%s", label_.c_str(), bar.c_str(), counts.c_str(), rate,
+                                     unit_.c_str(), eta.c_str());
   if (!status_.empty()) line += "  " + status_;
   std::fprintf(stderr, "\r\033[2K%s", line.c_str());
   std::fflush(stderr);

@@ -26,7 +26,8 @@ int64_t Rng::randint(int64_t lo, int64_t hi) {
   // Rejection sampling for an unbiased result.
   uint64_t limit = UINT64_MAX - UINT64_MAX % span;
   uint64_t r;
-  do r = engine_(); while (r >= limit);
+  do r = engine_();
+  while (r >= limit);
   return lo + static_cast<int64_t>(r % span);
 }
 
@@ -36,7 +37,8 @@ double Rng::normal() {
     return spare_;
   }
   double u1, u2;
-  do u1 = uniform(); while (u1 <= 0.0);
+  do u1 = uniform();
+  while (u1 <= 0.0);
   u2 = uniform();
   double r = std::sqrt(-2.0 * std::log(u1));
   spare_ = r * std::sin(2 * M_PI * u2);

@@ -1,9 +1,8 @@
 #include "lotus/core/run_info.h"
 
-#include "lotus/core/error.h"
-
 #include <ctime>
 
+#include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/runtime.h"
 
@@ -39,8 +38,11 @@ bool record_resume(const std::filesystem::path& dir, const std::vector<std::stri
   config::Json info = std::filesystem::exists(path) ? config::read_json_file(path) : config::Json::object();
   if (!info.is_object()) throw Error(path.string() + ": not a JSON object");
   const std::string ts = utc_timestamp();
-  config::Json r = {{"utc", ts}, {"command_line", command_line}, {"git_revision", git_revision()},
-                    {"threads", runtime::info().threads}, {"blas", runtime::info().blas}};
+  config::Json r = {{"utc", ts},
+                    {"command_line", command_line},
+                    {"git_revision", git_revision()},
+                    {"threads", runtime::info().threads},
+                    {"blas", runtime::info().blas}};
   if (!info.contains("resumed") || !info["resumed"].is_array()) info["resumed"] = config::Json::array();
   info["resumed"].push_back(r);
   files::write_text_atomic(path, info.dump(2) + "\n");

@@ -15,7 +15,8 @@ bool g_malloc_done = false;
 
 std::string blas_name() {
   using GetConfig = char* (*)();
-  if (auto f = reinterpret_cast<GetConfig>(dlsym(RTLD_DEFAULT, "openblas_get_config"))) return std::string("OpenBLAS (") + strings::trim(f()) + ")";
+  if (auto f = reinterpret_cast<GetConfig>(dlsym(RTLD_DEFAULT, "openblas_get_config")))
+    return std::string("OpenBLAS (") + strings::trim(f()) + ")";
   if (dlsym(RTLD_DEFAULT, "bli_info_get_version_str")) return "BLIS";
   if (dlsym(RTLD_DEFAULT, "MKL_Get_Version")) return "MKL";
   return "reference BLAS (slow: scripts/bootstrap installs libopenblas0-pthread)";

@@ -7,12 +7,12 @@
 #include <set>
 
 #include "hdf5_util.h"
+#include "lotus/core/error.h"
+#include "lotus/core/files.h"
+#include "lotus/core/json_text.h"
+#include "lotus/core/strings.h"
 #include "lotus/data/hdf5_memory.h"
 #include "lotus/data/hdf5_probe.h"
-#include "lotus/core/error.h"
-#include "lotus/core/json_text.h"
-#include "lotus/core/files.h"
-#include "lotus/core/strings.h"
 
 namespace lotus::data {
 
@@ -105,7 +105,8 @@ void DatasetWriter::add_demo(const Demo& d) {
     throw Error(path.string() + ": data/" + name + "/" + key + ": " + msg);
   };
   if (T <= 0) bad("actions", "a demo needs at least one frame");
-  if (d.actions.rank() != 2 || d.actions.dim(1) != kActionDim) bad("actions", "expected shape (T, 7), got " + shape_str(d.actions.shape));
+  if (d.actions.rank() != 2 || d.actions.dim(1) != kActionDim)
+    bad("actions", "expected shape (T, 7), got " + shape_str(d.actions.shape));
   auto check_rows = [&](const std::string& key, int64_t rows) {
     if (rows != T) bad(key, strings::format("has %lld rows but actions has %lld", (long long)rows, (long long)T));
   };
@@ -121,8 +122,8 @@ void DatasetWriter::add_demo(const Demo& d) {
     }
     if (!d.robot_states.empty()) {
       check_rows("robot_states", d.robot_states.rows());
-      h5::write_dataset(g, "robot_states", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
-                        d.robot_states.shape, d.robot_states.data.data(), 0, false);
+      h5::write_dataset(g, "robot_states", H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE, d.robot_states.shape,
+                        d.robot_states.data.data(), 0, false);
     }
     // LIBERO: sparse reward, 1 at the last frame; the same for dones.
     std::vector<uint8_t> rewards = d.rewards, dones = d.dones;
@@ -145,7 +146,8 @@ void DatasetWriter::add_demo(const Demo& d) {
     }
     H5::Group obs = g.createGroup("obs");
     for (const auto& [key, img] : d.images) {
-      if (img.rank() != 4 || img.dim(3) != 3) bad("obs/" + key, "expected shape (T, H, W, 3), got " + shape_str(img.shape));
+      if (img.rank() != 4 || img.dim(3) != 3)
+        bad("obs/" + key, "expected shape (T, H, W, 3), got " + shape_str(img.shape));
       check_rows("obs/" + key, img.rows());
       h5::write_dataset(obs, key, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, img.shape, img.data.data(), lvl,
                         true);
@@ -374,8 +376,7 @@ void check_actions(const ArrayF64& a, const std::string& where) {
     throw Error(where + ": expected shape (T, 7) with T >= 1, found " + shape_str(a.shape));
 }
 void check_rows(int64_t rows, int64_t T, const std::string& where) {
-  if (rows != T)
-    throw Error(where + ": " + std::to_string(rows) + " rows, but actions has " + std::to_string(T));
+  if (rows != T) throw Error(where + ": " + std::to_string(rows) + " rows, but actions has " + std::to_string(T));
 }
 void check_frames(const ArrayF64& a, int64_t T, const std::string& where) {
   if (a.rank() < 1) throw Error(where + ": a scalar, expected one row per frame");
@@ -416,7 +417,8 @@ ArrayU8 DatasetReader::read_images(int k, const std::string& key, int64_t start,
   ArrayU8 a;
   try {
     H5::DataSet ds = impl_->dataset(k, "obs/" + key);
-    if (!h5::is_uint8(ds)) throw Error(impl_->where(k, "obs/" + key) + ": expected uint8 images, found " + h5::dtype_name(ds));
+    if (!h5::is_uint8(ds))
+      throw Error(impl_->where(k, "obs/" + key) + ": expected uint8 images, found " + h5::dtype_name(ds));
     a = h5::read_u8_rows(ds, start, count);
   } catch (...) {
     rethrow_naming([&] { return impl_->where(k, "obs/" + key); }, impl_->path);
@@ -480,7 +482,8 @@ Demo DatasetReader::read_demo(int k, const ReadOptions& opt) const {
   for (const auto& [name, a] : d.lowdim) check_frames(a, T, impl_->where(k, "obs/" + name));
   for (const auto& [name, a] : d.images) {
     if (a.rank() != 4 || a.dim(3) != 3)
-      throw Error(impl_->where(k, "obs/" + name) + ": expected images of shape (T, H, W, 3), found " + shape_str(a.shape));
+      throw Error(impl_->where(k, "obs/" + name) + ": expected images of shape (T, H, W, 3), found " +
+                  shape_str(a.shape));
     check_rows(a.dim(0), T, impl_->where(k, "obs/" + name));
   }
   return d;
@@ -505,10 +508,9 @@ struct ExpectedObs {
 };
 // LIBERO's obs keys. joint_states keeps its name with our own width (any width is accepted).
 const ExpectedObs kExpected[] = {
-    {kAgentview, 4, 3, true, true},        {kEyeInHand, 4, 3, true, false},
-    {kJointStates, 2, -1, false, false},   {kGripperStates, 2, 2, false, false},
-    {kEePos, 2, 3, false, false},          {kEeOri, 2, 3, false, false},
-    {kEeStates, 2, 6, false, false},       {kObjectStates, 2, -1, false, false},
+    {kAgentview, 4, 3, true, true},       {kEyeInHand, 4, 3, true, false},      {kJointStates, 2, -1, false, false},
+    {kGripperStates, 2, 2, false, false}, {kEePos, 2, 3, false, false},         {kEeOri, 2, 3, false, false},
+    {kEeStates, 2, 6, false, false},      {kObjectStates, 2, -1, false, false},
 };
 
 // The datasets of a demo group and of its obs group ("actions", "obs/agentview_rgb", ...).
@@ -590,8 +592,9 @@ void Validator::check_float(const H5::DataSet& ds, const std::string& demo, cons
   std::vector<int64_t> tail(s.begin() + 1, s.end());
   auto [it, inserted] = first_shapes_.emplace(key, tail);
   if (!inserted && it->second != tail)
-    add(demo, key, "shape " + shape_str(s) + " differs from the first demo's (T" +
-                       (tail.empty() ? "" : ", ...") + ") layout " + shape_str(it->second));
+    add(demo, key,
+        "shape " + shape_str(s) + " differs from the first demo's (T" + (tail.empty() ? "" : ", ...") + ") layout " +
+            shape_str(it->second));
 }
 
 void Validator::check_demo(const H5::Group& g, const std::string& demo) {
@@ -612,19 +615,23 @@ void Validator::check_demo(const H5::Group& g, const std::string& demo) {
   }
   check_float(actions, demo, "actions", 2, kActionDim, T, true);
   int64_t ns = h5::read_int_attr(g, "num_samples", -1);
-  if (ns >= 0 && ns != T) add(demo, "", "attribute num_samples = " + std::to_string(ns) + " but actions has " + std::to_string(T) + " rows");
+  if (ns >= 0 && ns != T)
+    add(demo, "", "attribute num_samples = " + std::to_string(ns) + " but actions has " + std::to_string(T) + " rows");
   if (g.nameExists("states")) check_float(g.openDataSet("states"), demo, "states", 2, -1, T, false);
   if (g.nameExists("robot_states")) check_float(g.openDataSet("robot_states"), demo, "robot_states", 2, -1, T, false);
   for (const char* key : {"rewards", "dones"}) {
     if (!g.nameExists(key)) continue;
     auto s = h5::shape_of(g.openDataSet(key));
-    if (s.size() != 1 || s[0] != T) add(demo, key, "expected shape (" + std::to_string(T) + ",), found " + shape_str(s));
+    if (s.size() != 1 || s[0] != T)
+      add(demo, key, "expected shape (" + std::to_string(T) + ",), found " + shape_str(s));
   }
   if (g.nameExists(kPrimitiveIds)) {
     H5::DataSet ds = g.openDataSet(kPrimitiveIds);
     auto s = h5::shape_of(ds);
-    if (!h5::is_integer(ds)) add(demo, kPrimitiveIds, "expected integers, found " + h5::dtype_name(ds));
-    else if (s.size() != 1 || s[0] != T) add(demo, kPrimitiveIds, "expected shape (" + std::to_string(T) + ",), found " + shape_str(s));
+    if (!h5::is_integer(ds))
+      add(demo, kPrimitiveIds, "expected integers, found " + h5::dtype_name(ds));
+    else if (s.size() != 1 || s[0] != T)
+      add(demo, kPrimitiveIds, "expected shape (" + std::to_string(T) + ",), found " + shape_str(s));
   }
   if (!g.nameExists("obs")) {
     add(demo, "obs", "missing obs group");
@@ -643,13 +650,17 @@ void Validator::check_demo(const H5::Group& g, const std::string& demo) {
       continue;
     }
     auto s = h5::shape_of(ds);
-    if (!h5::is_uint8(ds)) add(demo, key, "expected uint8 images, found " + h5::dtype_name(ds));
-    else if (s.size() != 4 || s[3] != 3) add(demo, key, "expected shape (T, H, W, 3), found " + shape_str(s));
-    else if (s[0] != T) add(demo, key, "length " + std::to_string(s[0]) + " does not match actions length " + std::to_string(T));
+    if (!h5::is_uint8(ds))
+      add(demo, key, "expected uint8 images, found " + h5::dtype_name(ds));
+    else if (s.size() != 4 || s[3] != 3)
+      add(demo, key, "expected shape (T, H, W, 3), found " + shape_str(s));
+    else if (s[0] != T)
+      add(demo, key, "length " + std::to_string(s[0]) + " does not match actions length " + std::to_string(T));
     else {
       std::vector<int64_t> tail(s.begin() + 1, s.end());
       auto [it, inserted] = first_shapes_.emplace(key, tail);
-      if (!inserted && it->second != tail) add(demo, key, "image shape " + shape_str(s) + " differs from the first demo's");
+      if (!inserted && it->second != tail)
+        add(demo, key, "image shape " + shape_str(s) + " differs from the first demo's");
     }
   }
 }
@@ -677,15 +688,19 @@ ValidationReport Validator::run(const fs::path& p) {
       add("", "data", "attribute problem_info (with language_instruction) is missing");
     } else {
       config::Json j = config::parse_text_or_discarded(pi);
-      if (!j.is_object()) add("", "data", "attribute problem_info is not JSON");
-      else if (j.value("language_instruction", "").empty()) add("", "data", "problem_info has no language_instruction");
+      if (!j.is_object())
+        add("", "data", "attribute problem_info is not JSON");
+      else if (j.value("language_instruction", "").empty())
+        add("", "data", "problem_info has no language_instruction");
     }
     std::string env_args = h5::read_string_attr(data, "env_args");
     if (!env_args.empty() && config::parse_text_or_discarded(env_args).is_discarded())
       add("", "data", "attribute env_args is not JSON");
     int64_t nd = h5::read_int_attr(data, "num_demos", -1);
     if (nd >= 0 && nd != static_cast<int64_t>(demos.size()))
-      add("", "data", "attribute num_demos = " + std::to_string(nd) + " but the file has " + std::to_string(demos.size()) + " demos");
+      add("", "data",
+          "attribute num_demos = " + std::to_string(nd) + " but the file has " + std::to_string(demos.size()) +
+              " demos");
     int64_t total = 0;
     std::set<std::string> first_keys;
     std::string first_demo;
@@ -700,7 +715,8 @@ ValidationReport Validator::run(const fs::path& p) {
           for (const auto& key : first_keys)
             if (!keys.count(key)) add(name, key, "missing (" + first_demo + " has it)");
           for (const auto& key : keys)
-            if (!first_keys.count(key)) add(name, key, "not in " + first_demo + " (every demo should hold the same keys)");
+            if (!first_keys.count(key))
+              add(name, key, "not in " + first_demo + " (every demo should hold the same keys)");
         }
         check_demo(data.openGroup(name), name);
         H5::Group g = data.openGroup(name);
@@ -716,7 +732,8 @@ ValidationReport Validator::run(const fs::path& p) {
     }
     int64_t tot_attr = h5::read_int_attr(data, "total", -1);
     if (tot_attr >= 0 && tot_attr != total)
-      add("", "data", "attribute total = " + std::to_string(tot_attr) + " but the demos hold " + std::to_string(total) + " frames");
+      add("", "data",
+          "attribute total = " + std::to_string(tot_attr) + " but the demos hold " + std::to_string(total) + " frames");
   } catch (const H5::Exception& e) {
     add("", "", "cannot read the file (truncated or corrupted?): " + describe_h5(e));
   }

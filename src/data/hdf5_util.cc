@@ -47,13 +47,21 @@ bool is_integer(const H5::DataSet& ds) { return ds.getTypeClass() == H5T_INTEGER
 bool is_uint8(const H5::DataSet& ds) { return dtype_name(ds) == "uint8"; }
 
 template <>
-H5::PredType mem_type<double>() { return H5::PredType::NATIVE_DOUBLE; }
+H5::PredType mem_type<double>() {
+  return H5::PredType::NATIVE_DOUBLE;
+}
 template <>
-H5::PredType mem_type<float>() { return H5::PredType::NATIVE_FLOAT; }
+H5::PredType mem_type<float>() {
+  return H5::PredType::NATIVE_FLOAT;
+}
 template <>
-H5::PredType mem_type<uint8_t>() { return H5::PredType::NATIVE_UINT8; }
+H5::PredType mem_type<uint8_t>() {
+  return H5::PredType::NATIVE_UINT8;
+}
 template <>
-H5::PredType mem_type<int32_t>() { return H5::PredType::NATIVE_INT32; }
+H5::PredType mem_type<int32_t>() {
+  return H5::PredType::NATIVE_INT32;
+}
 
 }  // namespace lotus::data::h5
 

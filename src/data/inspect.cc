@@ -48,8 +48,7 @@ config::Json summarize(const std::filesystem::path& path) {
     auto add_key = [&](const std::string& name, const H5::DataSet& ds) {
       auto shape = h5::shape_of(ds);
       config::Json sh = config::Json::array();
-      for (size_t i = 0; i < shape.size(); ++i)
-        sh.push_back(i == 0 ? config::Json("T") : config::Json(shape[i]));
+      for (size_t i = 0; i < shape.size(); ++i) sh.push_back(i == 0 ? config::Json("T") : config::Json(shape[i]));
       keys[name] = {{"shape", sh}, {"dtype", h5::dtype_name(ds)}};
     };
     config::Json extras = config::Json::array();
@@ -99,15 +98,18 @@ config::Json summarize(const std::filesystem::path& path) {
 
 std::string format_summary(const config::Json& s) {
   std::string out = s["file"].get<std::string>() + "\n";
-  auto line = [&](const std::string& k, const std::string& v) { out += strings::format("  %-12s %s\n", k.c_str(), v.c_str()); };
+  auto line = [&](const std::string& k, const std::string& v) {
+    out += strings::format("  %-12s %s\n", k.c_str(), v.c_str());
+  };
   if (s.contains("task")) line("task", s["task"].get<std::string>());
   if (s.contains("language_instruction")) line("language", "\"" + s["language_instruction"].get<std::string>() + "\"");
   if (s.contains("num_demos")) {
     std::string d = std::to_string(s["num_demos"].get<int64_t>());
     if (s.contains("length"))
-      d += strings::format("   length min/median/max %lld/%lld/%lld   total %lld frames",
-                           (long long)s["length"]["min"].get<int64_t>(), (long long)s["length"]["median"].get<int64_t>(),
-                           (long long)s["length"]["max"].get<int64_t>(), (long long)s["total"].get<int64_t>());
+      d +=
+          strings::format("   length min/median/max %lld/%lld/%lld   total %lld frames",
+                          (long long)s["length"]["min"].get<int64_t>(), (long long)s["length"]["median"].get<int64_t>(),
+                          (long long)s["length"]["max"].get<int64_t>(), (long long)s["total"].get<int64_t>());
     line("demos", d);
   }
   if (s.contains("keys")) {

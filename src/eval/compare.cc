@@ -171,15 +171,23 @@ config::Json to_json(const std::vector<Aggregate>& rows, const std::vector<RunRe
   config::Json j;
   config::Json agg = config::Json::array();
   for (const auto& a : rows)
-    agg.push_back({{"suite", a.suite}, {"algo", a.algo}, {"runs", a.runs}, {"seeds", a.seeds},
+    agg.push_back({{"suite", a.suite},
+                   {"algo", a.algo},
+                   {"runs", a.runs},
+                   {"seeds", a.seeds},
                    {"fwt", {{"mean", a.fwt_mean}, {"se", a.fwt_se}}},
                    {"nbt", {{"mean", a.nbt_mean}, {"se", a.nbt_se}}},
                    {"auc", {{"mean", a.auc_mean}, {"se", a.auc_se}}}});
   j["aggregates"] = agg;
   config::Json rs = config::Json::array();
   for (const auto& r : runs)
-    rs.push_back({{"dir", r.dir.string()}, {"suite", r.suite}, {"algo", r.algo}, {"seed", r.seed},
-                  {"fwt", r.fwt}, {"nbt", r.nbt}, {"auc", r.auc}});
+    rs.push_back({{"dir", r.dir.string()},
+                  {"suite", r.suite},
+                  {"algo", r.algo},
+                  {"seed", r.seed},
+                  {"fwt", r.fwt},
+                  {"nbt", r.nbt},
+                  {"auc", r.auc}});
   j["runs"] = rs;
   return j;
 }

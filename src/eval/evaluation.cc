@@ -84,7 +84,8 @@ TaskEvaluation evaluate_task(policy::RolloutPolicy& policy, const sim::Task& tas
     out.policy_seconds += since(tp);
     std::vector<sim::Action> a(static_cast<size_t>(B));
     for (int b = 0; b < B; ++b)
-      std::copy(actions[static_cast<size_t>(b)].begin(), actions[static_cast<size_t>(b)].end(), a[static_cast<size_t>(b)].begin());
+      std::copy(actions[static_cast<size_t>(b)].begin(), actions[static_cast<size_t>(b)].end(),
+                a[static_cast<size_t>(b)].begin());
     obs = &envs.step(a, &active);
     bool any = false;
     for (int b = 0; b < B; ++b) {
@@ -119,9 +120,15 @@ config::Json to_json(const TaskEvaluation& e) {
   config::Json eps = config::Json::array();
   for (const auto& ep : e.episodes)
     eps.push_back({{"init_state", ep.init_state}, {"success", ep.success}, {"steps", ep.steps}, {"skills", ep.skills}});
-  return {{"task", e.task},         {"task_index", e.task_index}, {"stage", e.stage},
-          {"success_rate", e.success_rate}, {"env_steps", e.env_steps}, {"seconds", e.seconds},
-          {"policy_seconds", e.policy_seconds}, {"recordings", e.recordings}, {"episodes", eps}};
+  return {{"task", e.task},
+          {"task_index", e.task_index},
+          {"stage", e.stage},
+          {"success_rate", e.success_rate},
+          {"env_steps", e.env_steps},
+          {"seconds", e.seconds},
+          {"policy_seconds", e.policy_seconds},
+          {"recordings", e.recordings},
+          {"episodes", eps}};
 }
 
 TaskEvaluation evaluation_from_json(const config::Json& j, const std::string& where) {

@@ -26,7 +26,8 @@ double rate(const SuccessMatrix& m, int c, int j) {
   const auto& v = m.rates[static_cast<size_t>(c)][static_cast<size_t>(j)];
   if (!v)
     throw Error(strings::format("success matrix: no rate for task %d (%s) after stage %d", j, m.tasks[j].c_str(), c));
-  if (*v < 0 || *v > 1) throw Error(strings::format("success matrix: rate %g of task %d at stage %d is outside [0, 1]", *v, j, c));
+  if (*v < 0 || *v > 1)
+    throw Error(strings::format("success matrix: rate %g of task %d at stage %d is outside [0, 1]", *v, j, c));
   return *v;
 }
 
@@ -49,7 +50,8 @@ Metrics compute_metrics(const SuccessMatrix& m, MetricVariant variant) {
   out.variant = variant == MetricVariant::paper ? "paper" : "libero";
   for (int j = 0; j < M; ++j) {
     const int s = m.task_stage[static_cast<size_t>(j)];
-    if (s < 0 || s >= C) throw Error(strings::format("success matrix: task %d has stage %d outside 0..%d", j, s, C - 1));
+    if (s < 0 || s >= C)
+      throw Error(strings::format("success matrix: task %d has stage %d outside 0..%d", j, s, C - 1));
     for (int c = 0; c < s; ++c)
       if (m.rates[static_cast<size_t>(c)][static_cast<size_t>(j)])
         throw Error(strings::format("success matrix: task %d has a rate at stage %d, before its stage %d", j, c, s));
@@ -101,8 +103,11 @@ config::Json results_json(const SuccessMatrix& m, const Metrics& metrics) {
   j["auc"] = metrics.auc;
   config::Json per = config::Json::array();
   for (size_t k = 0; k < m.tasks.size(); ++k)
-    per.push_back({{"task", m.tasks[k]}, {"stage", m.task_stage[k]}, {"fwt", metrics.fwt_j[k]},
-                   {"nbt", metrics.nbt_j[k]}, {"auc", metrics.auc_j[k]}});
+    per.push_back({{"task", m.tasks[k]},
+                   {"stage", m.task_stage[k]},
+                   {"fwt", metrics.fwt_j[k]},
+                   {"nbt", metrics.nbt_j[k]},
+                   {"auc", metrics.auc_j[k]}});
   j["per_task"] = per;
   return j;
 }
@@ -138,7 +143,8 @@ std::string results_csv(const SuccessMatrix& m, const Metrics& metrics) {
       out += strings::format("%d,%d,%s,%d,%.6f\n", c, j, m.tasks[static_cast<size_t>(j)].c_str(),
                              m.task_stage[static_cast<size_t>(j)], *v);
     }
-  out += strings::format("metric,,fwt,,%.6f\nmetric,,nbt,,%.6f\nmetric,,auc,,%.6f\n", metrics.fwt, metrics.nbt, metrics.auc);
+  out += strings::format("metric,,fwt,,%.6f\nmetric,,nbt,,%.6f\nmetric,,auc,,%.6f\n", metrics.fwt, metrics.nbt,
+                         metrics.auc);
   return out;
 }
 
@@ -156,7 +162,8 @@ std::string format_results(const SuccessMatrix& m, const Metrics& metrics) {
   }
   std::string out = t.str();
   for (int j = 0; j < m.num_tasks(); ++j)
-    out += strings::format("  T%d = %s (stage %d)\n", j, m.tasks[static_cast<size_t>(j)].c_str(), m.task_stage[static_cast<size_t>(j)]);
+    out += strings::format("  T%d = %s (stage %d)\n", j, m.tasks[static_cast<size_t>(j)].c_str(),
+                           m.task_stage[static_cast<size_t>(j)]);
   out += strings::format("FWT %.3f   NBT %.3f   AUC %.3f   (%s formulas)\n", metrics.fwt, metrics.nbt, metrics.auc,
                          metrics.variant.c_str());
   return out;

@@ -10,7 +10,8 @@ namespace lotus::eval {
 
 Pca pca(const Eigen::MatrixXd& x, int k) {
   const Eigen::Index n = x.rows(), d = x.cols();
-  if (n == 0 || d == 0) throw Error(strings::format("pca: empty data (%ld x %ld)", static_cast<long>(n), static_cast<long>(d)));
+  if (n == 0 || d == 0)
+    throw Error(strings::format("pca: empty data (%ld x %ld)", static_cast<long>(n), static_cast<long>(d)));
   if (!x.allFinite()) throw Error("pca: data has non-finite values");
   if (k < 1) throw Error("pca: k must be at least 1");
   Eigen::MatrixXd xc = x.rowwise() - x.colwise().mean();
@@ -23,10 +24,11 @@ Pca pca(const Eigen::MatrixXd& x, int k) {
   Eigen::MatrixXd vectors;
   const bool gram = n < d;
   {
-    Eigen::MatrixXd m = gram ? Eigen::MatrixXd(xc * xc.transpose() / denom) : Eigen::MatrixXd(xc.transpose() * xc / denom);
+    Eigen::MatrixXd m =
+        gram ? Eigen::MatrixXd(xc * xc.transpose() / denom) : Eigen::MatrixXd(xc.transpose() * xc / denom);
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(m);
     if (es.info() != Eigen::Success) throw Error("pca: eigen-decomposition failed");
-    values = es.eigenvalues();   // ascending
+    values = es.eigenvalues();  // ascending
     vectors = es.eigenvectors();
   }
   out.total_variance = std::max(0.0, values.sum());
@@ -35,7 +37,8 @@ Pca pca(const Eigen::MatrixXd& x, int k) {
   for (int i = 0; i < k && i < m; ++i) {
     double lambda = values(m - 1 - i);
     if (!(lambda > tiny)) break;  // no variance left along further axes
-    Eigen::VectorXd axis = gram ? Eigen::VectorXd(xc.transpose() * vectors.col(m - 1 - i)) : Eigen::VectorXd(vectors.col(m - 1 - i));
+    Eigen::VectorXd axis =
+        gram ? Eigen::VectorXd(xc.transpose() * vectors.col(m - 1 - i)) : Eigen::VectorXd(vectors.col(m - 1 - i));
     axis.normalize();
     Eigen::Index arg = 0;
     axis.cwiseAbs().maxCoeff(&arg);

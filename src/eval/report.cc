@@ -11,19 +11,19 @@
 #include <set>
 
 #include "lotus/core/error.h"
-#include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/log.h"
 #include "lotus/core/run_folder.h"
 #include "lotus/core/run_info.h"
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
 #include "lotus/eval/metrics.h"
-#include "lotus/lifelong/algorithm_info.h"
 #include "lotus/eval/pca.h"
 #include "lotus/eval/report_html.h"
 #include "lotus/eval/report_image.h"
 #include "lotus/eval/report_svg.h"
+#include "lotus/lifelong/algorithm_info.h"
 #include "lotus/policy/training.h"
 #include "lotus/skills/skill_library.h"
 
@@ -35,7 +35,6 @@ using html::escape;
 using strings::format;
 
 namespace {
-
 
 // An optional JSON file of the run folder.
 struct JsonFile {
@@ -79,11 +78,11 @@ const Json* find_path(const Json& j, std::initializer_list<const char*> keys) {
 }
 
 struct TaskInfo {
-  int index = -1;        // index of the run's task (plan.json), -1 when unknown
+  int index = -1;  // index of the run's task (plan.json), -1 when unknown
   std::string name, language;
-  int stage = 0;         // s(j)
-  std::string dataset;   // as written in plan.json
-  std::string demos;     // demos used, as text
+  int stage = 0;        // s(j)
+  std::string dataset;  // as written in plan.json
+  std::string demos;    // demos used, as text
 };
 
 // Everything read from the run folder, plus the notes about what was missing.
@@ -117,7 +116,6 @@ struct Run {
   }
 };
 
-
 Run load_run(const fs::path& dir, const ReportConfig& cfg) {
   if (!fs::exists(dir)) throw Error(dir.string() + ": no such run folder");
   if (!fs::is_directory(dir)) throw Error(dir.string() + ": not a folder (expected a run folder written by lotus run)");
@@ -143,7 +141,8 @@ Run load_run(const fs::path& dir, const ReportConfig& cfg) {
                 ". Finish it with `lotus run --resume` before making its report");
   }
   r.results = config::parse_text_or_discarded(files::read_text(results_path));
-  if (r.results.is_discarded() || !r.results.is_object()) throw Error(results_path.string() + ": not valid JSON (an object, nested at most 64 levels deep)");
+  if (r.results.is_discarded() || !r.results.is_object())
+    throw Error(results_path.string() + ": not valid JSON (an object, nested at most 64 levels deep)");
   try {
     r.matrix = matrix_from_json(r.results);
     for (const char* key : {"fwt", "nbt", "auc"})
@@ -182,7 +181,8 @@ Run load_run(const fs::path& dir, const ReportConfig& cfg) {
     if (const Json* ras = find_path(r.config.json, {"eval", "record_all_stages"}); ras && ras->is_boolean())
       r.records_all_stages = ras->get<bool>();
   }
-  if (r.seed == "unknown" && r.run_info.ok() && r.run_info.json.contains("seed")) r.seed = str_or(r.run_info.json, "seed");
+  if (r.seed == "unknown" && r.run_info.ok() && r.run_info.json.contains("seed"))
+    r.seed = str_or(r.run_info.json, "seed");
 
   if (r.plan.ok() && r.plan.json.contains("hierarchical") && r.plan.json["hierarchical"].is_boolean()) {
     r.hierarchical = r.plan.json["hierarchical"].get<bool>();
@@ -238,7 +238,8 @@ std::string summary_section(Run& r) {
     if (ri.contains("command_line")) {
       std::string cmd;
       if (ri["command_line"].is_array())
-        for (const auto& a : ri["command_line"]) cmd += (cmd.empty() ? "" : " ") + (a.is_string() ? a.get<std::string>() : a.dump());
+        for (const auto& a : ri["command_line"])
+          cmd += (cmd.empty() ? "" : " ") + (a.is_string() ? a.get<std::string>() : a.dump());
       else
         cmd = str_or(ri, "command_line");
       s += kv_row("command line", "<code>" + escape(cmd) + "</code>");
@@ -281,10 +282,11 @@ std::string summary_section(Run& r) {
     for (const auto& p : phases) {
       double sec = phase_total[p];
       double share = total > 0 ? sec / total : 0;
-      s += format("<tr data-phase=\"%s\" data-seconds=\"%s\"><td>%s</td><td class=\"num\">%.1f</td><td>%s</td>"
-                  "<td><span class=\"bar\" style=\"width:%dpx\"></span> %.0f%%</td></tr>\n",
-                  escape(p).c_str(), html::exact(sec).c_str(), escape(p).c_str(), sec, strings::human_duration(sec).c_str(),
-                  static_cast<int>(std::lround(220 * share)), 100 * share);
+      s += format(
+          "<tr data-phase=\"%s\" data-seconds=\"%s\"><td>%s</td><td class=\"num\">%.1f</td><td>%s</td>"
+          "<td><span class=\"bar\" style=\"width:%dpx\"></span> %.0f%%</td></tr>\n",
+          escape(p).c_str(), html::exact(sec).c_str(), escape(p).c_str(), sec, strings::human_duration(sec).c_str(),
+          static_cast<int>(std::lround(220 * share)), 100 * share);
     }
     s += format("<tr><th>total</th><th class=\"num\">%.1f</th><th>%s</th><th></th></tr></table>\n", total,
                 strings::human_duration(total).c_str());
@@ -296,7 +298,8 @@ std::string summary_section(Run& r) {
         s += "<tr><td>" + (stage < 0 ? std::string("run (not a stage unit)") : stage_name(stage)) + "</td>";
         for (const auto& p : phases) {
           auto it = per.find(p);
-          s += "<td class=\"num\">" + (it == per.end() ? std::string("") : strings::human_duration(it->second)) + "</td>";
+          s += "<td class=\"num\">" + (it == per.end() ? std::string("") : strings::human_duration(it->second)) +
+               "</td>";
         }
         s += "</tr>\n";
       }
@@ -310,17 +313,18 @@ std::string summary_section(Run& r) {
        "<th class=\"num\">stage</th><th class=\"num\">demos</th><th>dataset</th></tr>\n";
   for (size_t j = 0; j < r.tasks.size(); ++j) {
     const TaskInfo& t = r.tasks[j];
-    s += format("<tr><td class=\"num\">%zu</td><td><code>%s</code></td><td>%s</td><td class=\"num\">%d</td>"
-                "<td class=\"num\">%s</td><td><code>%s</code></td></tr>\n",
-                j, escape(t.name).c_str(), escape(t.language).c_str(), t.stage, escape(t.demos).c_str(),
-                escape(t.dataset.empty() ? "" : fs::path(t.dataset).filename().string()).c_str());
+    s += format(
+        "<tr><td class=\"num\">%zu</td><td><code>%s</code></td><td>%s</td><td class=\"num\">%d</td>"
+        "<td class=\"num\">%s</td><td><code>%s</code></td></tr>\n",
+        j, escape(t.name).c_str(), escape(t.language).c_str(), t.stage, escape(t.demos).c_str(),
+        escape(t.dataset.empty() ? "" : fs::path(t.dataset).filename().string()).c_str());
   }
   s += "</table>\n";
 
   s += "<h3>Configuration</h3>\n";
   if (r.config.ok())
-    s += "<details id=\"config\"><summary>resolved configuration (config.json)</summary><pre>" + escape(r.config.json.dump(2)) +
-         "</pre></details>\n";
+    s += "<details id=\"config\"><summary>resolved configuration (config.json)</summary><pre>" +
+         escape(r.config.json.dump(2)) + "</pre></details>\n";
   else
     s += r.file_problem(r.config, "the resolved configuration");
   return s + "</section>\n";
@@ -330,15 +334,17 @@ std::string summary_section(Run& r) {
 // Results: the success matrix and the metrics
 
 std::string metric_card(const std::string& id, const std::string& name, double v, const std::string& hint) {
-  return format("<div class=\"card\"><div class=\"label\">%s</div><div class=\"value\" id=\"%s\" data-value=\"%s\">%s</div>"
-                "<div class=\"hint\">%s</div></div>",
-                escape(name).c_str(), id.c_str(), html::exact(v).c_str(), html::percent(v).c_str(), escape(hint).c_str());
+  return format(
+      "<div class=\"card\"><div class=\"label\">%s</div><div class=\"value\" id=\"%s\" data-value=\"%s\">%s</div>"
+      "<div class=\"hint\">%s</div></div>",
+      escape(name).c_str(), id.c_str(), html::exact(v).c_str(), html::percent(v).c_str(), escape(hint).c_str());
 }
 
 std::string results_section(Run& r) {
   const SuccessMatrix& m = r.matrix;
   std::string s = "<section id=\"results\">\n<h2>Results</h2>\n";
-  s += "<div class=\"cards\">" + metric_card("metric-fwt", "FWT (\u2191)", r.fwt, "forward transfer: success right after learning") +
+  s += "<div class=\"cards\">" +
+       metric_card("metric-fwt", "FWT (\u2191)", r.fwt, "forward transfer: success right after learning") +
        metric_card("metric-nbt", "NBT (\u2193)", r.nbt, "negative backward transfer: forgetting") +
        metric_card("metric-auc", "AUC (\u2191)", r.auc, "area under the success curve") + "</div>\n";
   s += "<p class=\"note\">Success rates in percent. Metric variant: <code>" + escape(r.variant) +
@@ -346,8 +352,10 @@ std::string results_section(Run& r) {
 
   std::vector<std::string> rows;
   for (int c = 0; c < m.num_stages(); ++c) rows.push_back(stage_name(c));
-  s += "<div class=\"charts\">\n<figure id=\"success-matrix\">" + svg::heatmap(rows, m.tasks, m.rates, m.task_stage, "success-heat") +
-       "<figcaption>Success matrix: success rate on each task (columns) after each stage (rows). The outlined cell is the "
+  s += "<div class=\"charts\">\n<figure id=\"success-matrix\">" +
+       svg::heatmap(rows, m.tasks, m.rates, m.task_stage, "success-heat") +
+       "<figcaption>Success matrix: success rate on each task (columns) after each stage (rows). The outlined cell is "
+       "the "
        "stage that introduced the task; grey cells are tasks not learned yet.</figcaption></figure>\n";
 
   std::vector<svg::Series> series;
@@ -372,7 +380,8 @@ std::string results_section(Run& r) {
   if (r.results.contains("per_task") && r.results["per_task"].is_array())
     for (const auto& p : r.results["per_task"]) per[str_or(p, "task")] = p;
   s += "<h3>Per task</h3>\n<table id=\"per-task\"><tr><th class=\"num\">#</th><th>task</th><th class=\"num\">stage</th>"
-       "<th class=\"num\">after own stage</th><th class=\"num\">after last stage</th><th class=\"num\">FWT<sub>j</sub></th>"
+       "<th class=\"num\">after own stage</th><th class=\"num\">after last stage</th><th "
+       "class=\"num\">FWT<sub>j</sub></th>"
        "<th class=\"num\">NBT<sub>j</sub></th><th class=\"num\">AUC<sub>j</sub></th></tr>\n";
   auto cell = [](const std::optional<double>& v) {
     return v ? format("<td class=\"num\" data-value=\"%s\">%s</td>", html::exact(*v).c_str(), html::percent(*v).c_str())
@@ -444,9 +453,11 @@ std::unique_ptr<data::DatasetReader> open_dataset(Run& r, const TaskInfo& t, std
   }
   for (const auto& candidate : tries) {
     if (!fs::exists(candidate)) continue;
-    if (std::none_of(roots.begin(), roots.end(), [&](const fs::path& root) { return files::is_inside(candidate, root); })) {
+    if (std::none_of(roots.begin(), roots.end(),
+                     [&](const fs::path& root) { return files::is_inside(candidate, root); })) {
       problem = "dataset " + t.dataset + " of task " + t.name +
-                " lies outside the run folder and the run's data.dir: it is not opened and keyframe thumbnails are not shown.";
+                " lies outside the run folder and the run's data.dir: it is not opened and keyframe thumbnails are not "
+                "shown.";
       return nullptr;
     }
     try {
@@ -465,13 +476,14 @@ std::string thumbnail_uri(const data::DatasetReader& ds, int k, const std::strin
   sim::Image im(static_cast<int>(img.dim(2)), static_cast<int>(img.dim(1)));
   std::copy(img.data.begin(), img.data.end(), im.rgb.begin());
   int w = size, h = size;
-  if (im.width != im.height) h = std::max(1, static_cast<int>(std::lround(static_cast<double>(size) * im.height / im.width)));
+  if (im.width != im.height)
+    h = std::max(1, static_cast<int>(std::lround(static_cast<double>(size) * im.height / im.width)));
   return html::data_uri("image/png", png_bytes(resize_area(im, w, h)));
 }
 
 std::string timelines_for_task(Run& r, const TaskInfo& t, const skills::SkillLibrary& lib) {
-  std::string s = "<div class=\"task-block\" data-task=\"" + escape(t.name) + "\"><h4><code>" + escape(t.name) + "</code> " +
-                  (t.language.empty() ? "" : "\u2014 \u201c" + escape(t.language) + "\u201d") + "</h4>\n";
+  std::string s = "<div class=\"task-block\" data-task=\"" + escape(t.name) + "\"><h4><code>" + escape(t.name) +
+                  "</code> " + (t.language.empty() ? "" : "\u2014 \u201c" + escape(t.language) + "\u201d") + "</h4>\n";
   const skills::TaskRecord* rec = lib.find_task(t.name);
   if (!rec) return s + r.missing("task " + t.name + " is not in the final skill library.") + "</div>\n";
   s += "<div class=\"legend\">skills used: " + chips(lib.skills_of_task(t.name), &lib) + "</div>\n";
@@ -513,15 +525,17 @@ std::string timelines_for_task(Run& r, const TaskInfo& t, const skills::SkillLib
         try {
           int64_t len = ds->demo_length(it->second);
           for (int f : frames)
-            if (f >= 0 && f < len) keys.push_back({f, thumbnail_uri(*ds, it->second, r.cfg.image_key, f, r.cfg.thumbnail_size)});
+            if (f >= 0 && f < len)
+              keys.push_back({f, thumbnail_uri(*ds, it->second, r.cfg.image_key, f, r.cfg.thumbnail_size)});
         } catch (const Error& e) {
           demo_problem = std::string(e.what()) + ": no thumbnails for demo " + std::to_string(demo) + ".";
           keys.clear();
         }
       }
     }
-    s += format("<div class=\"timeline\" data-demo=\"%d\"><div class=\"label\">demo %d \u2014 %d frames, %zu segments</div>", demo,
-                demo, length, spans.size());
+    s += format(
+        "<div class=\"timeline\" data-demo=\"%d\"><div class=\"label\">demo %d \u2014 %d frames, %zu segments</div>",
+        demo, demo, length, spans.size());
     s += svg::timeline(spans, length, keys, 900, r.cfg.thumbnail_size, "frame") + "</div>\n";
     if (!demo_problem.empty()) s += r.missing(demo_problem);
   }
@@ -534,15 +548,17 @@ std::string feature_map(Run& r, const skills::SkillLibrary& lib, const std::map<
   const auto& f = lib.segment_features();
   const auto& segs = lib.segments();
   if (f.rows() < 2 || f.cols() < 1 || static_cast<size_t>(f.rows()) != segs.size())
-    return r.missing(format("the final skill library has %ld segment vectors of width %ld for %zu segments: no feature map.",
-                            static_cast<long>(f.rows()), static_cast<long>(f.cols()), segs.size()));
+    return r.missing(
+        format("the final skill library has %ld segment vectors of width %ld for %zu segments: no feature map.",
+               static_cast<long>(f.rows()), static_cast<long>(f.cols()), segs.size()));
   // Evenly subsample beyond max_map_points (the PCA uses the same rows that are drawn).
   std::vector<Eigen::Index> rows;
   const Eigen::Index n = f.rows(), cap = r.cfg.max_map_points;
   for (Eigen::Index i = 0; i < std::min(n, cap); ++i) rows.push_back(n <= cap ? i : i * n / cap);
   Eigen::MatrixXd x(static_cast<Eigen::Index>(rows.size()), f.cols());
   for (size_t i = 0; i < rows.size(); ++i) x.row(static_cast<Eigen::Index>(i)) = f.row(rows[i]).cast<double>();
-  if (!x.allFinite()) return r.missing("the segment vectors of the final skill library are not finite: no feature map.");
+  if (!x.allFinite())
+    return r.missing("the segment vectors of the final skill library are not finite: no feature map.");
   Pca p = pca(x, 2);
   std::vector<svg::Point> pts;
   bool later = false;
@@ -568,8 +584,8 @@ std::string feature_map(Run& r, const skills::SkillLibrary& lib, const std::map<
   s += "<figcaption>2-D PCA of the segment vectors (" + escape(lib.provenance().segment_feature) + " of " +
        escape(lib.provenance().extractor) + " features), one point per temporal segment, coloured by skill" +
        (later ? "; filled points are segments of base-stage tasks, rings of later tasks" : "") + ". " +
-       format("%zu of %ld segments drawn.", pts.size(), static_cast<long>(n)) + "<div class=\"legend\">" + chips(all, &lib) +
-       "</div></figcaption></figure>\n";
+       format("%zu of %ld segments drawn.", pts.size(), static_cast<long>(n)) + "<div class=\"legend\">" +
+       chips(all, &lib) + "</div></figcaption></figure>\n";
   return s;
 }
 
@@ -627,7 +643,8 @@ std::string training_section(Run& r) {
       std::vector<std::string> parts;
       for (const auto& [action, n] : skill_actions) parts.push_back(format("%d %s", n, action.c_str()));
       rows += "<tr><td>" + escape(stage_name(c)) + "</td><td>skills</td><td>" + escape(strings::join(parts, ", ")) +
-              "</td><td>" + escape(skill_rules.empty() ? "-" : strings::join({skill_rules.begin(), skill_rules.end()}, ", ")) +
+              "</td><td>" +
+              escape(skill_rules.empty() ? "-" : strings::join({skill_rules.begin(), skill_rules.end()}, ", ")) +
               "</td><td class=\"num\">-</td><td class=\"num\">-</td><td class=\"num\">-</td>"
               "<td class=\"num\">-</td></tr>\n";
     }
@@ -672,14 +689,16 @@ std::string sweep_chart(const Json& note) {
   for (double v = lo; v <= hi + 1e-9; v += step) y.ticks.push_back({v, format("%.1f", v)});
   std::string chosen = note.contains("k") ? str_or(note, "k") : "?";
   return "<figure id=\"silhouette-sweep\">" + svg::line_chart({se}, x, y, 480, 240) +
-         "<figcaption>Base-stage silhouette sweep over K; K = " + escape(chosen) + " was chosen.</figcaption></figure>\n";
+         "<figcaption>Base-stage silhouette sweep over K; K = " + escape(chosen) +
+         " was chosen.</figcaption></figure>\n";
 }
 
 std::string skills_section(Run& r) {
   std::string s = "<section id=\"skills\">\n<h2>Skill library</h2>\n";
   if (!r.hierarchical)
     return s + "<p class=\"na\" id=\"skills-na\">Not applicable: <code>" + escape(r.algo) +
-           "</code> learns a flat policy, so this run has no skill library (no skill discovery, no skills per stage, no "
+           "</code> learns a flat policy, so this run has no skill library (no skill discovery, no skills per stage, "
+           "no "
            "segment map).</p>\n</section>\n";
   const int C = r.matrix.num_stages();
   std::vector<StageLibrary> libs(static_cast<size_t>(C));
@@ -699,7 +718,8 @@ std::string skills_section(Run& r) {
   }
   for (const auto& L : libs) {
     std::string p = r.rel(stage_dir(r.dir, L.stage) / "library.h5").string();
-    if (!L.present) s += r.missing(p + " is missing: stage " + std::to_string(L.stage) + " is left out of the skill tables.");
+    if (!L.present)
+      s += r.missing(p + " is missing: stage " + std::to_string(L.stage) + " is left out of the skill tables.");
     if (!L.error.empty()) s += r.missing(p + " could not be read: " + L.error);
   }
   if (last < 0) return s + "</section>\n";
@@ -725,9 +745,11 @@ std::string skills_section(Run& r) {
     }
   }
   s += "<h3>Skills per stage</h3>\n<table id=\"skills-per-stage\"><tr><th>stage</th><th>tasks learned</th>"
-       "<th class=\"num\">skills</th><th>new skills</th><th>old skills reused by the new tasks</th><th class=\"num\">segments</th>";
-  if (any_quality) s += "<th class=\"num\" title=\"adjusted Rand index of per-frame skills vs the experts' primitives\">ARI</th>"
-                        "<th class=\"num\" title=\"segment boundary F1 vs the experts' primitive switches\">boundary F1</th>";
+       "<th class=\"num\">skills</th><th>new skills</th><th>old skills reused by the new tasks</th><th "
+       "class=\"num\">segments</th>";
+  if (any_quality)
+    s += "<th class=\"num\" title=\"adjusted Rand index of per-frame skills vs the experts' primitives\">ARI</th>"
+         "<th class=\"num\" title=\"segment boundary F1 vs the experts' primitive switches\">boundary F1</th>";
   s += "</tr>\n";
   std::vector<std::string> cats;
   std::vector<std::vector<double>> stacks;
@@ -742,30 +764,34 @@ std::string skills_section(Run& r) {
     for (int k : used)
       if (std::find(fresh.begin(), fresh.end(), k) == fresh.end()) reused.push_back(k);
     std::string names;
-    for (const auto& n : stage_tasks[L.stage]) names += (names.empty() ? "" : ", ") + std::string("<code>") + escape(n) + "</code>";
+    for (const auto& n : stage_tasks[L.stage])
+      names += (names.empty() ? "" : ", ") + std::string("<code>") + escape(n) + "</code>";
     std::string segs = "";
     for (const auto& note : lib.stages())
       if (note.contains("stage") && note["stage"].is_number_integer() && note["stage"].get<int>() == L.stage &&
           note.contains("segments"))
         segs = str_or(note, "segments");
-    s += format("<tr data-stage=\"%d\" data-skills=\"%d\" data-new=\"%zu\"><td>%s</td><td>%s</td><td class=\"num\">%d</td>"
-                "<td>%s</td><td>%s</td><td class=\"num\">%s</td>",
-                L.stage, lib.num_skills(), fresh.size(), stage_name(L.stage).c_str(), names.c_str(), lib.num_skills(),
-                chips(fresh, &lib).c_str(), L.stage == 0 && reused.empty() ? "\u2013" : chips(reused, &lib).c_str(),
-                escape(segs).c_str());
+    s += format(
+        "<tr data-stage=\"%d\" data-skills=\"%d\" data-new=\"%zu\"><td>%s</td><td>%s</td><td class=\"num\">%d</td>"
+        "<td>%s</td><td>%s</td><td class=\"num\">%s</td>",
+        L.stage, lib.num_skills(), fresh.size(), stage_name(L.stage).c_str(), names.c_str(), lib.num_skills(),
+        chips(fresh, &lib).c_str(), L.stage == 0 && reused.empty() ? "\u2013" : chips(reused, &lib).c_str(),
+        escape(segs).c_str());
     if (any_quality)
       s += quality[L.stage] ? format("<td class=\"num\">%.2f</td><td class=\"num\">%.2f</td>", quality[L.stage]->first,
                                      quality[L.stage]->second)
                             : std::string("<td></td><td></td>");
     s += "</tr>\n";
     cats.push_back(std::to_string(L.stage));
-    stacks.push_back({static_cast<double>(lib.num_skills() - static_cast<int>(fresh.size())), static_cast<double>(fresh.size())});
+    stacks.push_back(
+        {static_cast<double>(lib.num_skills() - static_cast<int>(fresh.size())), static_cast<double>(fresh.size())});
   }
   s += "</table>\n<div class=\"charts\"><figure id=\"skills-chart\">" +
        svg::stacked_bars(cats, stacks, {"existing skills", "new at this stage"}, {"#8fa8c8", "#f28e2b"}, "skills") +
        "<figcaption>Skills in the library after each stage (x: stage).";
   if (const auto* info = lifelong::find_algorithm_info(r.algo); info && info->hierarchical && !info->continual)
-    s += " " + info->label + " re-discovers all skills from scratch at every stage, so every skill counts as new and skill ids are not "
+    s += " " + info->label +
+         " re-discovers all skills from scratch at every stage, so every skill counts as new and skill ids are not "
          "comparable across stages.";
   s += "</figcaption></figure>\n";
   for (const auto& note : libs[last].lib->stages())
@@ -790,8 +816,10 @@ std::string skills_section(Run& r) {
   s += disc.empty() ? r.missing("no stage_<c>/discovery.json files: discovery details are not shown.")
                     : "<h3>Discovery details</h3>\n" + disc;
 
-  s += "<h3>Skill sequences of the demonstrations</h3>\n<p class=\"note\">Each bar is one demonstration, coloured by the skill "
-       "of each temporal segment (final library, " + stage_name(last) +
+  s += "<h3>Skill sequences of the demonstrations</h3>\n<p class=\"note\">Each bar is one demonstration, coloured by "
+       "the skill "
+       "of each temporal segment (final library, " +
+       stage_name(last) +
        "); the thumbnails above it are the frames at the segment boundaries and the last frame.</p>\n";
   for (const auto& t : r.tasks) s += timelines_for_task(r, t, final_lib);
 
@@ -813,7 +841,8 @@ struct Episode {
 std::string rollouts_section(Run& r) {
   std::string s = "<section id=\"rollouts\">\n<h2>Rollouts</h2>\n";
   const int C = r.matrix.num_stages();
-  s += "<p class=\"note\">Recorded evaluation episodes (stage_&lt;c&gt;/eval/&lt;task&gt;_ep&lt;i&gt;.gif) with their outcome";
+  s += "<p class=\"note\">Recorded evaluation episodes (stage_&lt;c&gt;/eval/&lt;task&gt;_ep&lt;i&gt;.gif) with their "
+       "outcome";
   s += r.hierarchical ? " and the skill the meta-controller chose at every step (bar under each episode)." : ".";
   s += " Stages shown per task: <code>" + escape(r.cfg.rollout_stages) + "</code> (report.rollout_stages).</p>\n";
   if (!r.hierarchical)
@@ -832,7 +861,8 @@ std::string rollouts_section(Run& r) {
     else
       for (int c = t.stage; c < C; ++c) stages.push_back(c);
     s += "<div class=\"task-block\" data-task=\"" + escape(t.name) + "\"><h3><code>" + escape(t.name) + "</code>" +
-         (t.language.empty() ? "" : " \u2014 \u201c" + escape(t.language) + "\u201d") + "</h3>\n<div class=\"stage-groups\">\n";
+         (t.language.empty() ? "" : " \u2014 \u201c" + escape(t.language) + "\u201d") +
+         "</h3>\n<div class=\"stage-groups\">\n";
     for (int c : stages) {
       const fs::path eval_dir = stage_dir(r.dir, c) / "eval";
       JsonFile ej = read_optional(eval_dir / (t.name + ".json"));
@@ -853,8 +883,8 @@ std::string rollouts_section(Run& r) {
           rate = html::percent(ej.json["success_rate"].get<double>()) + "% success over " + std::to_string(eps.size()) +
                  " episodes";
         const Json& ev = ej.json;
-        if (ev.contains("env_steps") && ev["env_steps"].is_number() && ev.contains("seconds") && ev["seconds"].is_number() &&
-            ev["seconds"].get<double>() > 0)
+        if (ev.contains("env_steps") && ev["env_steps"].is_number() && ev.contains("seconds") &&
+            ev["seconds"].is_number() && ev["seconds"].get<double>() > 0)
           rate += format(" \u00b7 %.0f env steps/s", ev["env_steps"].get<double>() / ev["seconds"].get<double>());
       }
       // Recorded GIFs of this task and stage.
@@ -877,13 +907,15 @@ std::string rollouts_section(Run& r) {
       std::string rm = cell ? html::percent(*cell) + "%" : "\u2013";
       s += "<div class=\"stage-group\"><h4>after " + stage_name(c) + ": " +
            (rate.empty() ? rm + " success (success matrix)" : escape(rate)) + "</h4>\n";
-      if (!ej.ok()) s += r.file_problem(ej, "episode outcomes and chosen skills of " + t.name + " at stage " + std::to_string(c));
+      if (!ej.ok())
+        s += r.file_problem(ej, "episode outcomes and chosen skills of " + t.name + " at stage " + std::to_string(c));
       if (gifs.empty()) {
         // By default lotus run records episodes after the last stage only (eval.record_all_stages).
         if (c != C - 1 && !r.records_all_stages)
           s += "<p class=\"note\">Episodes were not recorded after this stage (eval.record_all_stages = false).</p>\n";
         else
-          s += r.missing("no recorded episodes " + r.rel(eval_dir).string() + "/" + t.name + "_ep<i>.gif: animations not shown.");
+          s += r.missing("no recorded episodes " + r.rel(eval_dir).string() + "/" + t.name +
+                         "_ep<i>.gif: animations not shown.");
       }
       // Episodes to show: among the recorded ones (else all), a success and a failure first, then by index.
       std::vector<const Episode*> pool;
@@ -912,7 +944,9 @@ std::string rollouts_section(Run& r) {
         std::string outcome = !e->success ? "outcome unknown" : *e->success ? "success" : "failure";
         if (e->steps >= 0) outcome += format(" \u00b7 %d steps", e->steps);
         s += format("<div class=\"episode%s\" data-episode=\"%d\" data-stage=\"%d\"%s>", cls.c_str(), e->index, c,
-                    !e->success ? "" : *e->success ? " data-success=\"true\"" : " data-success=\"false\"");
+                    !e->success   ? ""
+                    : *e->success ? " data-success=\"true\""
+                                  : " data-success=\"false\"");
         int width = 192;
         if (!e->gif.empty()) {
           std::string bytes, problem;
@@ -935,8 +969,10 @@ std::string rollouts_section(Run& r) {
             int height = info.width > 0 ? width * info.height / info.width : width;
             // Small frames enlarged 2x or more stay sharp.
             const char* sharp = info.width > 0 && width >= 2 * info.width ? " style=\"image-rendering:pixelated\"" : "";
-            s += format("<img class=\"rollout\" width=\"%d\" height=\"%d\"%s alt=\"%s episode %d\" title=\"%d frames, %.1f s\" src=\"",
-                        width, height, sharp, escape(t.name).c_str(), e->index, info.frames, info.seconds) +
+            s += format(
+                     "<img class=\"rollout\" width=\"%d\" height=\"%d\"%s alt=\"%s episode %d\" title=\"%d frames, "
+                     "%.1f s\" src=\"",
+                     width, height, sharp, escape(t.name).c_str(), e->index, info.frames, info.seconds) +
                  html::data_uri("image/gif", bytes) + "\">";
           }
         }
@@ -983,8 +1019,9 @@ std::string render_report(const fs::path& run_dir, const ReportConfig& cfg, std:
   body += training_section(r);
   body += rollouts_section(r);
   std::string page = html::page_begin(title);
-  page += "<header class=\"top\"><h1>" + escape(title) + "</h1><div class=\"sub\">" + escape(fs::absolute(r.dir).lexically_normal().string()) +
-          " \u00b7 report generated " + now_utc() + "</div>\n<nav><a href=\"#summary\">Summary</a><a href=\"#results\">Results</a>"
+  page += "<header class=\"top\"><h1>" + escape(title) + "</h1><div class=\"sub\">" +
+          escape(fs::absolute(r.dir).lexically_normal().string()) + " \u00b7 report generated " + now_utc() +
+          "</div>\n<nav><a href=\"#summary\">Summary</a><a href=\"#results\">Results</a>"
           "<a href=\"#skills\">Skill library</a><a href=\"#training\">Training</a><a href=\"#rollouts\">Rollouts</a>" +
           std::string(r.notes.empty() ? "" : "<a href=\"#missing\">Missing inputs</a>") + "</nav></header>\n<main>\n";
   page += body;

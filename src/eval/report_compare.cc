@@ -23,10 +23,15 @@ struct MetricDef {
   const char* label;
   bool higher_is_better;
 };
-const MetricDef kMetrics[] = {{"fwt", "FWT (\u2191)", true}, {"nbt", "NBT (\u2193)", false}, {"auc", "AUC (\u2191)", true}};
+const MetricDef kMetrics[] = {
+    {"fwt", "FWT (\u2191)", true}, {"nbt", "NBT (\u2193)", false}, {"auc", "AUC (\u2191)", true}};
 
-double mean_of(const Aggregate& a, const std::string& k) { return k == "fwt" ? a.fwt_mean : k == "nbt" ? a.nbt_mean : a.auc_mean; }
-double se_of(const Aggregate& a, const std::string& k) { return k == "fwt" ? a.fwt_se : k == "nbt" ? a.nbt_se : a.auc_se; }
+double mean_of(const Aggregate& a, const std::string& k) {
+  return k == "fwt" ? a.fwt_mean : k == "nbt" ? a.nbt_mean : a.auc_mean;
+}
+double se_of(const Aggregate& a, const std::string& k) {
+  return k == "fwt" ? a.fwt_se : k == "nbt" ? a.nbt_se : a.auc_se;
+}
 
 // A link from the page folder to a run's report.html, when the report exists.
 std::string report_link(const fs::path& run_dir, const fs::path& page_dir) {
@@ -34,7 +39,8 @@ std::string report_link(const fs::path& run_dir, const fs::path& page_dir) {
   if (!fs::exists(report)) return "";
   std::error_code ec;
   fs::path rel = fs::relative(fs::absolute(report), fs::absolute(page_dir), ec);
-  std::string href = ec || rel.empty() ? "file://" + fs::absolute(report).lexically_normal().string() : rel.generic_string();
+  std::string href =
+      ec || rel.empty() ? "file://" + fs::absolute(report).lexically_normal().string() : rel.generic_string();
   return "<a href=\"" + escape(href) + "\">report</a>";
 }
 
@@ -59,9 +65,11 @@ std::string render_compare_page(const std::vector<Aggregate>& rows, const std::v
   std::string s = html::page_begin("LOTUS comparison");
   s += "<header class=\"top\"><h1>Lifelong runs compared</h1><div class=\"sub\">" +
        format("%zu runs, %zu suites, %zu algorithms", runs.size(), suites.size(), algos.size()) +
-       "</div><nav><a href=\"#table\">Table</a><a href=\"#charts\">Charts</a><a href=\"#runs\">Runs</a></nav></header>\n<main>\n";
+       "</div><nav><a href=\"#table\">Table</a><a href=\"#charts\">Charts</a><a "
+       "href=\"#runs\">Runs</a></nav></header>\n<main>\n";
 
-  s += "<section id=\"table\"><h2>Success metrics (mean \u00b1 standard error over seeds)</h2>\n<table id=\"compare-table\"><tr>"
+  s += "<section id=\"table\"><h2>Success metrics (mean \u00b1 standard error over seeds)</h2>\n<table "
+       "id=\"compare-table\"><tr>"
        "<th>suite</th><th>metric</th>";
   for (const auto& a : algos) s += "<th class=\"num\">" + escape(a) + "</th>";
   s += "</tr>\n";
@@ -81,14 +89,16 @@ std::string render_compare_page(const std::vector<Aggregate>& rows, const std::v
         }
         double mean = mean_of(*a, m.key), se = se_of(*a, m.key);
         bool is_best = algos.size() > 1 && std::abs(mean - best) < 1e-12;
-        s += format("<td class=\"num%s\" data-suite=\"%s\" data-algo=\"%s\" data-metric=\"%s\" data-mean=\"%s\" data-se=\"%s\" "
-                    "data-runs=\"%d\">%s \u00b1 %s <span class=\"note\">(n=%d)</span></td>",
-                    is_best ? " best" : "", escape(suite).c_str(), escape(algo).c_str(), m.key, html::exact(mean).c_str(),
-                    html::exact(se).c_str(), a->runs, html::percent(mean).c_str(), html::percent(se).c_str(), a->runs);
+        s += format(
+            "<td class=\"num%s\" data-suite=\"%s\" data-algo=\"%s\" data-metric=\"%s\" data-mean=\"%s\" data-se=\"%s\" "
+            "data-runs=\"%d\">%s \u00b1 %s <span class=\"note\">(n=%d)</span></td>",
+            is_best ? " best" : "", escape(suite).c_str(), escape(algo).c_str(), m.key, html::exact(mean).c_str(),
+            html::exact(se).c_str(), a->runs, html::percent(mean).c_str(), html::percent(se).c_str(), a->runs);
       }
       s += "</tr>\n";
     }
-  s += "</table>\n<p class=\"note\">Success rates in percent; the best mean per row is bold (lowest for NBT). Standard error = "
+  s += "</table>\n<p class=\"note\">Success rates in percent; the best mean per row is bold (lowest for NBT). Standard "
+       "error = "
        "sample standard deviation / \u221an over the n seeds (0 for a single seed).</p></section>\n";
 
   s += "<section id=\"charts\"><h2>Charts</h2>\n";
@@ -112,7 +122,8 @@ std::string render_compare_page(const std::vector<Aggregate>& rows, const std::v
   }
   s += "<p class=\"note\">Bars: mean over seeds; whiskers: \u00b1 one standard error.</p></section>\n";
 
-  s += "<section id=\"runs\"><h2>Runs</h2>\n<table id=\"compare-runs\"><tr><th>suite</th><th>algorithm</th><th class=\"num\">seed</th>"
+  s += "<section id=\"runs\"><h2>Runs</h2>\n<table id=\"compare-runs\"><tr><th>suite</th><th>algorithm</th><th "
+       "class=\"num\">seed</th>"
        "<th class=\"num\">FWT</th><th class=\"num\">NBT</th><th class=\"num\">AUC</th><th>folder</th><th></th></tr>\n";
   std::vector<const RunResult*> sorted;
   for (const auto& r : runs) sorted.push_back(&r);
@@ -122,17 +133,19 @@ std::string render_compare_page(const std::vector<Aggregate>& rows, const std::v
     return a->seed < b->seed;
   });
   for (const RunResult* r : sorted)
-    s += format("<tr><td>%s</td><td>%s</td><td class=\"num\">%llu</td><td class=\"num\">%s</td><td class=\"num\">%s</td>"
-                "<td class=\"num\">%s</td><td><code>%s</code></td><td>%s</td></tr>\n",
-                escape(r->suite).c_str(), escape(r->algo).c_str(), static_cast<unsigned long long>(r->seed),
-                html::percent(r->fwt).c_str(), html::percent(r->nbt).c_str(), html::percent(r->auc).c_str(),
-                escape(r->dir.string()).c_str(), report_link(r->dir, page_dir).c_str());
-  s += "</table></section>\n</main>\n<footer>Written by <code>lotus compare</code> (revision " + escape(git_revision()) +
-       "). Self-contained: no scripts, no external files.</footer>\n" + html::page_end();
+    s += format(
+        "<tr><td>%s</td><td>%s</td><td class=\"num\">%llu</td><td class=\"num\">%s</td><td class=\"num\">%s</td>"
+        "<td class=\"num\">%s</td><td><code>%s</code></td><td>%s</td></tr>\n",
+        escape(r->suite).c_str(), escape(r->algo).c_str(), static_cast<unsigned long long>(r->seed),
+        html::percent(r->fwt).c_str(), html::percent(r->nbt).c_str(), html::percent(r->auc).c_str(),
+        escape(r->dir.string()).c_str(), report_link(r->dir, page_dir).c_str());
+  s += "</table></section>\n</main>\n<footer>Written by <code>lotus compare</code> (revision " +
+       escape(git_revision()) + "). Self-contained: no scripts, no external files.</footer>\n" + html::page_end();
   return s;
 }
 
-fs::path write_compare_page(const fs::path& out_dir, const std::vector<Aggregate>& rows, const std::vector<RunResult>& runs) {
+fs::path write_compare_page(const fs::path& out_dir, const std::vector<Aggregate>& rows,
+                            const std::vector<RunResult>& runs) {
   fs::path p = out_dir / "compare.html";
   files::write_text_atomic(p, render_compare_page(rows, runs, out_dir));
   return p;

@@ -13,9 +13,10 @@ using html::escape;
 using strings::format;
 
 std::string open_svg(int width, int height, const std::string& cls) {
-  return format("<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"%s\" width=\"%d\" height=\"%d\" viewBox=\"0 0 %d %d\" "
-                "font-size=\"11\">",
-                cls.c_str(), width, height, width, height);
+  return format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"%s\" width=\"%d\" height=\"%d\" viewBox=\"0 0 %d %d\" "
+      "font-size=\"11\">",
+      cls.c_str(), width, height, width, height);
 }
 
 std::string shorten(const std::string& s, size_t n) { return s.size() <= n ? s : s.substr(0, n - 1) + "\u2026"; }
@@ -36,44 +37,50 @@ std::string heatmap(const std::vector<std::string>& row_labels, const std::vecto
   std::string id = caption_id.empty() ? "heat" : caption_id;
   std::string s = open_svg(width, height, "heatmap");
   s += "<defs><linearGradient id=\"" + id + "-ramp\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">";
-  for (int k = 0; k <= 4; ++k) s += format("<stop offset=\"%d%%\" stop-color=\"%s\"/>", 25 * k, html::rate_color(k / 4.0).c_str());
+  for (int k = 0; k <= 4; ++k)
+    s += format("<stop offset=\"%d%%\" stop-color=\"%s\"/>", 25 * k, html::rate_color(k / 4.0).c_str());
   s += "</linearGradient></defs>";
   for (int j = 0; j < cols; ++j) {
     double x = left + j * cw + cw / 2.0, y = top - 6;
-    s += format("<text x=\"%.1f\" y=\"%.1f\" transform=\"rotate(-45 %.1f %.1f)\"><title>%s</title>%s</text>", x, y, x, y,
-                escape(col_labels[j]).c_str(), escape(shorten(col_labels[j], 30)).c_str());
+    s += format("<text x=\"%.1f\" y=\"%.1f\" transform=\"rotate(-45 %.1f %.1f)\"><title>%s</title>%s</text>", x, y, x,
+                y, escape(col_labels[j]).c_str(), escape(shorten(col_labels[j], 30)).c_str());
   }
   for (int r = 0; r < rows; ++r) {
     s += format("<text x=\"%d\" y=\"%d\" text-anchor=\"end\">%s</text>", left - 8, top + r * ch + ch / 2 + 4,
                 escape(row_labels[r]).c_str());
     for (int j = 0; j < cols; ++j) {
       int x = left + j * cw, y = top + r * ch;
-      const auto& v = (r < static_cast<int>(values.size()) && j < static_cast<int>(values[r].size())) ? values[r][j]
-                                                                                                       : std::optional<double>();
+      const auto& v = (r < static_cast<int>(values.size()) && j < static_cast<int>(values[r].size()))
+                          ? values[r][j]
+                          : std::optional<double>();
       if (v) {
         std::string bg = html::rate_color(*v);
-        s += format("<g class=\"cell\" data-row=\"%d\" data-col=\"%d\" data-value=\"%s\"><title>%s after %s: %s%%</title>"
-                    "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"%s\" stroke=\"#ffffff\"/>"
-                    "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\" fill=\"%s\">%s</text></g>",
-                    r, j, html::exact(*v).c_str(), escape(col_labels[j]).c_str(), escape(row_labels[r]).c_str(),
-                    html::percent(*v).c_str(), x, y, cw, ch, bg.c_str(), x + cw / 2, y + ch / 2 + 4,
-                    html::text_color_on(bg).c_str(), html::percent(*v).c_str());
+        s += format(
+            "<g class=\"cell\" data-row=\"%d\" data-col=\"%d\" data-value=\"%s\"><title>%s after %s: %s%%</title>"
+            "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"%s\" stroke=\"#ffffff\"/>"
+            "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\" fill=\"%s\">%s</text></g>",
+            r, j, html::exact(*v).c_str(), escape(col_labels[j]).c_str(), escape(row_labels[r]).c_str(),
+            html::percent(*v).c_str(), x, y, cw, ch, bg.c_str(), x + cw / 2, y + ch / 2 + 4,
+            html::text_color_on(bg).c_str(), html::percent(*v).c_str());
       } else {
-        s += format("<g class=\"cell empty\" data-row=\"%d\" data-col=\"%d\"><title>not learned yet</title>"
-                    "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#eef1f4\" stroke=\"#ffffff\"/>"
-                    "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\" fill=\"#a0a8b2\">\u2013</text></g>",
-                    r, j, x, y, cw, ch, x + cw / 2, y + ch / 2 + 4);
+        s += format(
+            "<g class=\"cell empty\" data-row=\"%d\" data-col=\"%d\"><title>not learned yet</title>"
+            "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#eef1f4\" stroke=\"#ffffff\"/>"
+            "<text x=\"%d\" y=\"%d\" text-anchor=\"middle\" fill=\"#a0a8b2\">\u2013</text></g>",
+            r, j, x, y, cw, ch, x + cw / 2, y + ch / 2 + 4);
       }
     }
   }
   for (int j = 0; j < cols && j < static_cast<int>(outline_row.size()); ++j)
     if (outline_row[j] >= 0 && outline_row[j] < rows)
-      s += format("<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#111111\" stroke-width=\"2\"/>",
-                  left + j * cw + 1, top + outline_row[j] * ch + 1, cw - 2, ch - 2);
+      s += format(
+          "<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#111111\" stroke-width=\"2\"/>",
+          left + j * cw + 1, top + outline_row[j] * ch + 1, cw - 2, ch - 2);
   // Colour ramp legend.
   int lx = left + cols * cw + 18, ly = top, lh = std::max(60, rows * ch);
   s += format("<rect x=\"%d\" y=\"%d\" width=\"12\" height=\"%d\" fill=\"url(#%s-ramp)\"/>", lx, ly, lh, id.c_str());
-  s += format("<text x=\"%d\" y=\"%d\">100%%</text><text x=\"%d\" y=\"%d\">0%%</text>", lx + 16, ly + 9, lx + 16, ly + lh);
+  s += format("<text x=\"%d\" y=\"%d\">100%%</text><text x=\"%d\" y=\"%d\">0%%</text>", lx + 16, ly + 9, lx + 16,
+              ly + lh);
   return s + "</svg>";
 }
 
@@ -89,9 +96,11 @@ std::string line_chart(const std::vector<Series>& series, const Axis& x, const A
     s += format("<text x=\"%d\" y=\"%.1f\" text-anchor=\"end\">%s</text>", ml - 6, py(v) + 4, escape(label).c_str());
   }
   for (const auto& [v, label] : x.ticks)
-    s += format("<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\">%s</text>", px(v), mt + ph + 16, escape(label).c_str());
+    s += format("<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\">%s</text>", px(v), mt + ph + 16,
+                escape(label).c_str());
   s += format("<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#9aa5b1\"/>", ml, mt, pw, ph);
-  s += format("<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">%s</text>", ml + pw / 2, height - 6, escape(x.label).c_str());
+  s += format("<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">%s</text>", ml + pw / 2, height - 6,
+              escape(x.label).c_str());
   s += format("<text x=\"12\" y=\"%d\" text-anchor=\"middle\" transform=\"rotate(-90 12 %d)\">%s</text>", mt + ph / 2,
               mt + ph / 2, escape(y.label).c_str());
   for (size_t i = 0; i < series.size(); ++i) {
@@ -103,12 +112,12 @@ std::string line_chart(const std::vector<Series>& series, const Axis& x, const A
       s += "<polyline fill=\"none\" stroke=\"" + se.color + "\" stroke-width=\"2\" points=\"" + pts + "\"/>";
     }
     for (const auto& [a, b] : se.points)
-      s += format("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.5\" fill=\"%s\"><title>%s: (%s, %s)</title></circle>", px(a), py(b),
-                  se.color.c_str(), escape(se.name).c_str(), html::exact(a).c_str(), html::exact(b).c_str());
+      s += format("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.5\" fill=\"%s\"><title>%s: (%s, %s)</title></circle>", px(a),
+                  py(b), se.color.c_str(), escape(se.name).c_str(), html::exact(a).c_str(), html::exact(b).c_str());
     s += "</g>";
     int ly = mt + 8 + 16 * static_cast<int>(i);
-    s += format("<line x1=\"%d\" x2=\"%d\" y1=\"%d\" y2=\"%d\" stroke=\"%s\" stroke-width=\"3\"/>", ml + pw + 12, ml + pw + 30,
-                ly, ly, se.color.c_str());
+    s += format("<line x1=\"%d\" x2=\"%d\" y1=\"%d\" y2=\"%d\" stroke=\"%s\" stroke-width=\"3\"/>", ml + pw + 12,
+                ml + pw + 30, ly, ly, se.color.c_str());
     s += format("<text x=\"%d\" y=\"%d\"><title>%s</title>%s</text>", ml + pw + 36, ly + 4, escape(se.name).c_str(),
                 escape(shorten(se.name, 26)).c_str());
   }
@@ -136,8 +145,8 @@ std::string bar_chart(const std::string& title, const std::vector<Bar>& bars, do
   for (int k = 0; k <= ticks; ++k) {
     double v = k * step / value_scale;
     s += format("<line x1=\"%d\" x2=\"%d\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#e3e7ec\"/>", ml, ml + pw, py(v), py(v));
-    s += format("<text x=\"%d\" y=\"%.1f\" text-anchor=\"end\">", ml - 5, py(v) + 4) + format(value_format, v * value_scale) +
-         "</text>";
+    s += format("<text x=\"%d\" y=\"%.1f\" text-anchor=\"end\">", ml - 5, py(v) + 4) +
+         format(value_format, v * value_scale) + "</text>";
   }
   s += format("<text x=\"11\" y=\"%d\" text-anchor=\"middle\" transform=\"rotate(-90 11 %d)\">%s</text>", mt + ph / 2,
               mt + ph / 2, escape(y_label).c_str());
@@ -149,22 +158,26 @@ std::string bar_chart(const std::string& title, const std::vector<Bar>& bars, do
     s += format("<g class=\"bar\" data-label=\"%s\" data-value=\"%s\" data-error=\"%s\"><title>%s</title>",
                 escape(b.label).c_str(), html::exact(b.value).c_str(), html::exact(b.error).c_str(),
                 escape(b.title.empty() ? b.label : b.title).c_str());
-    s += format("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\"/>", cx - bw / 2, py(b.value), bw,
-                mt + ph - py(b.value), b.color.c_str());
+    s += format("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\"/>", cx - bw / 2, py(b.value),
+                bw, mt + ph - py(b.value), b.color.c_str());
     double top = b.value;
     if (b.error > 0) {
       double lo = py(b.value - b.error), hi = py(b.value + b.error);
-      s += format("<line class=\"whisker\" x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#222\" stroke-width=\"1.5\"/>", cx,
-                  cx, lo, hi);
-      s += format("<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#222\" stroke-width=\"1.5\"/>", cx - 6, cx + 6, lo, lo);
-      s += format("<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#222\" stroke-width=\"1.5\"/>", cx - 6, cx + 6, hi, hi);
+      s += format(
+          "<line class=\"whisker\" x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#222\" "
+          "stroke-width=\"1.5\"/>",
+          cx, cx, lo, hi);
+      s += format("<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#222\" stroke-width=\"1.5\"/>",
+                  cx - 6, cx + 6, lo, lo);
+      s += format("<line x1=\"%.1f\" x2=\"%.1f\" y1=\"%.1f\" y2=\"%.1f\" stroke=\"#222\" stroke-width=\"1.5\"/>",
+                  cx - 6, cx + 6, hi, hi);
       top = b.value + b.error;
     }
-    s += format("<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">", cx, py(top) - 4) + format(value_format, b.value * value_scale) +
-         "</text></g>";
+    s += format("<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">", cx, py(top) - 4) +
+         format(value_format, b.value * value_scale) + "</text></g>";
     double ly = mt + ph + 12;
-    s += format("<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" transform=\"rotate(-35 %.1f %.1f)\">%s</text>", cx + 4, ly, cx + 4,
-                ly, escape(shorten(b.label, 18)).c_str());
+    s += format("<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" transform=\"rotate(-35 %.1f %.1f)\">%s</text>", cx + 4,
+                ly, cx + 4, ly, escape(shorten(b.label, 18)).c_str());
   }
   s += format("<line x1=\"%d\" x2=\"%d\" y1=\"%d\" y2=\"%d\" stroke=\"#9aa5b1\"/>", ml, ml + pw, mt + ph, mt + ph);
   return s + "</svg>";
@@ -198,19 +211,21 @@ std::string stacked_bars(const std::vector<std::string>& categories, const std::
     for (size_t p = 0; p < part_names.size() && c < stacks.size() && p < stacks[c].size(); ++p) {
       double v = stacks[c][p];
       if (v <= 0) continue;
-      s += format("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\"><title>%s: %s %g</title></rect>",
-                  cx - bw / 2, py(base + v), bw, py(base) - py(base + v), part_colors[p].c_str(),
-                  escape(categories[c]).c_str(), escape(part_names[p]).c_str(), v);
+      s += format(
+          "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\"><title>%s: %s %g</title></rect>",
+          cx - bw / 2, py(base + v), bw, py(base) - py(base + v), part_colors[p].c_str(), escape(categories[c]).c_str(),
+          escape(part_names[p]).c_str(), v);
       base += v;
     }
     s += format("<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\">%g</text>", cx, py(base) - 4, base);
-    s += format("<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\">%s</text>", cx, mt + ph + 16, escape(categories[c]).c_str());
+    s += format("<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\">%s</text>", cx, mt + ph + 16,
+                escape(categories[c]).c_str());
   }
   s += format("<line x1=\"%d\" x2=\"%d\" y1=\"%d\" y2=\"%d\" stroke=\"#9aa5b1\"/>", ml, ml + pw, mt + ph, mt + ph);
   for (size_t p = 0; p < part_names.size(); ++p) {
     int ly = mt + 10 + 18 * static_cast<int>(p);
-    s += format("<rect x=\"%d\" y=\"%d\" width=\"12\" height=\"12\" fill=\"%s\"/><text x=\"%d\" y=\"%d\">%s</text>", ml + pw + 14,
-                ly - 9, part_colors[p].c_str(), ml + pw + 32, ly + 1, escape(part_names[p]).c_str());
+    s += format("<rect x=\"%d\" y=\"%d\" width=\"12\" height=\"12\" fill=\"%s\"/><text x=\"%d\" y=\"%d\">%s</text>",
+                ml + pw + 14, ly - 9, part_colors[p].c_str(), ml + pw + 32, ly + 1, escape(part_names[p]).c_str());
   }
   return s + "</svg>";
 }
@@ -232,18 +247,20 @@ std::string scatter(const std::vector<Point>& points, const std::string& x_label
   double scale = 0.94 * std::min(pw / rx, ph / ry);  // a margin so edge points are not clipped
   double cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
   std::string s = open_svg(width, height, "scatter");
-  s += format("<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fbfcfd\" stroke=\"#9aa5b1\"/>", m / 2, m / 2, width - m,
-              height - m);
-  s += format("<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">%s</text>", width / 2, height - 4, escape(x_label).c_str());
+  s += format("<rect x=\"%d\" y=\"%d\" width=\"%d\" height=\"%d\" fill=\"#fbfcfd\" stroke=\"#9aa5b1\"/>", m / 2, m / 2,
+              width - m, height - m);
+  s += format("<text x=\"%d\" y=\"%d\" text-anchor=\"middle\">%s</text>", width / 2, height - 4,
+              escape(x_label).c_str());
   s += format("<text x=\"10\" y=\"%d\" text-anchor=\"middle\" transform=\"rotate(-90 10 %d)\">%s</text>", height / 2,
               height / 2, escape(y_label).c_str());
   for (const auto& p : points) {
     double sx = width / 2.0 + (p.x - cx) * scale, sy = height / 2.0 - (p.y - cy) * scale;
     if (p.hollow)
-      s += format("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.6\" fill=\"#ffffff\" stroke=\"%s\" stroke-width=\"1.8\">", sx, sy,
-                  p.color.c_str());
+      s += format("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.6\" fill=\"#ffffff\" stroke=\"%s\" stroke-width=\"1.8\">", sx,
+                  sy, p.color.c_str());
     else
-      s += format("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.8\" fill=\"%s\" fill-opacity=\"0.85\">", sx, sy, p.color.c_str());
+      s += format("<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.8\" fill=\"%s\" fill-opacity=\"0.85\">", sx, sy,
+                  p.color.c_str());
     s += "<title>" + escape(p.title) + "</title></circle>";
   }
   return s + "</svg>";
@@ -260,8 +277,8 @@ std::vector<Span> runs_of(const std::vector<int>& per_step) {
   return out;
 }
 
-std::string timeline(const std::vector<Span>& spans, int length, const std::vector<Keyframe>& keyframes, int width, int thumb,
-                     const std::string& unit) {
+std::string timeline(const std::vector<Span>& spans, int length, const std::vector<Keyframe>& keyframes, int width,
+                     int thumb, const std::string& unit) {
   const int ml = 8, mr = 8, bar_h = 16;
   const int pw = width - ml - mr;
   const int n = static_cast<int>(keyframes.size());
@@ -283,26 +300,29 @@ std::string timeline(const std::vector<Span>& spans, int length, const std::vect
       x[i] = std::min(x[i], i == n - 1 ? static_cast<double>(ml + pw - tw) : x[i + 1] - tw - gap);
     for (int i = 0; i < n; ++i) {
       double fx = px(keyframes[i].frame);
-      s += format("<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\" stroke=\"#7b8794\" stroke-width=\"1\"/>", x[i] + tw / 2.0,
-                  tw + 2, fx, top);
-      s += format("<image class=\"keyframe\" x=\"%.1f\" y=\"0\" width=\"%d\" height=\"%d\" href=\"%s\"><title>%s %d</title></image>",
-                  x[i], tw, tw, keyframes[i].image_uri.c_str(), escape(unit).c_str(), keyframes[i].frame);
+      s += format("<line x1=\"%.1f\" y1=\"%d\" x2=\"%.1f\" y2=\"%d\" stroke=\"#7b8794\" stroke-width=\"1\"/>",
+                  x[i] + tw / 2.0, tw + 2, fx, top);
+      s += format(
+          "<image class=\"keyframe\" x=\"%.1f\" y=\"0\" width=\"%d\" height=\"%d\" href=\"%s\"><title>%s "
+          "%d</title></image>",
+          x[i], tw, tw, keyframes[i].image_uri.c_str(), escape(unit).c_str(), keyframes[i].frame);
     }
   }
   for (const auto& sp : spans) {
     double a = px(sp.start), b = px(sp.end);
     std::string who = sp.skill < 0 ? std::string("no skill") : "skill " + std::to_string(sp.skill);
-    s += format("<rect class=\"span\" data-skill=\"%d\" x=\"%.2f\" y=\"%d\" width=\"%.2f\" height=\"%d\" fill=\"%s\">"
-                "<title>%ss %d\u2013%d: %s</title></rect>",
-                sp.skill, a, top, std::max(b - a, 0.5), bar_h, html::skill_color(sp.skill).c_str(), escape(unit).c_str(),
-                sp.start, sp.end - 1, escape(who).c_str());
+    s += format(
+        "<rect class=\"span\" data-skill=\"%d\" x=\"%.2f\" y=\"%d\" width=\"%.2f\" height=\"%d\" fill=\"%s\">"
+        "<title>%ss %d\u2013%d: %s</title></rect>",
+        sp.skill, a, top, std::max(b - a, 0.5), bar_h, html::skill_color(sp.skill).c_str(), escape(unit).c_str(),
+        sp.start, sp.end - 1, escape(who).c_str());
     if (b - a >= 18 && sp.skill >= 0)
-      s += format("<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\" fill=\"%s\" pointer-events=\"none\">%d</text>", (a + b) / 2,
-                  top + 12, html::text_color_on(html::skill_color(sp.skill)).c_str(), sp.skill);
+      s += format("<text x=\"%.1f\" y=\"%d\" text-anchor=\"middle\" fill=\"%s\" pointer-events=\"none\">%d</text>",
+                  (a + b) / 2, top + 12, html::text_color_on(html::skill_color(sp.skill)).c_str(), sp.skill);
   }
   s += format("<text x=\"%d\" y=\"%d\" fill=\"#5f6b7a\">0</text>", ml, top + bar_h + 13);
-  s += format("<text x=\"%d\" y=\"%d\" text-anchor=\"end\" fill=\"#5f6b7a\">%d %ss</text>", ml + pw, top + bar_h + 13, length,
-              escape(unit).c_str());
+  s += format("<text x=\"%d\" y=\"%d\" text-anchor=\"end\" fill=\"#5f6b7a\">%d %ss</text>", ml + pw, top + bar_h + 13,
+              length, escape(unit).c_str());
   return s + "</svg>";
 }
 

@@ -75,7 +75,7 @@ struct Scaling {
   double offset, scale;
 };
 constexpr Scaling kScalings[] = {
-    {"gripper_states", 2, 0.0, 0.04}, {"ee_pos", 3, 0.0, 0.3},   {"ee_ori", 3, 0.0, 3.15},
+    {"gripper_states", 2, 0.0, 0.04}, {"ee_pos", 3, 0.0, 0.3},         {"ee_ori", 3, 0.0, 3.15},
     {"ee_states", 6, 0.0, 1.0},       {"joint_states", -1, 0.0, 0.05},
 };
 // ee_pos: the table top is near z = 0.8 and the workspace reaches about 0.5 m above it.

@@ -5,15 +5,15 @@
 
 #include <chrono>
 
-#include "lotus/data/hdf5_lock.h"
-#include "lotus/data/hdf5_memory.h"
-#include "lotus/data/hdf5_probe.h"
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
 #include "lotus/core/progress.h"
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
+#include "lotus/data/hdf5_lock.h"
+#include "lotus/data/hdf5_memory.h"
+#include "lotus/data/hdf5_probe.h"
 #include "lotus/features/feature_extractor.h"
 
 namespace lotus::features {
@@ -119,7 +119,8 @@ void write_cache(const fs::path& cache, const std::string& id, int dim, const Fi
   });
 }
 
-std::vector<data::ArrayF32> compute(const data::DatasetReader& reader, FeatureExtractor& ex, const FeaturesConfig& cfg) {
+std::vector<data::ArrayF32> compute(const data::DatasetReader& reader, FeatureExtractor& ex,
+                                    const FeaturesConfig& cfg) {
   const auto keys = ex.proprio_keys();
   int64_t total = 0;
   for (int k = 0; k < reader.num_demos(); ++k) total += reader.demo_length(k);
@@ -201,7 +202,8 @@ std::vector<data::ArrayF32> dataset_features(const fs::path& dataset, FeatureExt
   auto t0 = std::chrono::steady_clock::now();
   out = compute(reader, ex, cfg);
   LOTUS_LOG(info) << "features " << id << " of " << dataset.filename().string() << ": "
-                  << strings::human_duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                  << strings::human_duration(
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   if (cfg.cache) {
     try {
       write_cache(cache, id, ex.dim(), fp, reader, out);

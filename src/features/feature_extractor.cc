@@ -45,7 +45,8 @@ std::unique_ptr<FeatureExtractor> make_extractor(const FeaturesConfig& cfg) {
   }
   if (!f) {
     auto names = extractor_names();
-    std::string msg = "features.extractor = \"" + cfg.extractor + "\" is unknown; extractors: " + strings::join(names, ", ");
+    std::string msg =
+        "features.extractor = \"" + cfg.extractor + "\" is unknown; extractors: " + strings::join(names, ", ");
     std::string near = strings::closest(cfg.extractor, names);
     if (!near.empty()) msg += " (did you mean '" + near + "'?)";
     throw Error(msg);
@@ -75,13 +76,21 @@ std::vector<float> extract_observations(FeatureExtractor& extractor, const std::
     eh.insert(eh.end(), o.eye_in_hand.begin(), o.eye_in_hand.end());
     size_t before = pr.size();
     for (const auto& k : keys) {
-      auto add = [&](const double* v, size_t n) { for (size_t i = 0; i < n; ++i) pr.push_back(float(v[i])); };
-      if (k == "gripper_states") add(o.gripper_states.data(), 2);
-      else if (k == "ee_pos") add(o.ee_pos.data(), 3);
-      else if (k == "ee_ori") add(o.ee_ori.data(), 3);
-      else if (k == "ee_states") add(o.ee_states.data(), 6);
-      else if (k == "joint_states") add(o.joint_states.data(), o.joint_states.size());
-      else throw Error("extract_observations: unknown proprioception key '" + k + "'");
+      auto add = [&](const double* v, size_t n) {
+        for (size_t i = 0; i < n; ++i) pr.push_back(float(v[i]));
+      };
+      if (k == "gripper_states")
+        add(o.gripper_states.data(), 2);
+      else if (k == "ee_pos")
+        add(o.ee_pos.data(), 3);
+      else if (k == "ee_ori")
+        add(o.ee_ori.data(), 3);
+      else if (k == "ee_states")
+        add(o.ee_states.data(), 6);
+      else if (k == "joint_states")
+        add(o.joint_states.data(), o.joint_states.size());
+      else
+        throw Error("extract_observations: unknown proprioception key '" + k + "'");
     }
     pdim = static_cast<int>(pr.size() - before);
   }

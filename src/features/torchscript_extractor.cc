@@ -33,8 +33,9 @@ class TorchScriptExtractor : public FeatureExtractor {
  public:
   explicit TorchScriptExtractor(const FeaturesConfig& cfg) : cfg_(cfg) {
     if (cfg.model.empty())
-      throw Error("features.extractor = torchscript needs features.model = the exported model file "
-                  "(see scripts/export_dinov2.py)");
+      throw Error(
+          "features.extractor = torchscript needs features.model = the exported model file "
+          "(see scripts/export_dinov2.py)");
     if (!std::ifstream(cfg.model).good()) throw Error("features.model: cannot open '" + cfg.model + "'");
     try {
       module_ = torch::jit::load(cfg.model, torch::kCPU);
@@ -94,21 +95,27 @@ class TorchScriptExtractor : public FeatureExtractor {
     try {
       v = module_.forward({x});
     } catch (const c10::Error& e) {
-      throw Error("features.model '" + cfg_.model + "' failed on a " + strings::format("%lldx3x%lldx%lld",
-                  (long long)x.size(0), (long long)x.size(2), (long long)x.size(3)) +
-                  " input (was it exported at features.input_size?): " + e.what_without_backtrace());
+      throw Error(
+          "features.model '" + cfg_.model + "' failed on a " +
+          strings::format("%lldx3x%lldx%lld", (long long)x.size(0), (long long)x.size(2), (long long)x.size(3)) +
+          " input (was it exported at features.input_size?): " + e.what_without_backtrace());
     }
     if (v.isTuple()) v = v.toTuple()->elements().at(0);
     if (!v.isTensor()) throw Error("features.model '" + cfg_.model + "' does not return a tensor");
     torch::Tensor t = v.toTensor().to(torch::kFloat32);
     const bool top_left = cfg_.pooling == "top_left";
     switch (t.dim()) {
-      case 2: return t;
-      case 3: return top_left ? t.select(1, 0) : t.mean(1);                      // (N, tokens, C)
-      case 4: return top_left ? t.select(3, 0).select(2, 0) : t.mean({2, 3});  // (N, C, h, w)
+      case 2:
+        return t;
+      case 3:
+        return top_left ? t.select(1, 0) : t.mean(1);  // (N, tokens, C)
+      case 4:
+        return top_left ? t.select(3, 0).select(2, 0) : t.mean({2, 3});  // (N, C, h, w)
       default:
-        throw Error(strings::format("features.model '%s' returns a %lld-d tensor; expected (N, C), (N, tokens, C) "
-                                    "or (N, C, h, w)", cfg_.model.c_str(), (long long)t.dim()));
+        throw Error(
+            strings::format("features.model '%s' returns a %lld-d tensor; expected (N, C), (N, tokens, C) "
+                            "or (N, C, h, w)",
+                            cfg_.model.c_str(), (long long)t.dim()));
     }
   }
 

@@ -15,8 +15,8 @@
 #include "lotus/features/feature_extractor.h"
 #include "lotus/policy/training.h"
 #include "lotus/policy/training_data.h"
-#include "lotus/skills/skill_discovery.h"
 #include "lotus/sim/task.h"
+#include "lotus/skills/skill_discovery.h"
 #include "lotus/skills/skill_library.h"
 
 namespace lotus::lifelong {
@@ -262,8 +262,8 @@ std::unique_ptr<Algorithm> make_algorithm(const std::string& name, const LotusCo
   // Every algorithm is one of two classes with the properties algorithm_info.h lists.
   if (const AlgorithmInfo* a = find_algorithm_info(name)) {
     if (!a->hierarchical) return std::make_unique<FlatAlgorithm>(a->name, a->replay, cfg);
-    return std::make_unique<HierarchicalAlgorithm>(a->name, a->continual ? Discovery::continual : Discovery::from_scratch,
-                                                   a->replay, a->new_skills, cfg);
+    return std::make_unique<HierarchicalAlgorithm>(
+        a->name, a->continual ? Discovery::continual : Discovery::from_scratch, a->replay, a->new_skills, cfg);
   }
   std::string msg = "unknown algorithm '" + name + "'; algorithms: " + strings::join(algorithm_names(), ", ");
   std::string near = strings::closest(name, algorithm_names());

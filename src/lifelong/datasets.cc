@@ -55,7 +55,10 @@ std::vector<TaskData> ensure_datasets(const LotusConfig& cfg, const sim::Suite& 
   if (!state.done("datagen")) {
     config::Json info = config::Json::array();
     for (const auto& r : results)
-      info.push_back({{"task", r.task}, {"demos", r.demos}, {"reused", r.reused}, {"success_rate", r.success_rate},
+      info.push_back({{"task", r.task},
+                      {"demos", r.demos},
+                      {"reused", r.reused},
+                      {"success_rate", r.success_rate},
                       {"mean_length", r.mean_length}});
     state.mark_done("datagen", seconds, "datagen", {{"folder", folder.string()}, {"tasks", info}});
   }

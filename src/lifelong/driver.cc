@@ -54,7 +54,8 @@ void open_run_folder(const LotusConfig& cfg, const RunOptions& opt) {
   files::ensure_dir(opt.out);
   const bool has_state = fs::exists(opt.out / "state.json");
   if (has_state && !opt.resume)
-    throw Error(opt.out.string() + " already holds a run (state.json); pass --resume to continue it, or choose another --out");
+    throw Error(opt.out.string() +
+                " already holds a run (state.json); pass --resume to continue it, or choose another --out");
   if (fs::exists(opt.out / "config.json")) {
     config::Json saved = config::read_json_file(opt.out / "config.json");
     std::vector<std::string> diff;
@@ -104,8 +105,13 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
   plan_json["stages"] = plan.stages;
   config::Json tj = config::Json::array();
   for (const auto& t : tasks)
-    tj.push_back({{"index", t.index}, {"suite_index", plan.suite_index[static_cast<size_t>(t.index)]}, {"name", t.name}, {"language", t.language}, {"stage", plan.stage_of(t.index)},
-                  {"dataset", t.dataset.string()}, {"demos", t.demos.size()}});
+    tj.push_back({{"index", t.index},
+                  {"suite_index", plan.suite_index[static_cast<size_t>(t.index)]},
+                  {"name", t.name},
+                  {"language", t.language},
+                  {"stage", plan.stage_of(t.index)},
+                  {"dataset", t.dataset.string()},
+                  {"demos", t.demos.size()}});
   plan_json["tasks"] = tj;
   files::write_text_atomic(opt.out / "plan.json", plan_json.dump(2) + "\n");
 
@@ -123,8 +129,8 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
       in.replay = load_replay(in.previous);
     }
     files::ensure_dir(in.dir);
-    LOTUS_LOG(info) << "stage " << c << " of " << plan.num_stages() - 1 << ": learning "
-                    << in.tasks.size() << " task(s), replay " << in.replay.total_demos() << " demos";
+    LOTUS_LOG(info) << "stage " << c << " of " << plan.num_stages() - 1 << ": learning " << in.tasks.size()
+                    << " task(s), replay " << in.replay.total_demos() << " demos";
     algo->learn(in, state);
 
     // Evaluate every task seen so far.
@@ -158,8 +164,9 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
         eo.stage = c;
         eval::TaskEvaluation e = eval::evaluate_task(*pi, suite.task(t.name), cfg, eo);
         files::write_text_atomic(file, eval::to_json(e).dump(1) + "\n");
-        state.mark_done(unit, since(t0), "evaluation",
-                        {{"success_rate", e.success_rate}, {"env_steps", e.env_steps}, {"policy_seconds", e.policy_seconds}});
+        state.mark_done(
+            unit, since(t0), "evaluation",
+            {{"success_rate", e.success_rate}, {"env_steps", e.env_steps}, {"policy_seconds", e.policy_seconds}});
         LOTUS_LOG(info) << strings::format("stage %d, task %d (%s): success %.2f in %s", c, j, t.name.c_str(),
                                            e.success_rate, strings::human_duration(e.seconds).c_str());
       }

@@ -40,13 +40,15 @@ StagePlan make_plan(const LifelongConfig& cfg, const sim::Suite& suite) {
         throw Error("lifelong.tasks: " + std::string(e.what()));
       }
       if (std::find(p.suite_index.begin(), p.suite_index.end(), k) != p.suite_index.end())
-        throw Error(strings::format("lifelong.tasks: task %d (%s) is named twice", k, suite.tasks[static_cast<size_t>(k)].name.c_str()));
+        throw Error(strings::format("lifelong.tasks: task %d (%s) is named twice", k,
+                                    suite.tasks[static_cast<size_t>(k)].name.c_str()));
       p.suite_index.push_back(k);
     }
   } else {
     int m = cfg.num_tasks > 0 ? cfg.num_tasks : suite_size;
     if (m > suite_size)
-      throw Error(strings::format("lifelong.num_tasks = %d but suite '%s' has %d tasks", m, suite.name.c_str(), suite_size));
+      throw Error(
+          strings::format("lifelong.num_tasks = %d but suite '%s' has %d tasks", m, suite.name.c_str(), suite_size));
     for (int j = 0; j < m; ++j) p.suite_index.push_back(j);
   }
   const int m = static_cast<int>(p.suite_index.size());

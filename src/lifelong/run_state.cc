@@ -1,8 +1,8 @@
 #include "lotus/lifelong/run_state.h"
 
 #include "lotus/core/error.h"
-#include "lotus/core/json_text.h"
 #include "lotus/core/files.h"
+#include "lotus/core/json_text.h"
 #include "lotus/core/run_info.h"
 
 namespace lotus::lifelong {
@@ -14,7 +14,8 @@ RunState::RunState(std::filesystem::path dir) : dir_(std::move(dir)) {
   if (!std::filesystem::exists(path)) return;
   config::Json j = config::parse_text_or_discarded(files::read_text(path));
   if (j.is_discarded() || !j.is_object() || !j.contains("units") || !j["units"].is_object())
-    throw Error(path.string() + ": corrupted run state (not the JSON lotus writes); remove the run folder or use another --out");
+    throw Error(path.string() +
+                ": corrupted run state (not the JSON lotus writes); remove the run folder or use another --out");
   units_ = j["units"];
 }
 
@@ -33,7 +34,8 @@ void RunState::mark_done(const std::string& unit, double seconds, const std::str
 
 std::map<std::string, double> RunState::seconds_per_phase() const {
   std::map<std::string, double> out;
-  for (auto it = units_.begin(); it != units_.end(); ++it) out[it->value("phase", "other")] += it->value("seconds", 0.0);
+  for (auto it = units_.begin(); it != units_.end(); ++it)
+    out[it->value("phase", "other")] += it->value("seconds", 0.0);
   return out;
 }
 

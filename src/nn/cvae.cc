@@ -11,9 +11,9 @@ torch::Tensor Posterior::rsample() const { return mu + torch::exp(0.5 * logvar) 
 torch::Tensor Posterior::kl() const { return -0.5 * (1 + logvar - mu.pow(2) - logvar.exp()).sum(-1); }
 
 CvaeEncoderImpl::CvaeEncoderImpl(CvaeEncoderOptions o) : options(o) {
-  mlp_ = register_module("mlp", Mlp(MlpOptions(options.state_dim() + options.cond_dim(), options.hidden(),
-                                               2 * options.latent_dim())
-                                        .activation(options.activation())));
+  mlp_ = register_module(
+      "mlp", Mlp(MlpOptions(options.state_dim() + options.cond_dim(), options.hidden(), 2 * options.latent_dim())
+                     .activation(options.activation())));
 }
 
 Posterior CvaeEncoderImpl::forward(const torch::Tensor& state, const torch::Tensor& subgoal) {
@@ -26,8 +26,8 @@ Posterior CvaeEncoderImpl::forward(const torch::Tensor& state, const torch::Tens
 torch::Tensor mask_logits(const torch::Tensor& logits, int64_t num_skills) {
   const auto k_max = logits.size(-1);
   if (num_skills < 1 || num_skills > k_max)
-    throw Error("mask_logits: the library has " + std::to_string(num_skills) + " skills but the head has K_max = " +
-                std::to_string(k_max));
+    throw Error("mask_logits: the library has " + std::to_string(num_skills) +
+                " skills but the head has K_max = " + std::to_string(k_max));
   auto invalid = torch::arange(k_max, logits.options().dtype(torch::kLong)) >= num_skills;
   return logits.masked_fill(invalid, -std::numeric_limits<float>::infinity());
 }

@@ -36,7 +36,10 @@ torch::Tensor GmmParams::sample(Rng& rng) const {
     int64_t c = k - 1;
     for (int64_t j = 0; j < k; ++j) {
       acc += p[i * k + j];
-      if (u < acc) { c = j; break; }
+      if (u < acc) {
+        c = j;
+        break;
+      }
     }
     for (int64_t d = 0; d < a; ++d)
       o[i * a + d] = static_cast<float>(m[(i * k + c) * a + d] + s[(i * k + c) * a + d] * rng.normal());

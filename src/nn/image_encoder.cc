@@ -16,8 +16,8 @@ torch::Tensor spatial_softmax_keypoints(const torch::Tensor& maps) {
   auto opts = maps.options();
   auto ys = torch::linspace(-1, 1, h, opts);  // rows
   auto xs = torch::linspace(-1, 1, w, opts);  // columns
-  auto ex = (attn.sum(2) * xs).sum(-1);        // (N, K): expectation over columns
-  auto ey = (attn.sum(3) * ys).sum(-1);        // (N, K): expectation over rows
+  auto ex = (attn.sum(2) * xs).sum(-1);       // (N, K): expectation over columns
+  auto ey = (attn.sum(3) * ys).sum(-1);       // (N, K): expectation over rows
   return torch::cat({ex, ey}, 1);
 }
 
@@ -49,7 +49,8 @@ ImageEncoderImpl::ImageEncoderImpl(ImageEncoderOptions o) : options(o) {
     if (options.cond_dim() > 0)
       films_.push_back(register_module("film" + std::to_string(i), Film(FilmOptions(options.cond_dim(), outs[i]))));
   }
-  keypoint_conv_ = register_module("keypoint_conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(w2, options.keypoints(), 1)));
+  keypoint_conv_ =
+      register_module("keypoint_conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(w2, options.keypoints(), 1)));
   proj_ = register_module("proj", torch::nn::Linear(2 * options.keypoints(), options.out_dim()));
 }
 

@@ -4,9 +4,12 @@ namespace lotus::nn {
 
 torch::Tensor activate(const torch::Tensor& x, Activation a) {
   switch (a) {
-    case Activation::relu: return torch::relu(x);
-    case Activation::gelu: return torch::gelu(x);
-    case Activation::leaky_relu: return torch::leaky_relu(x, 0.01);
+    case Activation::relu:
+      return torch::relu(x);
+    case Activation::gelu:
+      return torch::gelu(x);
+    case Activation::leaky_relu:
+      return torch::leaky_relu(x, 0.01);
   }
   return x;
 }

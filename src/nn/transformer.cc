@@ -47,7 +47,7 @@ torch::Tensor TransformerBlockImpl::forward(const torch::Tensor& x, const torch:
 }
 
 torch::Tensor TransformerBlockImpl::forward_rows(const torch::Tensor& x, const torch::Tensor& mask,
-                                                const torch::Tensor& rows) {
+                                                 const torch::Tensor& rows) {
   const auto b = x.size(0), s = x.size(1), inner = heads_ * head_dim_;
   const auto batch = torch::arange(b, rows.options());
   auto y = ln1_->forward(x);
@@ -64,7 +64,7 @@ torch::Tensor TransformerBlockImpl::forward_rows(const torch::Tensor& x, const t
 }
 
 torch::Tensor TransformerBlockImpl::forward_shared_rows(const torch::Tensor& x, const torch::Tensor& mask,
-                                                       const torch::Tensor& rows) {
+                                                        const torch::Tensor& rows) {
   const auto b = x.size(0), s = x.size(1), r = rows.size(0), inner = heads_ * head_dim_;
   auto y = ln1_->forward(x);
   const auto& w = qkv_->weight;  // (3 * inner, E): q, k, v
@@ -109,21 +109,25 @@ torch::Tensor TemporalTransformerImpl::forward(const torch::Tensor& tokens) {
   return final_ln_->forward(x).reshape({b, l, n, e});
 }
 
-torch::Tensor TemporalTransformerImpl::forward_at(const torch::Tensor& tokens, const torch::Tensor& steps, int64_t token) {
+torch::Tensor TemporalTransformerImpl::forward_at(const torch::Tensor& tokens, const torch::Tensor& steps,
+                                                  int64_t token) {
   auto [x, mask] = block_input(tokens, options);
   const auto b = tokens.size(0), n = tokens.size(2);
   if (steps.dim() != 1 || steps.size(0) != b || token < 0 || token >= n)
-    throw Error("TemporalTransformer::forward_at: expected one step per batch row and a token below " + std::to_string(n));
+    throw Error("TemporalTransformer::forward_at: expected one step per batch row and a token below " +
+                std::to_string(n));
   for (size_t i = 0; i + 1 < blocks_.size(); ++i) x = blocks_[i]->forward(x, mask);
   auto rows = steps.to(torch::kLong) * n + token;
-  auto out = blocks_.empty() ? x.index({torch::arange(b, rows.options()), rows}) : blocks_.back()->forward_rows(x, mask, rows);
+  auto out =
+      blocks_.empty() ? x.index({torch::arange(b, rows.options()), rows}) : blocks_.back()->forward_rows(x, mask, rows);
   return final_ln_->forward(out);
 }
 
 torch::Tensor TemporalTransformerImpl::forward_token(const torch::Tensor& tokens, int64_t token) {
   auto [x, mask] = block_input(tokens, options);
   const auto b = tokens.size(0), l = tokens.size(1), n = tokens.size(2), e = tokens.size(3);
-  if (token < 0 || token >= n) throw Error("TemporalTransformer::forward_token: token " + std::to_string(token) + " of " + std::to_string(n));
+  if (token < 0 || token >= n)
+    throw Error("TemporalTransformer::forward_token: token " + std::to_string(token) + " of " + std::to_string(n));
   if (blocks_.empty()) return final_ln_->forward(x.view({b, l, n, e}).select(2, token));
   for (size_t i = 0; i + 1 < blocks_.size(); ++i) x = blocks_[i]->forward(x, mask);
   auto rows = torch::arange(l, tokens.options().dtype(torch::kLong)) * n + token;

@@ -48,7 +48,11 @@ int64_t StepBatch::size() const {
 nn::TransformerOptions transformer_options(const NetSpec& s) {
   const auto& t = s.policy.transformer;
   return nn::TransformerOptions(s.policy.embed_dim)
-      .layers(t.layers).heads(t.heads).head_dim(t.head_dim).mlp_dim(t.mlp_dim).dropout(t.dropout);
+      .layers(t.layers)
+      .heads(t.heads)
+      .head_dim(t.head_dim)
+      .mlp_dim(t.mlp_dim)
+      .dropout(t.dropout);
 }
 
 nn::GmmHeadOptions gmm_options(const NetSpec& s) {
@@ -61,7 +65,10 @@ namespace {
 nn::ImageEncoderOptions image_options(const NetSpec& s, int64_t out_dim, int64_t cond_dim) {
   const bool slim = s.policy.encoder == "slim";
   return nn::ImageEncoderOptions(out_dim)
-      .width1(slim ? 16 : 64).width2(slim ? 32 : 128).keypoints(s.policy.keypoints).cond_dim(cond_dim);
+      .width1(slim ? 16 : 64)
+      .width2(slim ? 32 : 128)
+      .keypoints(s.policy.keypoints)
+      .cond_dim(cond_dim);
 }
 
 void require(const torch::Tensor& t, const char* what, const std::string& modality) {
@@ -105,7 +112,8 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
     const int64_t mlp_in = lowdim_mlp_width(s.policy, in, s.proprio_dim);
     lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(mlp_in, s.policy.lowdim_hidden));
     lowdim_out_ = register_module("lowdim_out", torch::nn::Linear(s.policy.lowdim_hidden, e));
-    if (cond > 0) lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
+    if (cond > 0)
+      lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
     if (m == "state") {
       objects_mean_ = register_buffer("objects_mean", torch::zeros({in}));
       objects_std_ = register_buffer("objects_std", torch::ones({in}));
@@ -116,7 +124,9 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
   }
 }
 
-int64_t ObservationEncoderImpl::num_tokens() const { return (agent_ ? 1 : 0) + (eye_ ? 1 : 0) + (lowdim_in_ ? 1 : 0) + 1; }
+int64_t ObservationEncoderImpl::num_tokens() const {
+  return (agent_ ? 1 : 0) + (eye_ ? 1 : 0) + (lowdim_in_ ? 1 : 0) + 1;
+}
 
 StepBatch ObservationEncoderImpl::normalize(const StepBatch& x) const {
   StepBatch out = x;
@@ -208,12 +218,15 @@ SkillPolicyImpl::SkillPolicyImpl(NetSpec s) : spec(std::move(s)) {
 
 torch::Tensor SkillPolicyImpl::encode_steps(const StepBatch& steps) { return obs->forward(steps); }
 
-torch::Tensor SkillPolicyImpl::encode_subgoal(const StepBatch& frames) { return subgoal_->forward(obs->normalize(frames)); }
+torch::Tensor SkillPolicyImpl::encode_subgoal(const StepBatch& frames) {
+  return subgoal_->forward(obs->normalize(frames));
+}
 
 namespace {
 
 // (B, L, n, E) token histories with the subgoal token of omega (B, subgoal_dim) first at every step.
-torch::Tensor with_subgoal_token(torch::nn::Linear& subgoal_token, const torch::Tensor& tokens, const torch::Tensor& omega) {
+torch::Tensor with_subgoal_token(torch::nn::Linear& subgoal_token, const torch::Tensor& tokens,
+                                 const torch::Tensor& omega) {
   const auto b = tokens.size(0), l = tokens.size(1), e = tokens.size(3);
   auto g = subgoal_token->forward(omega).view({b, 1, 1, e}).expand({b, l, 1, e});
   return torch::cat({g, tokens}, 2);
@@ -225,11 +238,13 @@ nn::GmmParams SkillPolicyImpl::decode(const torch::Tensor& tokens, const torch::
   return head_->forward(transformer_->forward_token(with_subgoal_token(subgoal_token_, tokens, omega), 0));
 }
 
-nn::GmmParams SkillPolicyImpl::decode_at(const torch::Tensor& tokens, const torch::Tensor& omega, const torch::Tensor& at) {
+nn::GmmParams SkillPolicyImpl::decode_at(const torch::Tensor& tokens, const torch::Tensor& omega,
+                                         const torch::Tensor& at) {
   return head_->forward(transformer_->forward_at(with_subgoal_token(subgoal_token_, tokens, omega), at, 0));
 }
 
-nn::GmmParams SkillPolicyImpl::forward(const StepBatch& window_steps, const StepBatch& subgoal_frames, int64_t history) {
+nn::GmmParams SkillPolicyImpl::forward(const StepBatch& window_steps, const StepBatch& subgoal_frames,
+                                       int64_t history) {
   auto tokens = encode_steps(window_steps);
   const auto n = tokens.size(1), e = tokens.size(2);
   tokens = tokens.view({-1, history, n, e});
@@ -266,7 +281,8 @@ void LanguageNormImpl::set_statistics(const torch::Tensor& table) {
 // ---------------------------------------------------------------------------------------------
 
 MetaControllerImpl::MetaControllerImpl(NetSpec s, int64_t num_skills) : spec(std::move(s)), num_skills_(0) {
-  const int64_t e = spec.policy.embed_dim, ld = spec.language_dim, lat = spec.meta.latent_dim, sd = spec.skill.subgoal_dim;
+  const int64_t e = spec.policy.embed_dim, ld = spec.language_dim, lat = spec.meta.latent_dim,
+                sd = spec.skill.subgoal_dim;
   if (ld <= 0) throw Error("MetaController: language_dim must be positive");
   obs = register_module("obs", ObservationEncoder(ObservationEncoderOptions(spec).eye_in_hand(false).cond_dim(ld)));
   language_norm = register_module("language_norm", LanguageNorm(ld, spec.policy.language.normalize));
@@ -278,15 +294,15 @@ MetaControllerImpl::MetaControllerImpl(NetSpec s, int64_t num_skills) : spec(std
   const int64_t skill_in = spec.meta.skill_head_latent ? e + lat : e;
   skill_head_ = register_module(
       "skill_head", nn::Mlp(nn::MlpOptions(skill_in, hh, spec.meta.k_max).activation(nn::Activation::leaky_relu)));
-  subgoal_head_ = register_module(
-      "subgoal_head", nn::Mlp(nn::MlpOptions(e + lat, hh, sd).activation(nn::Activation::leaky_relu)));
+  subgoal_head_ =
+      register_module("subgoal_head", nn::Mlp(nn::MlpOptions(e + lat, hh, sd).activation(nn::Activation::leaky_relu)));
   set_num_skills(num_skills);
 }
 
 void MetaControllerImpl::set_num_skills(int64_t k) {
   if (k < 1 || k > spec.meta.k_max)
-    throw Error("MetaController: " + std::to_string(k) + " skills do not fit the head's K_max = " +
-                std::to_string(spec.meta.k_max) + " (meta.k_max)");
+    throw Error("MetaController: " + std::to_string(k) +
+                " skills do not fit the head's K_max = " + std::to_string(spec.meta.k_max) + " (meta.k_max)");
   num_skills_ = k;
 }
 

@@ -6,11 +6,11 @@
 #include "lotus/core/error.h"
 #include "lotus/core/rng.h"
 #include "lotus/core/strings.h"
+#include "lotus/features/feature_extractor.h"
 #include "lotus/policy/language.h"
 #include "lotus/policy/training.h"
 #include "skill_stack.h"
 #include "trainer.h"
-#include "lotus/features/feature_extractor.h"
 
 namespace lotus::policy {
 
@@ -52,7 +52,8 @@ class TokenHistory {
     }
     *last = torch::tensor(lp, torch::kLong).to(buf_.device());
     const auto g = static_cast<int64_t>(envs.size());
-    return buf_.index_select(0, torch::tensor(idx, torch::kLong).to(buf_.device())).view({g, l, buf_.size(1), buf_.size(2)});
+    return buf_.index_select(0, torch::tensor(idx, torch::kLong).to(buf_.device()))
+        .view({g, l, buf_.size(1), buf_.size(2)});
   }
 
  private:
@@ -114,7 +115,8 @@ class RolloutBase : public RolloutPolicy {
     auto a = (cfg_.policy.gmm.eval == "mode" ? p.mode() : p.sample(rng_)).to(torch::kCPU, torch::kFloat64).contiguous();
     const double* d = a.data_ptr<double>();
     for (size_t i = 0; i < envs.size(); ++i)
-      for (int j = 0; j < kActionDim; ++j) out[size_t(envs[i])][size_t(j)] = std::clamp(d[i * kActionDim + j], -1.0, 1.0);
+      for (int j = 0; j < kActionDim; ++j)
+        out[size_t(envs[i])][size_t(j)] = std::clamp(d[i * kActionDim + j], -1.0, 1.0);
   }
 
   LotusConfig cfg_;
@@ -141,7 +143,8 @@ class HierarchicalRollout : public RolloutBase {
     for (int k = 0; k < num_skills; ++k) {
       skills_nets_.push_back(load_trained<SkillPolicy>(dir / ("skill_" + std::to_string(k)), device_));
     }
-    if (cfg.eval.batch_skills && same_architecture(skills_nets_)) stack_ = std::make_unique<SkillStack>(skills_nets_, device_);
+    if (cfg.eval.batch_skills && same_architecture(skills_nets_))
+      stack_ = std::make_unique<SkillStack>(skills_nets_, device_);
     meta_ = load_trained<MetaController>(dir / "meta", device_, num_skills);
     lang_ = make_language_embedding(cfg.policy.language);
     if (lang_->id() != meta_->spec.language_id)
@@ -156,7 +159,8 @@ class HierarchicalRollout : public RolloutBase {
     const auto& ms = meta_->spec;
     const auto& ss = skills_nets_.front()->spec;
     meta_hist_ = TokenHistory(num_envs, ms.policy.history, meta_->obs->num_tokens() + 1, ms.policy.embed_dim, device_);
-    skill_hist_ = TokenHistory(num_envs, ss.policy.history, skills_nets_.front()->obs->num_tokens(), ss.policy.embed_dim, device_);
+    skill_hist_ = TokenHistory(num_envs, ss.policy.history, skills_nets_.front()->obs->num_tokens(),
+                               ss.policy.embed_dim, device_);
     omega_ = torch::zeros({num_envs, ss.skill.subgoal_dim}, torch::TensorOptions().device(device_));
   }
 
@@ -241,7 +245,7 @@ class HierarchicalRollout : public RolloutBase {
       skills.push_back(k);
       r = std::max(r, envs.size());
     }
-    std::vector<int> padded, real;  // env of every row, slot-major; real envs in the same order
+    std::vector<int> padded, real;   // env of every row, slot-major; real envs in the same order
     std::vector<int64_t> real_rows;  // rows of the real envs
     for (const auto& [k, envs] : groups) {
       for (size_t i = 0; i < r; ++i) {
@@ -286,7 +290,8 @@ class FlatRollout : public RolloutBase {
     envs_ = num_envs;
     skills_.assign(size_t(num_envs), -1);
     steps_.assign(size_t(num_envs), 0);
-    hist_ = TokenHistory(num_envs, net_->spec.policy.history, net_->obs->num_tokens() + 1, net_->spec.policy.embed_dim, device_);
+    hist_ = TokenHistory(num_envs, net_->spec.policy.history, net_->obs->num_tokens() + 1, net_->spec.policy.embed_dim,
+                         device_);
   }
   void reset_env(int e) override {
     steps_.at(size_t(e)) = 0;

@@ -43,8 +43,7 @@ SkillStack::SkillStack(const std::vector<SkillPolicy>& nets, torch::Device devic
   }
   for (const auto& b : nets.front()->named_buffers()) {
     buffer_shapes_.emplace_back(b.key(), b.value().sizes().vec());
-    buffers_[b.key()] = torch::zeros(with_slots(slots_, b.value().sizes().vec()),
-                                     b.value().options().device(device_));
+    buffers_[b.key()] = torch::zeros(with_slots(slots_, b.value().sizes().vec()), b.value().options().device(device_));
   }
   const auto f32 = torch::TensorOptions().dtype(torch::kFloat32).device(device_);
   flat_ = torch::zeros({slots_, row_}, f32);
@@ -97,8 +96,7 @@ void SkillStack::set_active(int64_t n) {
 void SkillStack::export_slot(int64_t s, SkillPolicy& net) const {
   torch::NoGradGuard ng;
   auto params = net->named_parameters();
-  for (const auto& e : params_)
-    params[e.name].copy_(flat_[s].narrow(0, e.offset, e.numel).view(e.shape));
+  for (const auto& e : params_) params[e.name].copy_(flat_[s].narrow(0, e.offset, e.numel).view(e.shape));
   auto buffers = net->named_buffers();
   for (const auto& [name, shape] : buffer_shapes_) buffers[name].copy_(buffers_.at(name)[s]);
 }
@@ -169,12 +167,14 @@ torch::Tensor SkillStack::batch_norm(const torch::Tensor& x, const std::string& 
     nbt.add_(1);
   }
   // torch::nn::BatchNorm2d's defaults: momentum 0.1, eps 1e-5; batch statistics in training.
-  return torch::batch_norm(x, slot_w(layer + ".weight", s), slot_w(layer + ".bias", s), rm, rv, train, 0.1, 1e-5, false);
+  return torch::batch_norm(x, slot_w(layer + ".weight", s), slot_w(layer + ".bias", s), rm, rv, train, 0.1, 1e-5,
+                           false);
 }
 
 // nn::ImageEncoder of slot s on its real rows, for every active slot; out (n, padded_rows, E).
-torch::Tensor SkillStack::image_encoder(const torch::Tensor& images, const std::string& p, const std::vector<int64_t>& rows,
-                                        int64_t per_row, int64_t padded_rows, bool train) {
+torch::Tensor SkillStack::image_encoder(const torch::Tensor& images, const std::string& p,
+                                        const std::vector<int64_t>& rows, int64_t per_row, int64_t padded_rows,
+                                        bool train) {
   namespace F = torch::nn::functional;
   const int64_t n = static_cast<int64_t>(rows.size());
   std::vector<torch::Tensor> outs;
@@ -236,7 +236,8 @@ SkillStack::Lowdim SkillStack::normalize(const StepBatch& x, int64_t per_slot_ro
     for (auto* t : {&out.proprio, &out.objects, &out.features}) {
       if (!t->defined()) continue;
       auto z = torch::zeros_like(*t);
-      for (int64_t s = 0; s < n; ++s) z[s].narrow(0, 0, real[static_cast<size_t>(s)]).copy_(draws[static_cast<size_t>(s)][i]);
+      for (int64_t s = 0; s < n; ++s)
+        z[s].narrow(0, 0, real[static_cast<size_t>(s)]).copy_(draws[static_cast<size_t>(s)][i]);
       *t = *t + noise * z;
       ++i;
     }
@@ -329,7 +330,8 @@ torch::Tensor SkillStack::loss(const Batch& batch, int64_t first, int64_t count,
                                std::vector<at::Generator>* gens) {
   if (first < 0 || count < 1 || first + count > active_ || static_cast<int64_t>(batch.rows.size()) != count)
     throw Error("SkillStack::loss: slots outside the active ones");
-  if (train && gens && static_cast<int64_t>(gens->size()) != count) throw Error("SkillStack::loss: one generator per slot");
+  if (train && gens && static_cast<int64_t>(gens->size()) != count)
+    throw Error("SkillStack::loss: one generator per slot");
   // The weights' views are of the active slots, the buffers of all: both narrowed to the call's.
   range_b_.clear();
   for (const auto& [k, v] : buffers_) range_b_[k] = v.narrow(0, first, count);
@@ -388,7 +390,7 @@ torch::Tensor SkillStack::loss(const Batch& batch, int64_t first, int64_t count,
 }
 
 torch::Tensor SkillStack::observation_tokens(const StepBatch& frames, const Lowdim& x, const std::vector<int64_t>& real,
-                                            int64_t per_row, int64_t rows_per_slot, bool train) {
+                                             int64_t per_row, int64_t rows_per_slot, bool train) {
   const auto& pol = spec_.policy;
   std::vector<torch::Tensor> tokens;
   if (pol.modality == "rgb") {
@@ -408,7 +410,8 @@ nn::GmmParams SkillStack::head(const torch::Tensor& out) const {
   auto h = mlp(out, "head.trunk.", gm.layers + 1, nn::Activation::relu);
   nn::GmmParams params;
   params.means = torch::tanh(linear(h, "head.mean")).view({out.size(0), out.size(1), gm.modes, kActionDim});
-  params.stds = (torch::softplus(linear(h, "head.scale")) + gm.min_std).view({out.size(0), out.size(1), gm.modes, kActionDim});
+  params.stds =
+      (torch::softplus(linear(h, "head.scale")) + gm.min_std).view({out.size(0), out.size(1), gm.modes, kActionDim});
   params.logits = linear(h, "head.logits").view({out.size(0), out.size(1), gm.modes});
   return params;
 }
@@ -416,7 +419,8 @@ nn::GmmParams SkillStack::head(const torch::Tensor& out) const {
 void SkillStack::select(const std::vector<int64_t>& skills) {
   if (skills.empty()) throw Error("SkillStack::select: no skills");
   for (auto k : skills)
-    if (k < 0 || k >= slots_) throw Error("SkillStack::select: skill " + std::to_string(k) + " of " + std::to_string(slots_));
+    if (k < 0 || k >= slots_)
+      throw Error("SkillStack::select: skill " + std::to_string(k) + " of " + std::to_string(slots_));
   if (skills == selected_) return;
   torch::NoGradGuard ng;
   selected_ = skills;
@@ -571,7 +575,9 @@ void BatchedAdamW::step(SkillStack& stack, const std::vector<double>& lr, double
     bc2[i] = float(std::sqrt(b2));
     step_size[i] = float(-lr[i] / b1);
   }
-  auto col = [&](std::vector<float>& x) { return torch::tensor(x, opts.device(torch::kCPU)).view({n, 1}).to(opts.device()); };
+  auto col = [&](std::vector<float>& x) {
+    return torch::tensor(x, opts.device(torch::kCPU)).view({n, 1}).to(opts.device());
+  };
   if (weight_decay_ != 0) p.mul_(col(decay));
   m.mul_(beta1).add_(g, 1 - beta1);
   v.mul_(beta2).addcmul_(g, g, 1 - beta2);

@@ -48,8 +48,8 @@ class SkillStack {
   // subgoal frames (B_s) of every slot, padded to the same B rows per slot (padding repeats a real
   // row; it is masked out of the loss). `rows[s]` is B_s.
   struct Batch {
-    StepBatch steps;      // (n * B * T) frames, slot-major
-    StepBatch subgoals;   // (n * B) frames
+    StepBatch steps;        // (n * B * T) frames, slot-major
+    StepBatch subgoals;     // (n * B) frames
     torch::Tensor actions;  // (n, B, T, 7)
     std::vector<int64_t> rows;
     int64_t history = 0;
@@ -57,7 +57,8 @@ class SkillStack {
   // The mean action NLL of each slot of [first, first + count) (active slots) over its real rows:
   // (count,). In training mode the random draws of the slot at first + i (input noise, dropout) come
   // from generators[i] in SkillPolicy's order, and batch-norm statistics are updated.
-  torch::Tensor loss(const Batch& batch, int64_t first, int64_t count, bool train, std::vector<at::Generator>* generators);
+  torch::Tensor loss(const Batch& batch, int64_t first, int64_t count, bool train,
+                     std::vector<at::Generator>* generators);
 
   // The gradients of `loss` (a function of the active slots' parameters) into flat_gradients().
   void backward(const torch::Tensor& loss);
@@ -103,7 +104,7 @@ class SkillStack {
   const torch::Tensor& slot_w(const std::string& name, int64_t s);
   bool has_w(const std::string& name) const { return cur_w_->count(name) > 0; }
 
-  torch::Tensor linear(const torch::Tensor& x, const std::string& layer) const;  // x (n, N, in)
+  torch::Tensor linear(const torch::Tensor& x, const std::string& layer) const;      // x (n, N, in)
   torch::Tensor layer_norm(const torch::Tensor& x, const std::string& layer) const;  // x (n, ..., E)
   torch::Tensor mlp(torch::Tensor x, const std::string& prefix, int layers, nn::Activation act) const;
   torch::Tensor image_encoder(const torch::Tensor& images, const std::string& prefix, const std::vector<int64_t>& rows,
@@ -133,10 +134,10 @@ class SkillStack {
   int64_t slots_ = 0, active_ = 0, row_ = 0;
   std::vector<Entry> params_;
   std::vector<std::pair<std::string, std::vector<int64_t>>> buffer_shapes_;
-  torch::Tensor flat_, grad_;                         // (K, P)
-  std::map<std::string, torch::Tensor> views_;        // name -> (n, shape...) leaf views of the active prefix
-  std::vector<torch::Tensor> leaves_, grad_views_;    // the views, and their places in grad_
-  std::map<std::string, torch::Tensor> buffers_;      // name -> (K, shape...)
+  torch::Tensor flat_, grad_;                       // (K, P)
+  std::map<std::string, torch::Tensor> views_;      // name -> (n, shape...) leaf views of the active prefix
+  std::vector<torch::Tensor> leaves_, grad_views_;  // the views, and their places in grad_
+  std::map<std::string, torch::Tensor> buffers_;    // name -> (K, shape...)
   // The slots of the current loss() call: views_/buffers_ narrowed to them (or the maps themselves).
   const std::map<std::string, torch::Tensor>* cur_w_ = nullptr;
   std::map<std::string, torch::Tensor> range_w_, range_b_;

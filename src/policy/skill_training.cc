@@ -58,11 +58,12 @@ torch::Tensor pad_rows(const torch::Tensor& t, int64_t want) {
 
 // Trains `slots` (one architecture) as one stack until every one has finished.
 void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const TrainConfig& cfg,
-               const std::function<void(int64_t)>& after_step, std::atomic<int64_t>* progress,
-               std::atomic<bool>* stop, std::chrono::steady_clock::time_point t0) {
+               const std::function<void(int64_t)>& after_step, std::atomic<int64_t>* progress, std::atomic<bool>* stop,
+               std::chrono::steady_clock::time_point t0) {
   const int T = slots.front()->job->history;
   // Longest-running skills first (stable: ties keep the skills' order).
-  std::stable_sort(slots.begin(), slots.end(), [](const Slot* a, const Slot* b) { return a->remaining() > b->remaining(); });
+  std::stable_sort(slots.begin(), slots.end(),
+                   [](const Slot* a, const Slot* b) { return a->remaining() > b->remaining(); });
   std::vector<SkillPolicy> nets;
   for (auto* s : slots) nets.push_back(s->job->net);
   SkillStack stack(nets, frames.device);
@@ -113,7 +114,8 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
         if (train && cfg.augment)
           augment_batch({&st.agentview, &st.eye_in_hand, &sb.agentview}, {T, T, 1}, real, cfg,
                         slots[static_cast<size_t>(first) + i]->rng);
-        for (auto* x : {&st.agentview, &st.eye_in_hand, &st.proprio, &st.objects, &st.features}) *x = pad_rows(*x, B * T);
+        for (auto* x : {&st.agentview, &st.eye_in_hand, &st.proprio, &st.objects, &st.features})
+          *x = pad_rows(*x, B * T);
         for (auto* x : {&sb.agentview, &sb.eye_in_hand, &sb.proprio, &sb.objects, &sb.features}) *x = pad_rows(*x, B);
         steps_parts.push_back(st);
         sub_parts.push_back(sb);
@@ -235,7 +237,8 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
       Slot& s = *slots[static_cast<size_t>(i)];
       if (s.batch == 0) {
         // run_unit's epoch start: the skill's seeds, its shuffle of its windows.
-        gens[static_cast<size_t>(i)].set_current_seed(derive_seed(s.job->seed, "torch/epoch" + std::to_string(s.epoch)));
+        gens[static_cast<size_t>(i)].set_current_seed(
+            derive_seed(s.job->seed, "torch/epoch" + std::to_string(s.epoch)));
         s.rng = Rng(derive_seed(s.job->seed, "epoch" + std::to_string(s.epoch)));
         s.order.clear();
         while (static_cast<int64_t>(s.order.size()) < s.per_epoch) {
@@ -297,8 +300,8 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
 
 }  // namespace
 
-std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const FrameTensors& frames, const TrainConfig& cfg,
-                                          const std::function<void(int64_t)>& after_step) {
+std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const FrameTensors& frames,
+                                          const TrainConfig& cfg, const std::function<void(int64_t)>& after_step) {
   std::vector<UnitReport> reports(jobs.size());
   std::vector<Slot> slots;
   for (size_t j = 0; j < jobs.size(); ++j) {
@@ -398,7 +401,8 @@ std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const Fra
   {
     std::vector<Slot*> order;
     for (auto& s : slots) order.push_back(&s);
-    std::stable_sort(order.begin(), order.end(), [](const Slot* a, const Slot* b) { return a->remaining() > b->remaining(); });
+    std::stable_sort(order.begin(), order.end(),
+                     [](const Slot* a, const Slot* b) { return a->remaining() > b->remaining(); });
     std::vector<int64_t> load(groups.size(), 0);
     for (auto* s : order) {
       const size_t g = static_cast<size_t>(std::min_element(load.begin(), load.end()) - load.begin());

@@ -35,7 +35,7 @@ struct SkillJob {
 // LibTorch thread, the jobs split between them by remaining steps. Writes each skill's model.pt,
 // done.json (and state.pt while training); reports in the jobs' order. The jobs share one
 // architecture (NetSpec); after_step is called after each step of the first worker's stack.
-std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const FrameTensors& frames, const TrainConfig& cfg,
-                                          const std::function<void(int64_t)>& after_step = {});
+std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const FrameTensors& frames,
+                                          const TrainConfig& cfg, const std::function<void(int64_t)>& after_step = {});
 
 }  // namespace lotus::policy

@@ -34,8 +34,8 @@ std::vector<skills::Segment> load_segments(const std::string& path, int* num_ski
   };
   for (size_t i = 0; i < j["segments"].size(); ++i) {
     const auto& s = j["segments"][i];
-    if (!s.is_array() || s.size() != 5 || !s[0].is_string() || !s[1].is_number_integer() ||
-        !s[2].is_number_integer() || !s[3].is_number_integer() || !s[4].is_number_integer())
+    if (!s.is_array() || s.size() != 5 || !s[0].is_string() || !s[1].is_number_integer() || !s[2].is_number_integer() ||
+        !s[3].is_number_integer() || !s[4].is_number_integer())
       throw Error(path + ": each segment is [task, demo, start, end, skill]");
     const std::string at = "segments[" + std::to_string(i) + "]";
     skills::Segment seg{s[0].get<std::string>(), get_int(s[1], at + "[1] (demo)"), get_int(s[2], at + "[2] (start)"),

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <memory>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "lotus/core/error.h"
@@ -73,7 +73,8 @@ torch::Tensor augment_images(const torch::Tensor& images, int shift, double stre
   torch::Tensor x = images;
   if (shift > 0) {
     namespace F = torch::nn::functional;
-    auto padded = F::pad(images.reshape({b * m, 3, h, w}), F::PadFuncOptions({shift, shift, shift, shift}).mode(torch::kReplicate))
+    auto padded = F::pad(images.reshape({b * m, 3, h, w}),
+                         F::PadFuncOptions({shift, shift, shift, shift}).mode(torch::kReplicate))
                       .view({b, m, 3, h + 2 * shift, w + 2 * shift});
     std::vector<torch::Tensor> crops;
     crops.reserve(static_cast<size_t>(b));
@@ -101,7 +102,8 @@ torch::Tensor augment_images(const torch::Tensor& images, int shift, double stre
         for (int q = 0; q < 3; ++q) RT[r][q] = R[r][0] * T[0][q] + R[r][1] * T[1][q] + R[r][2] * T[2][q];
       for (int r = 0; r < 3; ++r)
         for (int q = 0; q < 3; ++q)
-          hue_m[static_cast<size_t>(i) * 9 + r * 3 + q] = float(Ti[r][0] * RT[0][q] + Ti[r][1] * RT[1][q] + Ti[r][2] * RT[2][q]);
+          hue_m[static_cast<size_t>(i) * 9 + r * 3 + q] =
+              float(Ti[r][0] * RT[0][q] + Ti[r][1] * RT[1][q] + Ti[r][2] * RT[2][q]);
     }
     auto dev = [&](std::vector<float>& v, std::vector<int64_t> shape) {
       return torch::from_blob(v.data(), shape, torch::kFloat32).to(opts.device()).clone();
@@ -141,11 +143,16 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
     const auto& o = obs[static_cast<size_t>(i)];
     const size_t before = prop.size();
     for (const auto& k : keys) {
-      if (k == "joint_states") prop.insert(prop.end(), o.joint_states.begin(), o.joint_states.end());
-      else if (k == "gripper_states") prop.insert(prop.end(), o.gripper_states.begin(), o.gripper_states.end());
-      else if (k == "ee_pos") prop.insert(prop.end(), o.ee_pos.begin(), o.ee_pos.end());
-      else if (k == "ee_ori") prop.insert(prop.end(), o.ee_ori.begin(), o.ee_ori.end());
-      else if (k == "ee_states") prop.insert(prop.end(), o.ee_states.begin(), o.ee_states.end());
+      if (k == "joint_states")
+        prop.insert(prop.end(), o.joint_states.begin(), o.joint_states.end());
+      else if (k == "gripper_states")
+        prop.insert(prop.end(), o.gripper_states.begin(), o.gripper_states.end());
+      else if (k == "ee_pos")
+        prop.insert(prop.end(), o.ee_pos.begin(), o.ee_pos.end());
+      else if (k == "ee_ori")
+        prop.insert(prop.end(), o.ee_ori.begin(), o.ee_ori.end());
+      else if (k == "ee_states")
+        prop.insert(prop.end(), o.ee_states.begin(), o.ee_states.end());
     }
     if (static_cast<int>(prop.size() - before) != spec.proprio_dim)
       throw Error(strings::format("observation %d: proprioception has %zu values, the policy was trained on %d", i,
@@ -171,12 +178,17 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
       if (o.image_size != hw || o.agentview.size() != static_cast<size_t>(hw * hw * 3) ||
           o.eye_in_hand.size() != static_cast<size_t>(hw * hw * 3))
         throw Error(strings::format("observation %d: images are %dx%d, the policy was trained on %lldx%lld",
-                                    ids[static_cast<size_t>(j)], o.image_size, o.image_size, (long long)hw, (long long)hw));
+                                    ids[static_cast<size_t>(j)], o.image_size, o.image_size, (long long)hw,
+                                    (long long)hw));
       std::copy(o.agentview.begin(), o.agentview.end(), ag.begin() + j * hw * hw * 3);
       std::copy(o.eye_in_hand.begin(), o.eye_in_hand.end(), eh.begin() + j * hw * hw * 3);
     }
     auto conv = [&](std::vector<uint8_t>& v) {
-      return torch::from_blob(v.data(), {n, hw, hw, 3}, torch::kUInt8).to(device).permute({0, 3, 1, 2}).to(torch::kFloat32).div_(255.0);
+      return torch::from_blob(v.data(), {n, hw, hw, 3}, torch::kUInt8)
+          .to(device)
+          .permute({0, 3, 1, 2})
+          .to(torch::kFloat32)
+          .div_(255.0);
     };
     b.agentview = conv(ag);
     b.eye_in_hand = conv(eh);
@@ -219,10 +231,11 @@ void load_weights(torch::nn::Module& module, const fs::path& path, torch::Device
     module.load(a);
     for (const auto& [name, stored] : shapes())
       if (stored != network.at(name))
-        throw Error(strings::format("%s: cannot load into this network: %s has shape %s in the checkpoint, %s in the "
-                                    "network (net.json and model.pt disagree)",
-                                    path.string().c_str(), name.c_str(), c10::str(c10::IntArrayRef(stored)).c_str(),
-                                    c10::str(c10::IntArrayRef(network.at(name))).c_str()));
+        throw Error(
+            strings::format("%s: cannot load into this network: %s has shape %s in the checkpoint, %s in the "
+                            "network (net.json and model.pt disagree)",
+                            path.string().c_str(), name.c_str(), c10::str(c10::IntArrayRef(stored)).c_str(),
+                            c10::str(c10::IntArrayRef(network.at(name))).c_str()));
   } catch (const c10::Error& e) {
     throw Error(path.string() + ": cannot load into this network (" + std::string(e.what_without_backtrace()) + ")");
   }
@@ -329,7 +342,8 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   auto& module = *u.module;
   const auto params = module.parameters();
   const auto make_optimizer = [&] {
-    return std::make_unique<torch::optim::AdamW>(params, torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
+    return std::make_unique<torch::optim::AdamW>(params,
+                                                 torch::optim::AdamWOptions(cfg.lr).weight_decay(cfg.weight_decay));
   };
   auto opt = make_optimizer();
   auto ema = std::make_unique<WeightAverage>(module, cfg.ema);
@@ -372,7 +386,8 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
       r.train_loss = read_scalar(a, "train_loss");
       seconds_before = read_scalar(a, "seconds");
       samples_before = static_cast<int64_t>(read_scalar(a, "samples"));
-      if (start < 0 || start > u.epochs) throw Error("epoch " + std::to_string(start) + " is outside the unit's epochs");
+      if (start < 0 || start > u.epochs)
+        throw Error("epoch " + std::to_string(start) + " is outside the unit's epochs");
       if (by_rollout) {
         // The curve up to the checkpoint's epoch (points written after it are computed again).
         best_success = read_scalar(a, "best_success");
@@ -380,7 +395,8 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
           for (auto& p : curve_from_json(config::read_json_file(curve_file), curve_file.string()))
             if (p.epoch <= start) r.curve.push_back(std::move(p));
         if (r.best_epoch > 0) {
-          if (!fs::exists(best_file)) throw Error("the selected epoch's weights " + best_file.string() + " are missing");
+          if (!fs::exists(best_file))
+            throw Error("the selected epoch's weights " + best_file.string() + " are missing");
           for (const auto& p : r.curve)
             if (p.epoch == r.best_epoch) r.val_loss = p.val_loss;
         }
@@ -494,8 +510,9 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
         r.val_loss = p.val_loss;
         save_weights(module, best_file);
       }
-      LOTUS_LOG(info) << u.name << strings::format(" epoch %d: selection rollouts %.3f%s", p.epoch, p.success,
-                                                   better ? " (best so far)" : "");
+      LOTUS_LOG(info) << u.name
+                      << strings::format(" epoch %d: selection rollouts %.3f%s", p.epoch, p.success,
+                                         better ? " (best so far)" : "");
       r.curve.push_back(std::move(p));
       files::write_text_atomic(curve_file, curve_json(r.curve).dump(1) + "\n");
       ema->swap();

@@ -23,7 +23,7 @@ torch::Device device_of(const PolicyConfig& cfg);
 // The frames of a DemoStore as tensors on the device (on the CPU they alias the store's memory).
 struct FrameTensors {
   FrameTensors(const DemoStore& store, torch::Device device);
-  torch::Tensor agentview, eye_in_hand;   // (N, H, W, 3) uint8
+  torch::Tensor agentview, eye_in_hand;               // (N, H, W, 3) uint8
   torch::Tensor proprio, objects, features, actions;  // (N, D) float
   torch::Device device;
   // The steps of global frame indices idx (M,) (images converted to float CHW in [0, 1]).

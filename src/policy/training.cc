@@ -39,7 +39,8 @@ namespace {
 RolloutScorer selection_scorer(const LotusConfig& cfg, const TrainOptions& options, const char* what) {
   if (cfg.train.selection != "rollout") return {};
   if (!options.scorer)
-    throw Error(std::string(what) + ": train.selection = rollout needs a rollout scorer (TrainOptions::scorer); "
+    throw Error(std::string(what) +
+                ": train.selection = rollout needs a rollout scorer (TrainOptions::scorer); "
                 "lotus run gives one, or use train.selection = loss");
   return options.scorer;
 }
@@ -67,8 +68,9 @@ bool previous_model(const fs::path& prev, bool expected) {
   if (has_model(prev)) return true;
   if (!expected && !fs::exists(prev)) return false;
   const fs::path missing = fs::exists(prev / "net.json") ? prev / "model.pt" : prev / "net.json";
-  throw Error(missing.string() + ": missing; the previous stage's " + prev.filename().string() +
-              " cannot be fine-tuned. Restore it, or train the previous stage again (remove its units from state.json)");
+  throw Error(
+      missing.string() + ": missing; the previous stage's " + prev.filename().string() +
+      " cannot be fine-tuned. Restore it, or train the previous stage again (remove its units from state.json)");
 }
 
 // The largest k with a skill_<k> folder in `dir` (-1 when none): skills up to it existed there.
@@ -138,9 +140,9 @@ LanguageTable language_table(const DemoStore& s, const LanguageEmbedding& lang, 
 // Where a unit's network comes from: the previous stage's architecture and weights when it has
 // them, else a new network built from the config.
 struct UnitNet {
-  std::string name;     // "skill_3", "meta", "flat": the seed of its initial weights is "init/<name>"
-  fs::path out;         // the unit's folder (net.json is written there unless the unit is done)
-  fs::path prev;        // the previous stage's folder of the unit
+  std::string name;  // "skill_3", "meta", "flat": the seed of its initial weights is "init/<name>"
+  fs::path out;      // the unit's folder (net.json is written there unless the unit is done)
+  fs::path prev;     // the previous stage's folder of the unit
   bool have_prev = false;
 };
 
@@ -151,8 +153,8 @@ struct UnitNet {
 // language_norm statistics: the caller sets them.)
 template <class Net, class... Args>
 Net set_up_net(const UnitNet& u, const LotusConfig& cfg, const DemoStore& data, const FrameTensors& frames,
-               const std::vector<int64_t>& stat_frames, uint64_t seed, torch::Device dev,
-               const LanguageEmbedding* lang, Args&&... args) {
+               const std::vector<int64_t>& stat_frames, uint64_t seed, torch::Device dev, const LanguageEmbedding* lang,
+               Args&&... args) {
   NetSpec spec = make_spec(cfg, data, lang);
   if (u.have_prev) {
     spec = read_net_json(u.prev);
@@ -278,8 +280,8 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     const bool have_prev = previous_model(prev, k <= last_prev);
     const WindowSet tw = skill_windows(data, segments, k, T, H, &train);
     const WindowSet vw = skill_windows(data, segments, k, T, H, &val);
-    const bool selected = options.train_only.empty() ||
-                          std::find(options.train_only.begin(), options.train_only.end(), k) != options.train_only.end();
+    const bool selected = options.train_only.empty() || std::find(options.train_only.begin(), options.train_only.end(),
+                                                                  k) != options.train_only.end();
     if (tw.size() == 0 || !selected) {
       UnitReport r;
       r.unit = name;
@@ -296,8 +298,8 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
       reports.push_back(r);
       continue;
     }
-    SkillPolicy net = set_up_net<SkillPolicy>({name, out, prev, have_prev}, cfg, data, frames, tw.frames, options.seed,
-                                              dev, nullptr);
+    SkillPolicy net =
+        set_up_net<SkillPolicy>({name, out, prev, have_prev}, cfg, data, frames, tw.frames, options.seed, dev, nullptr);
 
     SkillJob job;
     job.name = name;
@@ -376,7 +378,8 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
         }
       if (fr.empty()) continue;
       const fs::path sd = dir / ("skill_" + std::to_string(k));
-      if (!has_model(sd)) throw Error(sd.string() + ": skill " + std::to_string(k) + " is not trained yet (train-skills first)");
+      if (!has_model(sd))
+        throw Error(sd.string() + ": skill " + std::to_string(k) + " is not trained yet (train-skills first)");
       SkillPolicy skill = load_trained<SkillPolicy>(sd, dev);
       if (skill->spec.skill.subgoal_dim != cfg.skill.subgoal_dim)
         throw Error(sd.string() + ": subgoal_dim differs from skill.subgoal_dim");
@@ -460,8 +463,8 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
 
   const fs::path out = dir / "flat", prev = options.previous.empty() ? fs::path() : options.previous / "flat";
   const bool have_prev = previous_model(prev, /*expected=*/true);
-  FlatPolicy net =
-      set_up_net<FlatPolicy>({"flat", out, prev, have_prev}, cfg, data, frames, tw.frames, options.seed, dev, lang.get());
+  FlatPolicy net = set_up_net<FlatPolicy>({"flat", out, prev, have_prev}, cfg, data, frames, tw.frames, options.seed,
+                                          dev, lang.get());
   if (!have_prev) net->language_norm->set_statistics(lt.table);
 
   auto tw_frames = long_tensor(tw.frames, {tw.size(), T}, dev);

@@ -26,13 +26,15 @@ void check_finite(const data::ArrayF64& a, const std::string& what) {
       ++bad;
     }
   if (bad)
-    throw Error(strings::format("%s: %lld NaN/Inf values (the first in frame %lld); fix the dataset or leave the demo out",
-                                what.c_str(), (long long)bad, (long long)first));
+    throw Error(
+        strings::format("%s: %lld NaN/Inf values (the first in frame %lld); fix the dataset or leave the demo out",
+                        what.c_str(), (long long)bad, (long long)first));
 }
 
 void append_rows(std::vector<float>& out, const data::ArrayF64& a, int64_t rows, const std::string& what) {
-  if (a.rows() != rows) throw Error(strings::format("%s has %lld rows, the demo %lld frames", what.c_str(),
-                                                    (long long)a.rows(), (long long)rows));
+  if (a.rows() != rows)
+    throw Error(
+        strings::format("%s has %lld rows, the demo %lld frames", what.c_str(), (long long)a.rows(), (long long)rows));
   check_finite(a, what);
   for (double x : a.data) out.push_back(static_cast<float>(x));
 }
@@ -154,13 +156,21 @@ void DemoStore::add_demo(const std::string& task, const std::string& language, i
     const auto& o = obs[f];
     const size_t before = proprio.size();
     for (const auto& k : keys) {
-      auto put = [&](const auto& v) { for (double x : v) proprio.push_back(static_cast<float>(x)); };
-      if (k == "joint_states") put(o.joint_states);
-      else if (k == "gripper_states") put(o.gripper_states);
-      else if (k == "ee_pos") put(o.ee_pos);
-      else if (k == "ee_ori") put(o.ee_ori);
-      else if (k == "ee_states") put(o.ee_states);
-      else throw Error("add_demo: unknown proprio key " + k);
+      auto put = [&](const auto& v) {
+        for (double x : v) proprio.push_back(static_cast<float>(x));
+      };
+      if (k == "joint_states")
+        put(o.joint_states);
+      else if (k == "gripper_states")
+        put(o.gripper_states);
+      else if (k == "ee_pos")
+        put(o.ee_pos);
+      else if (k == "ee_ori")
+        put(o.ee_ori);
+      else if (k == "ee_states")
+        put(o.ee_states);
+      else
+        throw Error("add_demo: unknown proprio key " + k);
     }
     const int pd = static_cast<int>(proprio.size() - before);
     if (proprio_dim == 0) proprio_dim = pd;
@@ -286,7 +296,8 @@ FrameLabels frame_labels(const DemoStore& store, const std::vector<skills::Segme
     const auto& demo = store.demos[d];
     for (int t = 0; t < demo.length; ++t)
       if (l.skill[static_cast<size_t>(demo.offset + t)] < 0)
-        throw Error(strings::format("segments of %s demo %d leave frame %d uncovered", demo.task.c_str(), demo.demo, t));
+        throw Error(
+            strings::format("segments of %s demo %d leave frame %d uncovered", demo.task.c_str(), demo.demo, t));
   }
   return l;
 }

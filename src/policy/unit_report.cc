@@ -32,7 +32,8 @@ std::vector<SelectionPoint> curve_from_json(const config::Json& a, const std::st
       p.epoch = j.at("epoch").get<int>();
       p.success = j.at("success").get<double>();
       p.val_loss = json_num(j.value("val_loss", config::Json()));
-      for (const auto& t : j.at("tasks")) p.tasks.push_back({t.at("task").get<std::string>(), t.at("success").get<double>()});
+      for (const auto& t : j.at("tasks"))
+        p.tasks.push_back({t.at("task").get<std::string>(), t.at("success").get<double>()});
       out.push_back(std::move(p));
     }
   } catch (const config::Json::exception& e) {

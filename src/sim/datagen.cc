@@ -33,8 +33,8 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }
 
 // Keys of lotus_meta that must match for an existing file to be reused.
-const char* const kReuseKeys[] = {"generator",    "suite",        "task", "image_size", "substeps",
-                                  "expert_noise", "expert_label", "seed"};
+const char* const kReuseKeys[] = {"generator", "suite",        "task",         "image_size",
+                                  "substeps",  "expert_noise", "expert_label", "seed"};
 
 // What a file written before a key existed meant by it.
 config::Json key_default(const std::string& key) {
@@ -170,9 +170,10 @@ TaskDatagenResult generate_one(const Task& task, const DatagenOptions& o, const 
   res.demos = static_cast<int>(episodes.size());
   res.success_rate = static_cast<double>(res.demos) / attempts;
   if (res.demos < o.demos)
-    throw Error(strings::format("datagen: task %s: the scripted expert succeeded in %d of %d episodes (%.0f%%); "
-                                "%d demos were asked for (raise sim.max_attempts?)",
-                                task.name.c_str(), res.demos, attempts, 100.0 * res.success_rate, o.demos));
+    throw Error(
+        strings::format("datagen: task %s: the scripted expert succeeded in %d of %d episodes (%.0f%%); "
+                        "%d demos were asked for (raise sim.max_attempts?)",
+                        task.name.c_str(), res.demos, attempts, 100.0 * res.success_rate, o.demos));
   double total = 0;
   for (const auto& ep : episodes) total += ep.length();
   res.mean_length = total / res.demos;
@@ -243,22 +244,23 @@ config::Json datagen_meta(const Task& task, const DatagenOptions& o, const SimCo
   for (const auto& name : suite.fixture_joints) fixtures.push_back(name);
   config::Json goal = config::Json::array();
   for (const auto& p : task.goal) goal.push_back(p.str());
-  return {{"generator", kGeneratorVersion},
-          {"suite", task.suite},
-          {"task", task.name},
-          {"task_index", task.index},
-          {"language", task.language},
-          {"horizon", static_cast<int>(std::lround(task.horizon * cfg.horizon_scale))},
-          {"goal", goal},
-          {"primitive_names", primitive_names()},
-          {"image_size", cfg.image_size},
-          {"substeps", cfg.substeps},
-          {"expert_noise", cfg.expert_noise},
-          {"expert_label", cfg.expert_label},
-          {"seed", o.seed},
-          {"joint_states", {"x", "y", "z", "yaw", "pitch", "roll"}},
-          {"object_states", {{"objects", objects}, {"per_object", "pos(3) quat_wxyz(4)"}, {"fixture_joints", fixtures}}},
-          {"state_layout", "time, qpos, qvel, act, mocap_pos, mocap_quat, ctrl, qacc_warmstart"}};
+  return {
+      {"generator", kGeneratorVersion},
+      {"suite", task.suite},
+      {"task", task.name},
+      {"task_index", task.index},
+      {"language", task.language},
+      {"horizon", static_cast<int>(std::lround(task.horizon * cfg.horizon_scale))},
+      {"goal", goal},
+      {"primitive_names", primitive_names()},
+      {"image_size", cfg.image_size},
+      {"substeps", cfg.substeps},
+      {"expert_noise", cfg.expert_noise},
+      {"expert_label", cfg.expert_label},
+      {"seed", o.seed},
+      {"joint_states", {"x", "y", "z", "yaw", "pitch", "roll"}},
+      {"object_states", {{"objects", objects}, {"per_object", "pos(3) quat_wxyz(4)"}, {"fixture_joints", fixtures}}},
+      {"state_layout", "time, qpos, qvel, act, mocap_pos, mocap_quat, ctrl, qacc_warmstart"}};
 }
 
 config::Json env_args(const Task& task, const SimConfig& cfg) {
@@ -304,7 +306,9 @@ std::vector<TaskDatagenResult> generate_datasets(const DatagenOptions& o, const 
   if (const int n = files::remove_stale_temporaries(o.out_dir); n > 0) {
     LOTUS_LOG(info) << o.out_dir.string() << ": removed " << n << " temporary file(s) of an interrupted datagen";
   }
-  int threads = o.threads > 0 ? o.threads : cfg.threads > 0 ? cfg.threads : static_cast<int>(std::thread::hardware_concurrency());
+  int threads = o.threads > 0     ? o.threads
+                : cfg.threads > 0 ? cfg.threads
+                                  : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, std::min<int>(threads, static_cast<int>(tasks.size())));
   std::unique_ptr<Progress> bar;
   if (o.progress)

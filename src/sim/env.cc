@@ -213,7 +213,8 @@ StepResult Env::step(const Action& action_in, Observation* obs) {
     q[i] = d->qpos[m->jnt_qposadr[arm_joints_[i]]];
   }
   // Position: delta in the world frame (the slides are world-aligned).
-  for (int i = 0; i < 3; ++i) new_t[i] = clampd(old_t[i] + kMaxTranslation * a[i], q[i] - kLeadPosition, q[i] + kLeadPosition);
+  for (int i = 0; i < 3; ++i)
+    new_t[i] = clampd(old_t[i] + kMaxTranslation * a[i], q[i] - kLeadPosition, q[i] + kLeadPosition);
   // Rotation: world-frame axis-angle delta composed with the target rotation, as robosuite's OSC.
   Mat3 R = euler_zyx_to_mat(old_t[3], old_t[4], old_t[5]);
   Mat3 Rn = mat_mul(axis_angle_to_mat({kMaxRotation * a[3], kMaxRotation * a[4], kMaxRotation * a[5]}), R);
@@ -299,7 +300,7 @@ void Env::observe(Observation& obs, Renderer& renderer) {
 }
 
 std::array<double, kRobotStateDim> Env::robot_state(const Observation& o) const {
-  return {o.gripper_states[0], o.gripper_states[1], o.ee_pos[0], o.ee_pos[1], o.ee_pos[2],
+  return {o.gripper_states[0], o.gripper_states[1], o.ee_pos[0],  o.ee_pos[1], o.ee_pos[2],
           o.ee_quat[0],        o.ee_quat[1],        o.ee_quat[2], o.ee_quat[3]};
 }
 

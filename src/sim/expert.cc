@@ -12,7 +12,7 @@
 namespace lotus::sim {
 
 const std::vector<std::string>& primitive_names() {
-  static const std::vector<std::string> names = {"reach", "grasp", "lift", "carry", "place",
+  static const std::vector<std::string> names = {"reach", "grasp", "lift", "carry",  "place",
                                                  "push",  "pull",  "turn", "retreat"};
   return names;
 }
@@ -34,8 +34,8 @@ struct Style {
   double release_gap;  // height of a held object's bottom over the surface when released
   double lift_extra;   // extra lift height
   int close_steps, open_steps;
-  double via_prob;     // chance of a via point on free moves and carries
-  double jitter;       // grasp point offsets (m)
+  double via_prob;  // chance of a via point on free moves and carries
+  double jitter;    // grasp point offsets (m)
 };
 
 Style draw_style(Rng& rng, double noise_scale) {
@@ -65,11 +65,11 @@ struct Stage {
   double yaw = 0;                    // goal yaw of the gripper
   double grip = kGripOpen;
   double speed = 0.5;
-  double rot_speed = 0;              // largest rotation step (fraction of 0.5 rad); 0 = max(speed, 0.3)
-  double tol = 0.01;                 // ee position tolerance (m)
-  double noise = 1.0;                // factor on the style's action noise (small near contact)
+  double rot_speed = 0;  // largest rotation step (fraction of 0.5 rad); 0 = max(speed, 0.3)
+  double tol = 0.01;     // ee position tolerance (m)
+  double noise = 1.0;    // factor on the style's action noise (small near contact)
   int max_steps = 60;
-  int hold_steps = 0;                // Type::gripper
+  int hold_steps = 0;  // Type::gripper
   // Type::push
   int push_body = -1, push_region = -1;
   double push_radius = 0, push_z = 0;
@@ -77,7 +77,9 @@ struct Stage {
   int count = 0;
 };
 
-double yaw_of(const Quat& q) { return std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3])); }
+double yaw_of(const Quat& q) {
+  return std::atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] * q[2] + q[3] * q[3]));
+}
 
 double nearest_equivalent(double yaw, double period, double reference) {
   double best = yaw, best_d = 1e9;
@@ -231,28 +233,37 @@ struct Expert::Impl {
 
   // Free-space travel to (xy, z) above things: rise if needed, an optional via point, then across.
   // `clear_z` is the lowest safe ee height along the way.
-  void travel(std::vector<Stage>& out, Primitive prim, const std::string& what, double grip, const Vec3& to,
-              double yaw, double clear_z) {
+  void travel(std::vector<Stage>& out, Primitive prim, const std::string& what, double grip, const Vec3& to, double yaw,
+              double clear_z) {
     auto shared_to = to;
-    out.push_back(move(prim, what + " (rise)", [this, clear_z, yaw](Stage& st) {
-      Vec3 p = ee();
-      st.goal = {p[0], p[1], std::max(p[2], clear_z)};
-      st.yaw = yaw;
-    }, grip, style.speed, 0.02));
+    out.push_back(move(
+        prim, what + " (rise)",
+        [this, clear_z, yaw](Stage& st) {
+          Vec3 p = ee();
+          st.goal = {p[0], p[1], std::max(p[2], clear_z)};
+          st.yaw = yaw;
+        },
+        grip, style.speed, 0.02));
     if (rng.bernoulli(style.via_prob)) {
       double side = rng.uniform(-0.04, 0.04), up = rng.uniform(0.0, 0.03);
-      out.push_back(move(prim, what + " (via)", [this, shared_to, clear_z, side, up, yaw](Stage& st) {
-        Vec3 p = ee();
-        double dx = shared_to[0] - p[0], dy = shared_to[1] - p[1], n = std::hypot(dx, dy) + 1e-9;
-        st.goal = {(p[0] + shared_to[0]) / 2 - side * dy / n, (p[1] + shared_to[1]) / 2 + side * dx / n,
-                   std::max(clear_z, std::max(p[2], shared_to[2])) + up};
-        st.yaw = yaw;
-      }, grip, style.speed, 0.03));
+      out.push_back(move(
+          prim, what + " (via)",
+          [this, shared_to, clear_z, side, up, yaw](Stage& st) {
+            Vec3 p = ee();
+            double dx = shared_to[0] - p[0], dy = shared_to[1] - p[1], n = std::hypot(dx, dy) + 1e-9;
+            st.goal = {(p[0] + shared_to[0]) / 2 - side * dy / n, (p[1] + shared_to[1]) / 2 + side * dx / n,
+                       std::max(clear_z, std::max(p[2], shared_to[2])) + up};
+            st.yaw = yaw;
+          },
+          grip, style.speed, 0.03));
     }
-    out.push_back(move(prim, what, [shared_to, yaw](Stage& st) {
-      st.goal = shared_to;
-      st.yaw = yaw;
-    }, grip, style.speed, 0.008));
+    out.push_back(move(
+        prim, what,
+        [shared_to, yaw](Stage& st) {
+          st.goal = shared_to;
+          st.yaw = yaw;
+        },
+        grip, style.speed, 0.008));
   }
 
   // ------------------------------------------------------------------ subtasks
@@ -286,21 +297,28 @@ struct Expert::Impl {
       travel(out, Primitive::reach, "reach " + t.object, kGripOpen, above, g->yaw, clear);
     }
     // grasp: descend and close
-    out.push_back(fine(move(Primitive::grasp, "grasp " + t.object + " (descend)", [this, obj, g, jx, jy](Stage& st) {
-      Vec3 p = w.body_pos(obj);
-      st.goal = {p[0] + jx, p[1] + jy, p[2] + g->height};
-      st.yaw = g->yaw;
-    }, kGripOpen, style.fine_speed, 0.004, 50)));
+    out.push_back(fine(move(
+        Primitive::grasp, "grasp " + t.object + " (descend)",
+        [this, obj, g, jx, jy](Stage& st) {
+          Vec3 p = w.body_pos(obj);
+          st.goal = {p[0] + jx, p[1] + jy, p[2] + g->height};
+          st.yaw = g->yaw;
+        },
+        kGripOpen, style.fine_speed, 0.004, 50)));
     out.push_back(gripper(Primitive::grasp, "grasp " + t.object + " (close)", kGripClosed, style.close_steps));
     // lift: high enough to clear everything between here and the destination
-    out.push_back(move(Primitive::lift, "lift " + t.object, [this, obj, g, offset, t](Stage& st) {
-      Vec3 e = ee(), p = w.body_pos(obj);
-      *offset = e[2] - p[2];
-      Vec3 dest = destination(t, g, false);
-      double clear_bottom = std::max(obstacle_top(e, dest, g->radius, {obj}), destination_surface(t, g)) + style.margin;
-      st.goal = {e[0], e[1], std::max(e[2] + 0.06 + style.lift_extra, clear_bottom + *offset)};
-      st.yaw = g->yaw;
-    }, kGripClosed, style.speed, 0.01));
+    out.push_back(move(
+        Primitive::lift, "lift " + t.object,
+        [this, obj, g, offset, t](Stage& st) {
+          Vec3 e = ee(), p = w.body_pos(obj);
+          *offset = e[2] - p[2];
+          Vec3 dest = destination(t, g, false);
+          double clear_bottom =
+              std::max(obstacle_top(e, dest, g->radius, {obj}), destination_surface(t, g)) + style.margin;
+          st.goal = {e[0], e[1], std::max(e[2] + 0.06 + style.lift_extra, clear_bottom + *offset)};
+          st.yaw = g->yaw;
+        },
+        kGripClosed, style.speed, 0.01));
     // a failed grasp (the object stayed down) starts over, at most twice per subtask
     out.push_back(call("check grasp of " + t.object, [this, obj, start_bottom, t] {
       if (w.body_pos(obj)[2] > *start_bottom + 0.02 || retries_left <= 0) return;
@@ -312,26 +330,35 @@ struct Expert::Impl {
       --next_subtask;  // plan this subtask again from the new state
     }));
     // carry: above the release point, at the lift height
-    out.push_back(move(Primitive::carry, "carry " + t.object, [this, g, t, drop_jx, drop_jy](Stage& st) {
-      Vec3 e = ee();
-      Vec3 dest = destination(t, g, false, drop_jx, drop_jy);
-      st.goal = {dest[0], dest[1], e[2]};
-      st.yaw = g->yaw;
-    }, kGripClosed, style.speed, 0.008, 80));
+    out.push_back(move(
+        Primitive::carry, "carry " + t.object,
+        [this, g, t, drop_jx, drop_jy](Stage& st) {
+          Vec3 e = ee();
+          Vec3 dest = destination(t, g, false, drop_jx, drop_jy);
+          st.goal = {dest[0], dest[1], e[2]};
+          st.yaw = g->yaw;
+        },
+        kGripClosed, style.speed, 0.008, 80));
     // place: lower until the object is just above the surface, then open
-    out.push_back(fine(move(Primitive::place, "place " + t.object + " (lower)", [this, g, t, offset, gap, drop_jx, drop_jy](Stage& st) {
-      Vec3 dest = destination(t, g, false, drop_jx, drop_jy);
-      st.goal = {dest[0], dest[1], destination_surface(t, g) + gap + *offset};
-      st.yaw = g->yaw;
-    }, kGripClosed, style.fine_speed, 0.006, 50)));
+    out.push_back(fine(move(
+        Primitive::place, "place " + t.object + " (lower)",
+        [this, g, t, offset, gap, drop_jx, drop_jy](Stage& st) {
+          Vec3 dest = destination(t, g, false, drop_jx, drop_jy);
+          st.goal = {dest[0], dest[1], destination_surface(t, g) + gap + *offset};
+          st.yaw = g->yaw;
+        },
+        kGripClosed, style.fine_speed, 0.006, 50)));
     out.push_back(gripper(Primitive::place, "place " + t.object + " (open)", kGripOpen, style.open_steps));
     // retreat: straight up
     double up = rng.uniform(0.06, 0.1);
-    out.push_back(move(Primitive::retreat, "retreat", [this, up, g](Stage& st) {
-      Vec3 e = target_ee();
-      st.goal = {e[0], e[1], e[2] + up};
-      st.yaw = g->yaw;
-    }, kGripOpen, style.speed, 0.015, 30));
+    out.push_back(move(
+        Primitive::retreat, "retreat",
+        [this, up, g](Stage& st) {
+          Vec3 e = target_ee();
+          st.goal = {e[0], e[1], e[2] + up};
+          st.yaw = g->yaw;
+        },
+        kGripOpen, style.speed, 0.015, 30));
     (void)container;
     for (auto& s : out) stages.push_back(std::move(s));
   }
@@ -398,52 +425,70 @@ struct Expert::Impl {
       Vec3 before{above[0] + ax[0] * front, above[1] + ax[1] * front, above[2]};
       double clear = obstacle_top(ee(), before, 0.03, {root}) + style.margin + kTipBelowEe;
       travel(out, Primitive::reach, "reach " + t.object + " handle", kGripOpen, before, yaw, std::max(clear, above[2]));
-      out.push_back(move(Primitive::reach, "reach " + t.object + " handle (in)", [above, yaw](Stage& st) {
-        st.goal = above;
-        st.yaw = yaw;
-      }, kGripOpen, style.speed, 0.006));
+      out.push_back(move(
+          Primitive::reach, "reach " + t.object + " handle (in)",
+          [above, yaw](Stage& st) {
+            st.goal = above;
+            st.yaw = yaw;
+          },
+          kGripOpen, style.speed, 0.006));
     }
-    out.push_back(fine(move(Primitive::grasp, "grasp handle (descend)", [handle_pos, yaw](Stage& st) {
-      Vec3 h = handle_pos();
-      st.goal = {h[0], h[1], h[2] + 0.005};
-      st.yaw = yaw;
-    }, kGripOpen, style.fine_speed, 0.004, 50)));
+    out.push_back(fine(move(
+        Primitive::grasp, "grasp handle (descend)",
+        [handle_pos, yaw](Stage& st) {
+          Vec3 h = handle_pos();
+          st.goal = {h[0], h[1], h[2] + 0.005};
+          st.yaw = yaw;
+        },
+        kGripOpen, style.fine_speed, 0.004, 50)));
     out.push_back(gripper(Primitive::grasp, "grasp handle (close)", kGripClosed, style.close_steps));
     double pull_speed = rng.uniform(0.15, 0.25);
-    out.push_back(fine(move(Primitive::pull, "pull " + t.object, [this, drawer, joint, pull, yaw](Stage& st) {
-      Vec3 ax = pull_axis(drawer, joint);
-      double q = w.joint_qpos(joint);
-      Vec3 e = ee();
-      double d = pull - q;
-      st.goal = {e[0] + ax[0] * d, e[1] + ax[1] * d, e[2] + ax[2] * d};
-      st.yaw = yaw;
-    }, kGripClosed, pull_speed, 0.008, 80)));
+    out.push_back(fine(move(
+        Primitive::pull, "pull " + t.object,
+        [this, drawer, joint, pull, yaw](Stage& st) {
+          Vec3 ax = pull_axis(drawer, joint);
+          double q = w.joint_qpos(joint);
+          Vec3 e = ee();
+          double d = pull - q;
+          st.goal = {e[0] + ax[0] * d, e[1] + ax[1] * d, e[2] + ax[2] * d};
+          st.yaw = yaw;
+        },
+        kGripClosed, pull_speed, 0.008, 80)));
     out.push_back(gripper(Primitive::retreat, "release handle", kGripOpen, style.open_steps));
     double up = rng.uniform(0.06, 0.09);
     // back off along the pull direction first: the fingers hang in front of the drawer face
     double back = rng.uniform(0.03, 0.045);
-    out.push_back(fine(move(Primitive::retreat, "back off", [this, drawer, joint, back](Stage& st) {
-      Vec3 ax = pull_axis(drawer, joint), e = target_ee();
-      st.goal = {e[0] + ax[0] * back, e[1] + ax[1] * back, e[2] + ax[2] * back + 0.01};
-      st.yaw = 0;
-    }, kGripOpen, style.fine_speed, 0.01, 30)));
+    out.push_back(fine(move(
+        Primitive::retreat, "back off",
+        [this, drawer, joint, back](Stage& st) {
+          Vec3 ax = pull_axis(drawer, joint), e = target_ee();
+          st.goal = {e[0] + ax[0] * back, e[1] + ax[1] * back, e[2] + ax[2] * back + 0.01};
+          st.yaw = 0;
+        },
+        kGripOpen, style.fine_speed, 0.01, 30)));
     // A handle that slipped leaves the drawer part open: retreat, then pull again (twice at most).
     out.push_back(call("check drawer " + t.object, [this, joint, pull, up] {
       if (w.joint_qpos(joint) > pull - 0.02 || retries_left <= 0) return;
       --retries_left;
       stages.clear();
-      stages.push_back(move(Primitive::retreat, "retry: up", [this, up](Stage& st) {
-        Vec3 e = ee();
-        st.goal = {e[0], e[1], e[2] + up};
-        st.yaw = 0;
-      }, kGripOpen, style.speed, 0.015, 30));
+      stages.push_back(move(
+          Primitive::retreat, "retry: up",
+          [this, up](Stage& st) {
+            Vec3 e = ee();
+            st.goal = {e[0], e[1], e[2] + up};
+            st.yaw = 0;
+          },
+          kGripOpen, style.speed, 0.015, 30));
       --next_subtask;
     }));
-    out.push_back(move(Primitive::retreat, "retreat", [this, up, yaw](Stage& st) {
-      Vec3 e = target_ee();
-      st.goal = {e[0], e[1], e[2] + up};
-      st.yaw = yaw;
-    }, kGripOpen, style.speed, 0.015, 30));
+    out.push_back(move(
+        Primitive::retreat, "retreat",
+        [this, up, yaw](Stage& st) {
+          Vec3 e = target_ee();
+          st.goal = {e[0], e[1], e[2] + up};
+          st.yaw = yaw;
+        },
+        kGripOpen, style.speed, 0.015, 30));
     for (auto& s : out) stages.push_back(std::move(s));
   }
 
@@ -467,11 +512,14 @@ struct Expert::Impl {
       double clear = obstacle_top(ee(), above, 0.03, {}) + style.margin + kTipBelowEe;
       travel(out, Primitive::reach, "reach behind " + t.object, kGripClosed, above, yaw, clear);
     }
-    out.push_back(fine(move(Primitive::reach, "lower behind " + t.object, [pre_push, standoff, push_z, yaw](Stage& st) {
-      Vec3 pp = pre_push(standoff);
-      st.goal = {pp[0], pp[1], push_z};
-      st.yaw = yaw;
-    }, kGripClosed, style.fine_speed, 0.006, 50)));
+    out.push_back(fine(move(
+        Primitive::reach, "lower behind " + t.object,
+        [pre_push, standoff, push_z, yaw](Stage& st) {
+          Vec3 pp = pre_push(standoff);
+          st.goal = {pp[0], pp[1], push_z};
+          st.yaw = yaw;
+        },
+        kGripClosed, style.fine_speed, 0.006, 50)));
     Stage p;
     p.prim = Primitive::push;
     p.name = "push " + t.object;
@@ -487,11 +535,14 @@ struct Expert::Impl {
     p.init = [](Stage&) {};
     out.push_back(std::move(p));
     double up = rng.uniform(0.06, 0.1);
-    out.push_back(move(Primitive::retreat, "retreat", [this, up, yaw](Stage& st) {
-      Vec3 e = target_ee();
-      st.goal = {e[0], e[1], e[2] + up};
-      st.yaw = yaw;
-    }, kGripOpen, style.speed, 0.015, 30));
+    out.push_back(move(
+        Primitive::retreat, "retreat",
+        [this, up, yaw](Stage& st) {
+          Vec3 e = target_ee();
+          st.goal = {e[0], e[1], e[2] + up};
+          st.yaw = yaw;
+        },
+        kGripOpen, style.speed, 0.015, 30));
     for (auto& s : out) stages.push_back(std::move(s));
   }
 
@@ -512,29 +563,38 @@ struct Expert::Impl {
       double clear = obstacle_top(ee(), above, 0.03, {}) + style.margin + kTipBelowEe;
       travel(out, Primitive::reach, "reach " + t.object, kGripOpen, above, *yaw, clear);
     }
-    out.push_back(fine(move(Primitive::grasp, "grasp knob (descend)", [bar_pos, yaw](Stage& st) {
-      Vec3 b = bar_pos();
-      st.goal = {b[0], b[1], b[2] + 0.006};
-      st.yaw = *yaw;
-    }, kGripOpen, style.fine_speed, 0.004, 50)));
+    out.push_back(fine(move(
+        Primitive::grasp, "grasp knob (descend)",
+        [bar_pos, yaw](Stage& st) {
+          Vec3 b = bar_pos();
+          st.goal = {b[0], b[1], b[2] + 0.006};
+          st.yaw = *yaw;
+        },
+        kGripOpen, style.fine_speed, 0.004, 50)));
     out.push_back(gripper(Primitive::grasp, "grasp knob (close)", kGripClosed, style.close_steps));
     double amount = t.amount * rng.uniform(0.95, 1.05);
     // A slow, steady turn (about 0.03 rad per step: about 20 steps for the stove) so that turning is a
     // motion of its own in the demonstrations, long enough for skill discovery to see it.
     double turn_speed = rng.uniform(0.05, 0.07);
-    Stage turn = fine(move(Primitive::turn, "turn " + t.object, [this, yaw, amount](Stage& st) {
-      st.goal = ee();
-      st.yaw = *yaw + amount;
-    }, kGripClosed, turn_speed, 0.01, 80));
+    Stage turn = fine(move(
+        Primitive::turn, "turn " + t.object,
+        [this, yaw, amount](Stage& st) {
+          st.goal = ee();
+          st.yaw = *yaw + amount;
+        },
+        kGripClosed, turn_speed, 0.01, 80));
     turn.rot_speed = turn_speed;
     out.push_back(std::move(turn));
     out.push_back(gripper(Primitive::retreat, "release knob", kGripOpen, style.open_steps));
     double up = rng.uniform(0.06, 0.1);
-    out.push_back(move(Primitive::retreat, "retreat", [this, up, yaw, amount](Stage& st) {
-      Vec3 e = target_ee();
-      st.goal = {e[0], e[1], e[2] + up};
-      st.yaw = *yaw + amount;
-    }, kGripOpen, style.speed, 0.015, 30));
+    out.push_back(move(
+        Primitive::retreat, "retreat",
+        [this, up, yaw, amount](Stage& st) {
+          Vec3 e = target_ee();
+          st.goal = {e[0], e[1], e[2] + up};
+          st.yaw = *yaw + amount;
+        },
+        kGripOpen, style.speed, 0.015, 30));
     for (auto& s : out) stages.push_back(std::move(s));
   }
 
@@ -544,10 +604,18 @@ struct Expert::Impl {
     const Subtask& t = plan[next_subtask++];
     subtask_label = t.object + (t.target.empty() ? "" : " -> " + t.target);
     switch (t.kind) {
-      case Subtask::Kind::pick_place: plan_pick_place(t); break;
-      case Subtask::Kind::open_drawer: plan_open_drawer(t); break;
-      case Subtask::Kind::push: plan_push(t); break;
-      case Subtask::Kind::turn_knob: plan_turn_knob(t); break;
+      case Subtask::Kind::pick_place:
+        plan_pick_place(t);
+        break;
+      case Subtask::Kind::open_drawer:
+        plan_open_drawer(t);
+        break;
+      case Subtask::Kind::push:
+        plan_push(t);
+        break;
+      case Subtask::Kind::turn_knob:
+        plan_turn_knob(t);
+        break;
     }
     return true;
   }
@@ -567,7 +635,8 @@ struct Expert::Impl {
                      goal_ee[1] - (Rg[3] * off[0] + Rg[4] * off[1] + Rg[5] * off[2]),
                      goal_ee[2] - (Rg[6] * off[0] + Rg[7] * off[1] + Rg[8] * off[2])};
     double err[3], mx = 0;
-    for (int i = 0; i < 3; ++i) err[i] = (goal_origin[i] - tp[i]) / kMaxTranslation, mx = std::max(mx, std::abs(err[i]));
+    for (int i = 0; i < 3; ++i)
+      err[i] = (goal_origin[i] - tp[i]) / kMaxTranslation, mx = std::max(mx, std::abs(err[i]));
     double scale = mx > speed ? speed / mx : 1.0;
     Vec3 e = ee();
     double dist = std::sqrt((goal_ee[0] - e[0]) * (goal_ee[0] - e[0]) + (goal_ee[1] - e[1]) * (goal_ee[1] - e[1]) +
@@ -616,10 +685,17 @@ struct Expert::Impl {
       }
       bool done = false;
       switch (s.type) {
-        case Stage::Type::move: done = s.count >= s.max_steps || move_done(s); break;
-        case Stage::Type::gripper: done = s.count >= s.hold_steps; break;
-        case Stage::Type::push: done = s.count >= s.max_steps || push_done(s); break;
-        case Stage::Type::call: break;
+        case Stage::Type::move:
+          done = s.count >= s.max_steps || move_done(s);
+          break;
+        case Stage::Type::gripper:
+          done = s.count >= s.hold_steps;
+          break;
+        case Stage::Type::push:
+          done = s.count >= s.max_steps || push_done(s);
+          break;
+        case Stage::Type::call:
+          break;
       }
       if (done) {
         stages.pop_front();

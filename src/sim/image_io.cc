@@ -47,8 +47,8 @@ Image side_by_side(const std::vector<Image>& images, int gap, uint8_t background
   int x0 = 0;
   for (const auto& im : images) {
     for (int y = 0; y < im.height; ++y)
-      std::memcpy(out.rgb.data() + (static_cast<size_t>(y) * w + x0) * 3, im.rgb.data() + static_cast<size_t>(y) * im.width * 3,
-                  static_cast<size_t>(im.width) * 3);
+      std::memcpy(out.rgb.data() + (static_cast<size_t>(y) * w + x0) * 3,
+                  im.rgb.data() + static_cast<size_t>(y) * im.width * 3, static_cast<size_t>(im.width) * 3);
     x0 += im.width + gap;
   }
   return out;
@@ -116,7 +116,8 @@ Image read_png(const std::filesystem::path& path) {
   png_set_gray_to_rgb(png);
   png_read_update_info(png, info);
   img = Image(static_cast<int>(png_get_image_width(png, info)), static_cast<int>(png_get_image_height(png, info)));
-  for (int y = 0; y < img.height; ++y) png_read_row(png, img.rgb.data() + static_cast<size_t>(y) * img.width * 3, nullptr);
+  for (int y = 0; y < img.height; ++y)
+    png_read_row(png, img.rgb.data() + static_cast<size_t>(y) * img.width * 3, nullptr);
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
   return img;

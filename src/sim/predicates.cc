@@ -11,12 +11,18 @@ namespace {
 
 const char* kind_name(PredicateKind k) {
   switch (k) {
-    case PredicateKind::on: return "On";
-    case PredicateKind::in: return "In";
-    case PredicateKind::open: return "Open";
-    case PredicateKind::close: return "Close";
-    case PredicateKind::turn_on: return "TurnOn";
-    case PredicateKind::turn_off: return "TurnOff";
+    case PredicateKind::on:
+      return "On";
+    case PredicateKind::in:
+      return "In";
+    case PredicateKind::open:
+      return "Open";
+    case PredicateKind::close:
+      return "Close";
+    case PredicateKind::turn_on:
+      return "TurnOn";
+    case PredicateKind::turn_off:
+      return "TurnOff";
   }
   return "?";
 }
@@ -71,11 +77,16 @@ bool evaluate(const World& w, const Predicate& p) {
       if (w.has_body(p.b) && !w.has_site(p.b)) return on_object(w, a, w.body(p.b));
       return on_region(w, a, w.site(p.b));
     }
-    case PredicateKind::in: return in_region(w, w.body(p.a), w.site(p.b));
-    case PredicateKind::open: return w.joint_qpos(w.joint(p.a)) >= kDrawerOpen;
-    case PredicateKind::close: return w.joint_qpos(w.joint(p.a)) <= kDrawerClosed;
-    case PredicateKind::turn_on: return w.joint_qpos(w.joint(p.a)) >= kKnobOn;
-    case PredicateKind::turn_off: return w.joint_qpos(w.joint(p.a)) < kKnobOff;
+    case PredicateKind::in:
+      return in_region(w, w.body(p.a), w.site(p.b));
+    case PredicateKind::open:
+      return w.joint_qpos(w.joint(p.a)) >= kDrawerOpen;
+    case PredicateKind::close:
+      return w.joint_qpos(w.joint(p.a)) <= kDrawerClosed;
+    case PredicateKind::turn_on:
+      return w.joint_qpos(w.joint(p.a)) >= kKnobOn;
+    case PredicateKind::turn_off:
+      return w.joint_qpos(w.joint(p.a)) < kKnobOff;
   }
   return false;
 }
@@ -98,13 +109,20 @@ Predicate parse_predicate(const std::string& text) {
   for (auto& s : strings::split(text.substr(open + 1, close - open - 1), ',')) args.push_back(strings::trim(s));
   Predicate p;
   size_t want = 1;
-  if (lower == "on") p.kind = PredicateKind::on, want = 2;
-  else if (lower == "in") p.kind = PredicateKind::in, want = 2;
-  else if (lower == "open") p.kind = PredicateKind::open;
-  else if (lower == "close") p.kind = PredicateKind::close;
-  else if (lower == "turnon") p.kind = PredicateKind::turn_on;
-  else if (lower == "turnoff") p.kind = PredicateKind::turn_off;
-  else throw Error("predicate '" + text + "': unknown name '" + name + "' (On, In, Open, Close, TurnOn, TurnOff)");
+  if (lower == "on")
+    p.kind = PredicateKind::on, want = 2;
+  else if (lower == "in")
+    p.kind = PredicateKind::in, want = 2;
+  else if (lower == "open")
+    p.kind = PredicateKind::open;
+  else if (lower == "close")
+    p.kind = PredicateKind::close;
+  else if (lower == "turnon")
+    p.kind = PredicateKind::turn_on;
+  else if (lower == "turnoff")
+    p.kind = PredicateKind::turn_off;
+  else
+    throw Error("predicate '" + text + "': unknown name '" + name + "' (On, In, Open, Close, TurnOn, TurnOff)");
   if (args.size() != want || args[0].empty() || (want == 2 && args[1].empty()))
     throw Error("predicate '" + text + "': " + name + " takes " + std::to_string(want) + " argument(s)");
   p.a = args[0];

@@ -107,9 +107,23 @@ bool load_egl(std::string* why) {
     *why = "EGL surfaceless display (EGL_PLATFORM_SURFACELESS_MESA) is unavailable";
     return false;
   }
-  const EGLint attribs[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                            EGL_DEPTH_SIZE, 24, EGL_STENCIL_SIZE, 8, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
-                            EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_NONE};
+  const EGLint attribs[] = {EGL_RED_SIZE,
+                            8,
+                            EGL_GREEN_SIZE,
+                            8,
+                            EGL_BLUE_SIZE,
+                            8,
+                            EGL_ALPHA_SIZE,
+                            8,
+                            EGL_DEPTH_SIZE,
+                            24,
+                            EGL_STENCIL_SIZE,
+                            8,
+                            EGL_RENDERABLE_TYPE,
+                            EGL_OPENGL_BIT,
+                            EGL_SURFACE_TYPE,
+                            EGL_PBUFFER_BIT,
+                            EGL_NONE};
   EGLint n = 0;
   if (!g_egl.choose_config(g_egl.display, attribs, &g_egl.config, 1, &n) || n < 1) {
     *why = "EGL has no RGBA8/depth24 OpenGL config";
@@ -161,9 +175,19 @@ struct GlContext::Impl {
 GlContext::GlContext(const std::string& backend, int llvmpipe_threads) : impl_(std::make_unique<Impl>()) {
   backend_ = select_backend(backend, llvmpipe_threads);
   if (backend_ == "osmesa") {
-    const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 8,
-                           OSMESA_PROFILE, OSMESA_COMPAT_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 2,
-                           OSMESA_CONTEXT_MINOR_VERSION, 1, 0};
+    const int attribs[] = {OSMESA_FORMAT,
+                           OSMESA_RGBA,
+                           OSMESA_DEPTH_BITS,
+                           24,
+                           OSMESA_STENCIL_BITS,
+                           8,
+                           OSMESA_PROFILE,
+                           OSMESA_COMPAT_PROFILE,
+                           OSMESA_CONTEXT_MAJOR_VERSION,
+                           2,
+                           OSMESA_CONTEXT_MINOR_VERSION,
+                           1,
+                           0};
     impl_->osmesa = g_osmesa.create(attribs, nullptr);
     if (!impl_->osmesa) throw Error("offscreen rendering: OSMesaCreateContextAttribs failed");
     impl_->buffer.assign(16 * 16 * 4, 0);

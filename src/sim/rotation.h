@@ -16,9 +16,15 @@ inline constexpr double kPi = 3.14159265358979323846;
 inline Mat3 euler_zyx_to_mat(double yaw, double pitch, double roll) {
   double cy = std::cos(yaw), sy = std::sin(yaw), cp = std::cos(pitch), sp = std::sin(pitch), cr = std::cos(roll),
          sr = std::sin(roll);
-  return {cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-          sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-          -sp,     cp * sr,                cp * cr};
+  return {cy * cp,
+          cy * sp * sr - sy * cr,
+          cy * sp * cr + sy * sr,
+          sy * cp,
+          sy * sp * sr + cy * cr,
+          sy * sp * cr - cy * sr,
+          -sp,
+          cp * sr,
+          cp * cr};
 }
 
 // Inverse of euler_zyx_to_mat; yaw is unwrapped to the branch nearest `yaw_hint`.
@@ -45,9 +51,8 @@ inline Mat3 axis_angle_to_mat(const Vec3& w) {
   double th = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   if (th < 1e-12) return {1, 0, 0, 0, 1, 0, 0, 0, 1};
   double x = w[0] / th, y = w[1] / th, z = w[2] / th, c = std::cos(th), s = std::sin(th), t = 1 - c;
-  return {t * x * x + c,     t * x * y - s * z, t * x * z + s * y,
-          t * x * y + s * z, t * y * y + c,     t * y * z - s * x,
-          t * x * z - s * y, t * y * z + s * x, t * z * z + c};
+  return {t * x * x + c,     t * x * y - s * z, t * x * z + s * y, t * x * y + s * z, t * y * y + c,
+          t * y * z - s * x, t * x * z - s * y, t * y * z + s * x, t * z * z + c};
 }
 
 // Axis-angle vector of a rotation matrix (angle in [0, pi]).

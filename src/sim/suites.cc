@@ -75,35 +75,39 @@ Suite make_goal_suite() {
     std::vector<Subtask> plan;
   };
   const std::vector<Def> defs = {
-      {"open_the_middle_drawer_of_the_cabinet", 200,
+      {"open_the_middle_drawer_of_the_cabinet",
+       200,
        {pred(PredicateKind::open, "cabinet_middle_drawer")},
        {open_drawer("cabinet_middle_drawer")}},
-      {"put_the_bowl_on_the_stove", 250,
+      {"put_the_bowl_on_the_stove",
+       250,
        {pred(PredicateKind::on, "bowl", "stove_cook_region")},
        {pick_place("bowl", "stove_cook_region")}},
-      {"put_the_wine_bottle_on_top_of_the_cabinet", 250,
+      {"put_the_wine_bottle_on_top_of_the_cabinet",
+       250,
        {pred(PredicateKind::on, "wine_bottle", "cabinet_top_side")},
        {pick_place("wine_bottle", "cabinet_top_side")}},
       // LIBERO checks only the In() here; opening the drawer is how to get there.
-      {"open_the_top_drawer_and_put_the_bowl_inside", 500,
+      {"open_the_top_drawer_and_put_the_bowl_inside",
+       500,
        {pred(PredicateKind::in, "bowl", "cabinet_top_region")},
        {open_drawer("cabinet_top_drawer"), pick_place("bowl", "cabinet_top_region", 0.04, 0.0)}},
-      {"put_the_bowl_on_top_of_the_cabinet", 250,
+      {"put_the_bowl_on_top_of_the_cabinet",
+       250,
        {pred(PredicateKind::on, "bowl", "cabinet_top_side")},
        {pick_place("bowl", "cabinet_top_side")}},
-      {"push_the_plate_to_the_front_of_the_stove", 250,
+      {"push_the_plate_to_the_front_of_the_stove",
+       250,
        {pred(PredicateKind::on, "plate", "stove_front_region")},
        {push("plate", "stove_front_region")}},
-      {"put_the_cream_cheese_in_the_bowl", 200,
+      {"put_the_cream_cheese_in_the_bowl",
+       200,
        {pred(PredicateKind::on, "cream_cheese", "bowl")},
        {pick_place("cream_cheese", "bowl")}},
-      {"turn_on_the_stove", 150,
-       {pred(PredicateKind::turn_on, "stove_knob")},
-       {turn_knob("stove_knob", 1.0)}},
-      {"put_the_bowl_on_the_plate", 200,
-       {pred(PredicateKind::on, "bowl", "plate")},
-       {pick_place("bowl", "plate")}},
-      {"put_the_wine_bottle_on_the_rack", 300,
+      {"turn_on_the_stove", 150, {pred(PredicateKind::turn_on, "stove_knob")}, {turn_knob("stove_knob", 1.0)}},
+      {"put_the_bowl_on_the_plate", 200, {pred(PredicateKind::on, "bowl", "plate")}, {pick_place("bowl", "plate")}},
+      {"put_the_wine_bottle_on_the_rack",
+       300,
        {pred(PredicateKind::on, "wine_bottle", "wine_rack_top_region")},
        {pick_place("wine_bottle", "wine_rack_top_region")}},
   };
@@ -129,8 +133,8 @@ Suite make_object_suite() {
   s.name = "tabletop-object";
   s.description = "pick a grocery item and place it in the basket; distractors change per task (after LIBERO-Object)";
   s.scene = "tabletop/object_scene.xml";
-  s.objects = {"alphabet_soup", "cream_cheese", "salad_dressing", "bbq_sauce", "ketchup",
-               "tomato_sauce", "butter", "milk", "chocolate_pudding", "orange_juice"};
+  s.objects = {"alphabet_soup", "cream_cheese", "salad_dressing", "bbq_sauce",         "ketchup",
+               "tomato_sauce",  "butter",       "milk",           "chocolate_pudding", "orange_juice"};
   // Per task (LIBERO-Object order): the target and its five distractors.
   const std::vector<std::vector<std::string>> sets = {
       {"alphabet_soup", "cream_cheese", "tomato_sauce", "ketchup", "butter", "milk"},
@@ -156,7 +160,8 @@ Suite make_object_suite() {
     t.objects = sets[i];
     t.placements.push_back({target, "target_object_region", -kPi, kPi});
     for (int k = 1; k < 6; ++k)
-      t.placements.push_back({sets[i][static_cast<size_t>(k)], "other_object_region_" + std::to_string(k - 1), -kPi, kPi});
+      t.placements.push_back(
+          {sets[i][static_cast<size_t>(k)], "other_object_region_" + std::to_string(k - 1), -kPi, kPi});
     t.goal = {pred(PredicateKind::in, target, "basket_contain_region")};
     t.plan = {pick_place(target, "basket_contain_region")};
     s.tasks.push_back(std::move(t));

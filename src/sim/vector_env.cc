@@ -129,8 +129,8 @@ const std::vector<Observation>& VectorEnv::reset(const std::vector<int>& init_in
   for (size_t i = 0; i < envs_.size(); ++i) {
     int k = init_indices[i];
     if (k < 0 || k >= envs_[i]->num_init_states())
-      throw Error("VectorEnv::reset: initial state " + std::to_string(k) + " does not exist (sim.num_init_states=" +
-                  std::to_string(envs_[i]->num_init_states()) + ")");
+      throw Error("VectorEnv::reset: initial state " + std::to_string(k) +
+                  " does not exist (sim.num_init_states=" + std::to_string(envs_[i]->num_init_states()) + ")");
   }
   run([&](int i, Renderer* r) {
     Env& e = *envs_[static_cast<size_t>(i)];
@@ -144,7 +144,8 @@ const std::vector<Observation>& VectorEnv::reset(const std::vector<int>& init_in
   return obs_;
 }
 
-const std::vector<Observation>& VectorEnv::step(const std::vector<Action>& actions, const std::vector<uint8_t>* active) {
+const std::vector<Observation>& VectorEnv::step(const std::vector<Action>& actions,
+                                                const std::vector<uint8_t>* active) {
   if (actions.size() != envs_.size())
     throw Error("VectorEnv::step: " + std::to_string(actions.size()) + " actions for " + std::to_string(envs_.size()) +
                 " envs");

@@ -15,8 +15,12 @@ namespace {
 int lookup(const mjModel* m, int type, const std::string& name, const char* kind, const std::string& scene) {
   int id = mj_name2id(m, type, name.c_str());
   if (id >= 0) return id;
-  int n = type == mjOBJ_BODY ? m->nbody : type == mjOBJ_SITE ? m->nsite : type == mjOBJ_JOINT ? m->njnt
-          : type == mjOBJ_GEOM ? m->ngeom : type == mjOBJ_CAMERA ? m->ncam : m->nu;
+  int n = type == mjOBJ_BODY     ? m->nbody
+          : type == mjOBJ_SITE   ? m->nsite
+          : type == mjOBJ_JOINT  ? m->njnt
+          : type == mjOBJ_GEOM   ? m->ngeom
+          : type == mjOBJ_CAMERA ? m->ncam
+                                 : m->nu;
   std::vector<std::string> names;
   for (int i = 0; i < n; ++i)
     if (const char* s = mj_id2name(m, type, i)) names.emplace_back(s);
@@ -152,14 +156,29 @@ void extend_box(Box& box, const mjModel* m, int g, const double* pos, const doub
   const double* s = m->geom_size + 3 * g;
   double half[3];
   switch (m->geom_type[g]) {
-    case mjGEOM_BOX: half[0] = s[0]; half[1] = s[1]; half[2] = s[2]; break;
-    case mjGEOM_SPHERE: half[0] = half[1] = half[2] = s[0]; break;
-    case mjGEOM_CAPSULE: half[0] = half[1] = s[0]; half[2] = s[0] + s[1]; break;
-    case mjGEOM_CYLINDER: half[0] = half[1] = s[0]; half[2] = s[1]; break;
-    default: half[0] = half[1] = half[2] = m->geom_rbound[g]; break;
+    case mjGEOM_BOX:
+      half[0] = s[0];
+      half[1] = s[1];
+      half[2] = s[2];
+      break;
+    case mjGEOM_SPHERE:
+      half[0] = half[1] = half[2] = s[0];
+      break;
+    case mjGEOM_CAPSULE:
+      half[0] = half[1] = s[0];
+      half[2] = s[0] + s[1];
+      break;
+    case mjGEOM_CYLINDER:
+      half[0] = half[1] = s[0];
+      half[2] = s[1];
+      break;
+    default:
+      half[0] = half[1] = half[2] = m->geom_rbound[g];
+      break;
   }
   for (int corner = 0; corner < 8; ++corner) {
-    double local[3] = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1], corner & 4 ? half[2] : -half[2]};
+    double local[3] = {corner & 1 ? half[0] : -half[0], corner & 2 ? half[1] : -half[1],
+                       corner & 4 ? half[2] : -half[2]};
     double world[3];
     mju_rotVecMat(world, local, mat);
     for (int k = 0; k < 3; ++k) {
@@ -211,7 +230,9 @@ void World::set_free_pose(int b, const Vec3& pos, const Quat& quat) {
   if (j < 0 || m->jnt_type[j] != mjJNT_FREE)
     throw Error("scene " + scene_ + ": body '" + mj_id2name(m, mjOBJ_BODY, b) + "' has no free joint");
   double* q = data()->qpos + m->jnt_qposadr[j];
-  q[0] = pos[0]; q[1] = pos[1]; q[2] = pos[2];
+  q[0] = pos[0];
+  q[1] = pos[1];
+  q[2] = pos[2];
   double n = std::sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2] + quat[3] * quat[3]);
   for (int k = 0; k < 4; ++k) q[3 + k] = quat[k] / n;
   double* v = data()->qvel + m->jnt_dofadr[j];

@@ -42,7 +42,9 @@ void check_input(const RowMatrixF& x) {
   }
 }
 
-int distinct(const std::vector<int>& labels) { return static_cast<int>(std::set<int>(labels.begin(), labels.end()).size()); }
+int distinct(const std::vector<int>& labels) {
+  return static_cast<int>(std::set<int>(labels.begin(), labels.end()).size());
+}
 
 }  // namespace
 
@@ -55,8 +57,10 @@ ClusteringResult cluster_with_sweep(const RowMatrixF& x, int k_min, int k_max, c
   if (k_min > k_max) throw Error(strings::format("clustering: k_min = %d is larger than k_max = %d", k_min, k_max));
   k_max = std::min(k_max, n - 1);
   if (k_min > k_max)
-    throw Error(strings::format("clustering: %d items allow at most K = %d (silhouettes need K <= items - 1), "
-                                "but k_min = %d", n, n - 1, k_min));
+    throw Error(
+        strings::format("clustering: %d items allow at most K = %d (silhouettes need K <= items - 1), "
+                        "but k_min = %d",
+                        n, n - 1, k_min));
 
   const Metric metric = parse_metric(cfg.metric);
   // One Gram matrix gives both the silhouette distances and the affinity.
@@ -104,8 +108,7 @@ ClusteringResult cluster_with_sweep(const RowMatrixF& x, int k_min, int k_max, c
 
 std::vector<int> cluster_fixed_k(const RowMatrixF& x, int k, const ClusteringConfig& cfg, uint64_t seed) {
   check_input(x);
-  if (k < 1 || k > x.rows())
-    throw Error(strings::format("clustering: K = %d with %lld items", k, (long long)x.rows()));
+  if (k < 1 || k > x.rows()) throw Error(strings::format("clustering: K = %d with %lld items", k, (long long)x.rows()));
   Rng rng(derive_seed(seed, static_cast<uint64_t>(k)));
   const KMeansOptions ko = kmeans_options(cfg);
   if (cfg.method == "kmeans") return kmeans(kmeans_input(x, parse_metric(cfg.metric)), k, ko, rng).labels;

@@ -8,7 +8,8 @@
 namespace lotus::skills {
 
 DatasetTask load_dataset_task(const std::filesystem::path& dataset, features::FeatureExtractor& extractor,
-                              const features::FeaturesConfig& cfg, int max_demos, const std::vector<int>& demo_indices) {
+                              const features::FeaturesConfig& cfg, int max_demos,
+                              const std::vector<int>& demo_indices) {
   data::DatasetReader reader(dataset);
   DatasetTask out;
   out.path = dataset;

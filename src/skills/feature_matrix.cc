@@ -1,4 +1,3 @@
-#include "lotus/data/hdf5_lock.h"
 #include "lotus/skills/feature_matrix.h"
 
 #include <H5Cpp.h>
@@ -11,6 +10,7 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
+#include "lotus/data/hdf5_lock.h"
 
 namespace lotus::skills {
 namespace {
@@ -94,19 +94,33 @@ RowMatrixF read_npy(const std::string& where, const std::string& bytes) {
   if (shape.empty() || shape.size() > 2) throw Error(where + ": .npy arrays must be 1-D or 2-D");
   const int64_t rows = shape[0], cols = shape.size() == 2 ? shape[1] : 1;
   size_t width;
-  if (descr == "<f4" || descr == "<i4") width = 4;
-  else if (descr == "<f8" || descr == "<i8") width = 8;
-  else throw Error(where + ": .npy dtype '" + descr + "' is not supported (use float32/float64/int32/int64)");
+  if (descr == "<f4" || descr == "<i4")
+    width = 4;
+  else if (descr == "<f8" || descr == "<i8")
+    width = 8;
+  else
+    throw Error(where + ": .npy dtype '" + descr + "' is not supported (use float32/float64/int32/int64)");
   const size_t data = offset + header_len;
   if (bytes.size() < data + size_t(rows * cols) * width) throw Error(where + ": truncated .npy data");
   RowMatrixF m(rows, cols);
   for (int64_t k = 0; k < rows * cols; ++k) {
     const char* q = bytes.data() + data + size_t(k) * width;
     double v;
-    if (descr == "<f4") { float f; std::memcpy(&f, q, 4); v = f; }
-    else if (descr == "<f8") { std::memcpy(&v, q, 8); }
-    else if (descr == "<i4") { int32_t i; std::memcpy(&i, q, 4); v = i; }
-    else { int64_t i; std::memcpy(&i, q, 8); v = double(i); }
+    if (descr == "<f4") {
+      float f;
+      std::memcpy(&f, q, 4);
+      v = f;
+    } else if (descr == "<f8") {
+      std::memcpy(&v, q, 8);
+    } else if (descr == "<i4") {
+      int32_t i;
+      std::memcpy(&i, q, 4);
+      v = i;
+    } else {
+      int64_t i;
+      std::memcpy(&i, q, 8);
+      v = double(i);
+    }
     const int64_t r = fortran ? k % rows : k / cols, c = fortran ? k / rows : k % cols;
     m(r, c) = float(v);
   }
@@ -126,9 +140,13 @@ RowMatrixF read_h5(const std::string& where, std::string name) {
         if (f.childObjType(n) == H5O_TYPE_DATASET && f.openDataSet(n).getSpace().getSimpleExtentNdims() == 2)
           two_d.push_back(n);
       }
-      if (two_d.size() == 1) name = two_d[0];
-      else if (f.nameExists("features")) name = "features";
-      else throw Error(where + ": name the dataset to cluster with --dataset (2-D datasets: " + strings::join(two_d, ", ") + ")");
+      if (two_d.size() == 1)
+        name = two_d[0];
+      else if (f.nameExists("features"))
+        name = "features";
+      else
+        throw Error(where +
+                    ": name the dataset to cluster with --dataset (2-D datasets: " + strings::join(two_d, ", ") + ")");
     }
     if (!f.nameExists(name)) throw Error(where + ": has no dataset '" + name + "'");
     H5::DataSet d = f.openDataSet(name);
@@ -151,10 +169,14 @@ RowMatrixF read_feature_matrix(const std::filesystem::path& path, const std::str
   if (!std::filesystem::exists(path)) throw Error(where + ": no such file");
   const std::string ext = path.extension().string();
   RowMatrixF m;
-  if (ext == ".csv" || ext == ".txt" || ext == ".tsv") m = read_csv(where, files::read_text(path));
-  else if (ext == ".npy") m = read_npy(where, files::read_text(path));
-  else if (ext == ".h5" || ext == ".hdf5") m = read_h5(where, dataset);
-  else throw Error(where + ": unknown matrix format '" + ext + "' (use .csv, .npy or .h5)");
+  if (ext == ".csv" || ext == ".txt" || ext == ".tsv")
+    m = read_csv(where, files::read_text(path));
+  else if (ext == ".npy")
+    m = read_npy(where, files::read_text(path));
+  else if (ext == ".h5" || ext == ".hdf5")
+    m = read_h5(where, dataset);
+  else
+    throw Error(where + ": unknown matrix format '" + ext + "' (use .csv, .npy or .h5)");
   if (m.rows() == 0 || m.cols() == 0) throw Error(where + ": the matrix is empty");
   check_finite(m, where);
   return m;

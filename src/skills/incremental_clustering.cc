@@ -16,12 +16,14 @@ void check_old(const RowMatrixF& old_x, const std::vector<int>& old_labels, int 
   if (old_x.rows() != static_cast<Eigen::Index>(old_labels.size()))
     throw Error(strings::format("incremental clustering: %lld old rows, %zu labels", (long long)old_x.rows(),
                                 old_labels.size()));
-  if (num_skills < 1 || old_x.rows() == 0) throw Error("incremental clustering: there are no existing skills to extend");
+  if (num_skills < 1 || old_x.rows() == 0)
+    throw Error("incremental clustering: there are no existing skills to extend");
   if (new_x.rows() > 0 && new_x.cols() != old_x.cols())
     throw Error(strings::format("incremental clustering: new vectors are %lld-d, the library's are %lld-d",
                                 (long long)new_x.cols(), (long long)old_x.cols()));
   for (int l : old_labels)
-    if (l < 0 || l >= num_skills) throw Error(strings::format("incremental clustering: old label %d outside 0..%d", l, num_skills - 1));
+    if (l < 0 || l >= num_skills)
+      throw Error(strings::format("incremental clustering: old label %d outside 0..%d", l, num_skills - 1));
   if (!new_x.allFinite()) throw Error("incremental clustering: new segment vectors contain NaN or infinite values");
 }
 
@@ -81,7 +83,8 @@ IncrementalResult assign_by_silhouette(const RowMatrixF& old_x, const std::vecto
     for (int k = num_skills; k < k_now; ++k)
       if (size[k] >= cfg.min_new_skill_segments) remap[k] = next++;
     Eigen::MatrixXd old_sums = Eigen::MatrixXd::Zero(m, num_skills);
-    for (size_t i = 0; i < old_labels.size(); ++i) old_sums.col(old_labels[i]) += d_old.col(static_cast<Eigen::Index>(i));
+    for (size_t i = 0; i < old_labels.size(); ++i)
+      old_sums.col(old_labels[i]) += d_old.col(static_cast<Eigen::Index>(i));
     for (Eigen::Index j = 0; j < m; ++j) {
       int& l = r.labels[j];
       if (l < num_skills) continue;
@@ -93,7 +96,10 @@ IncrementalResult assign_by_silhouette(const RowMatrixF& old_x, const std::vecto
       double best_mean = INFINITY;
       for (int k = 0; k < num_skills; ++k) {
         const int c = static_cast<int>(std::count(old_labels.begin(), old_labels.end(), k));
-        if (c > 0 && old_sums(j, k) / c < best_mean) { best_mean = old_sums(j, k) / c; best = k; }
+        if (c > 0 && old_sums(j, k) / c < best_mean) {
+          best_mean = old_sums(j, k) / c;
+          best = k;
+        }
       }
       l = best;
     }
@@ -130,7 +136,10 @@ IncrementalResult assign_by_medoid_spread(const RowMatrixF& old_x, const std::ve
     for (int i : idx) {
       double s = 0;
       for (int q : idx) s += d(i, q);
-      if (s < best_sum) { best_sum = s; best = i; }
+      if (s < best_sum) {
+        best_sum = s;
+        best = i;
+      }
     }
     return best;
   };
@@ -151,7 +160,8 @@ IncrementalResult assign_by_medoid_spread(const RowMatrixF& old_x, const std::ve
     std::stable_sort(order.begin(), order.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
     const std::pair<double, Key>* pick = &order.front();
     for (const auto& o : order)
-      if (static_cast<int>(members[o.second].size()) >= cfg.medoid_min_members || centres_of(o.second.first).size() == 1) {
+      if (static_cast<int>(members[o.second].size()) >= cfg.medoid_min_members ||
+          centres_of(o.second.first).size() == 1) {
         pick = &o;
         break;
       }

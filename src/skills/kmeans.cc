@@ -27,7 +27,10 @@ RowMatrixD seed_centers(const RowMatrixD& x, int k, Rng& rng) {
       pick = n - 1;
       for (Eigen::Index i = 0; i < n; ++i) {
         acc += best(i);
-        if (acc > r) { pick = i; break; }
+        if (acc > r) {
+          pick = i;
+          break;
+        }
       }
     }
     c.row(j) = x.row(pick);
@@ -56,7 +59,10 @@ KMeansResult lloyd(const RowMatrixD& x, const Eigen::VectorXd& xsq, RowMatrixD c
     for (Eigen::Index i = 0; i < n; ++i) {
       Eigen::Index j;
       dist(i) = d.row(i).minCoeff(&j);
-      if (r.labels[i] != int(j)) { r.labels[i] = int(j); changed = true; }
+      if (r.labels[i] != int(j)) {
+        r.labels[i] = int(j);
+        changed = true;
+      }
     }
     RowMatrixD next = RowMatrixD::Zero(k, x.cols());
     std::vector<int> count(k, 0);
@@ -97,7 +103,8 @@ KMeansResult lloyd(const RowMatrixD& x, const Eigen::VectorXd& xsq, RowMatrixD c
 
 KMeansResult kmeans(const RowMatrixD& x, int k, const KMeansOptions& options, Rng& rng) {
   if (k < 1 || k > x.rows())
-    throw Error(strings::format("kmeans: k = %d must be between 1 and the number of rows (%lld)", k, (long long)x.rows()));
+    throw Error(
+        strings::format("kmeans: k = %d must be between 1 and the number of rows (%lld)", k, (long long)x.rows()));
   if (!x.allFinite()) throw Error("kmeans: the input has NaN or infinite values");
   Eigen::VectorXd xsq = x.rowwise().squaredNorm();
   KMeansResult best;

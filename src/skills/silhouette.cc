@@ -40,7 +40,8 @@ Eigen::MatrixXd distances_impl(const M& a, const M& b, Metric metric, bool symme
     d = d.cwiseMax(0.0).cwiseMin(2.0);
   } else {
     Eigen::Matrix<Scalar, Eigen::Dynamic, 1> sa = a.rowwise().squaredNorm();
-    Eigen::Matrix<Scalar, Eigen::Dynamic, 1> sb = symmetric ? sa : Eigen::Matrix<Scalar, Eigen::Dynamic, 1>(b.rowwise().squaredNorm());
+    Eigen::Matrix<Scalar, Eigen::Dynamic, 1> sb =
+        symmetric ? sa : Eigen::Matrix<Scalar, Eigen::Dynamic, 1>(b.rowwise().squaredNorm());
     Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> g = a * b.transpose();
     d.resize(a.rows(), b.rows());
     for (Eigen::Index i = 0; i < a.rows(); ++i)
@@ -68,7 +69,8 @@ Eigen::MatrixXd pairwise_distances(const RowMatrixD& x, Metric metric) { return 
 Eigen::MatrixXd pairwise_distances(const RowMatrixF& x, Metric metric) { return distances_impl(x, x, metric, true); }
 Eigen::MatrixXd cross_distances(const RowMatrixF& a, const RowMatrixF& b, Metric metric) {
   if (a.cols() != b.cols())
-    throw Error(strings::format("cross_distances: %lld-d rows against %lld-d rows", (long long)a.cols(), (long long)b.cols()));
+    throw Error(
+        strings::format("cross_distances: %lld-d rows against %lld-d rows", (long long)a.cols(), (long long)b.cols()));
   return distances_impl(a, b, metric, false);
 }
 

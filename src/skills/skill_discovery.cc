@@ -19,8 +19,8 @@ namespace {
 
 // A segment during discovery: which task/demo (indices into the inputs) and its frames.
 struct Piece {
-  int task = 0;   // index into the tasks vector
-  int demo = 0;   // index into tasks[task].demos
+  int task = 0;  // index into the tasks vector
+  int demo = 0;  // index into tasks[task].demos
   int start = 0, end = 0;
   int label = -1;
 };
@@ -44,7 +44,8 @@ void check_shape(const std::string& task, const DemoFeatures& d, int window, int
     throw Error(strings::format("%s: %lld frames is shorter than one segmentation window (segmentation.window = %d)",
                                 where.c_str(), (long long)d.features.rows(), window));
   if (frame_dim > 0 && d.features.dim(1) != frame_dim)
-    throw Error(strings::format("%s: features are %lld-d, expected %d-d", where.c_str(), (long long)d.features.dim(1), frame_dim));
+    throw Error(strings::format("%s: features are %lld-d, expected %d-d", where.c_str(), (long long)d.features.dim(1),
+                                frame_dim));
   if (!d.ground_truth.empty() && static_cast<int64_t>(d.ground_truth.size()) != d.features.rows())
     throw Error(strings::format("%s: %zu ground-truth labels for %lld frames", where.c_str(), d.ground_truth.size(),
                                 (long long)d.features.rows()));
@@ -67,8 +68,7 @@ int check_tasks(const std::vector<TaskDemos>& tasks, const SegmentationConfig& c
     if (t.demos.empty()) throw Error("skill discovery: task '" + t.task + "' has no demonstrations");
     std::set<int> ids;
     for (const auto& d : t.demos) {
-      if (!ids.insert(d.demo).second)
-        throw Error("skill discovery: " + demo_name(t, d) + " is given twice");
+      if (!ids.insert(d.demo).second) throw Error("skill discovery: " + demo_name(t, d) + " is given twice");
       if (frame_dim <= 0 && d.features.rank() == 2) frame_dim = static_cast<int>(d.features.dim(1));
       check_shape(t.task, d, cfg.window, frame_dim);
     }
@@ -82,7 +82,8 @@ int check_tasks(const std::vector<TaskDemos>& tasks, const SegmentationConfig& c
   return frame_dim;
 }
 
-std::vector<Piece> segment_all(const std::vector<TaskDemos>& tasks, const Summaries& sums, const SegmentationConfig& cfg) {
+std::vector<Piece> segment_all(const std::vector<TaskDemos>& tasks, const Summaries& sums,
+                               const SegmentationConfig& cfg) {
   std::vector<Piece> out;
   for (size_t ti = 0; ti < tasks.size(); ++ti)
     for (size_t di = 0; di < tasks[ti].demos.size(); ++di) {
@@ -151,7 +152,8 @@ std::vector<Piece> dissolve_short_clusters(const Summaries& sums, std::vector<Pi
     if (v.first / v.second < threshold) removed.insert(l);
   if (removed.empty()) return pieces;
   if (removed.size() == len.size()) {
-    LOTUS_LOG(warn) << "clustering.min_mean_length = " << threshold << " would dissolve every cluster; keeping them all";
+    LOTUS_LOG(warn) << "clustering.min_mean_length = " << threshold
+                    << " would dissolve every cluster; keeping them all";
     return pieces;
   }
   const Metric metric = parse_metric(cfg.metric);
@@ -180,15 +182,21 @@ std::vector<Piece> dissolve_short_clusters(const Summaries& sums, std::vector<Pi
         for (const auto& q : pieces)
           if (!removed.count(q.label)) {
             double dq = dist(whole, q);
-            if (dq < best) { best = dq; whole.label = q.label; }
+            if (dq < best) {
+              best = dq;
+              whole.label = q.label;
+            }
           }
         demo = {whole};
         break;
       }
       size_t into;
-      if (r == 0) into = 1;
-      else if (r + 1 == demo.size()) into = r - 1;
-      else into = dist(demo[r], demo[r - 1]) <= dist(demo[r], demo[r + 1]) ? r - 1 : r + 1;
+      if (r == 0)
+        into = 1;
+      else if (r + 1 == demo.size())
+        into = r - 1;
+      else
+        into = dist(demo[r], demo[r - 1]) <= dist(demo[r], demo[r + 1]) ? r - 1 : r + 1;
       size_t lo = std::min(r, into);
       Piece m = demo[lo];
       m.end = demo[lo + 1].end;
@@ -246,7 +254,8 @@ Eigen::VectorXf segment_vector(const data::ArrayF32& frames, int start, int end,
     v << m.row(start).transpose(), m.row(mid).transpose(), m.row(last).transpose();
     return v;
   }
-  if (mode != "global_pooling") throw Error("clustering.segment_feature = \"" + mode + "\" is not global_pooling or start_mid_end");
+  if (mode != "global_pooling")
+    throw Error("clustering.segment_feature = \"" + mode + "\" is not global_pooling or start_mid_end");
   Eigen::VectorXd s = m.middleRows(start, end - start).cast<double>().colwise().sum().transpose();
   return (s / double(end - start)).cast<float>();
 }
@@ -301,10 +310,18 @@ SkillLibrary discover_base(const std::vector<TaskDemos>& input, LibraryProvenanc
   config::Json task_names = config::Json::array();
   for (const auto& t : tasks) task_names.push_back(t.task);
   const double secs = seconds_since(t0);
-  lib.add_stage_note({{"stage", stage}, {"kind", "base"}, {"tasks", task_names}, {"k", k}, {"k_sweep_best", res.k},
-                      {"silhouette", res.silhouette}, {"sweep", sweep_json(res.sweep)}, {"rbf_gamma", res.gamma},
-                      {"segments_from_segmentation", from_segmentation}, {"segments", pieces.size()},
-                      {"new_skills", created}, {"seconds", secs}});
+  lib.add_stage_note({{"stage", stage},
+                      {"kind", "base"},
+                      {"tasks", task_names},
+                      {"k", k},
+                      {"k_sweep_best", res.k},
+                      {"silhouette", res.silhouette},
+                      {"sweep", sweep_json(res.sweep)},
+                      {"rbf_gamma", res.gamma},
+                      {"segments_from_segmentation", from_segmentation},
+                      {"segments", pieces.size()},
+                      {"new_skills", created},
+                      {"seconds", secs}});
   if (report) {
     *report = {};
     report->stage = stage;
@@ -355,7 +372,8 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
     } else if (cc.lifelong_rule == "medoid_spread") {
       std::map<std::string, int> group;
       std::vector<int> old_groups;
-      for (const auto& s : library.segments()) old_groups.push_back(group.emplace(s.task, int(group.size())).first->second);
+      for (const auto& s : library.segments())
+        old_groups.push_back(group.emplace(s.task, int(group.size())).first->second);
       r = assign_by_medoid_spread(library.segment_features(), old_labels, old_groups, library.num_skills(), x,
                                   static_cast<int>(group.size()), cc);
     } else {
@@ -378,9 +396,15 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
   config::Json task_names = config::Json::array();
   for (const auto& t : tasks) task_names.push_back(t.task);
   const double secs = seconds_since(t0);
-  library.add_stage_note({{"stage", stage}, {"kind", "lifelong"}, {"rule", cc.lifelong_rule}, {"tasks", task_names},
-                          {"segments_from_segmentation", from_segmentation}, {"segments", stored},
-                          {"new_skills", created}, {"skills", library.num_skills()}, {"seconds", secs}});
+  library.add_stage_note({{"stage", stage},
+                          {"kind", "lifelong"},
+                          {"rule", cc.lifelong_rule},
+                          {"tasks", task_names},
+                          {"segments_from_segmentation", from_segmentation},
+                          {"segments", stored},
+                          {"new_skills", created},
+                          {"skills", library.num_skills()},
+                          {"seconds", secs}});
   if (report) {
     *report = {};
     report->stage = stage;
@@ -429,7 +453,8 @@ DiscoveryQuality discovery_quality(const SkillLibrary& library, const std::vecto
 config::Json sweep_json(const std::vector<SweepEntry>& sweep) {
   config::Json a = config::Json::array();
   for (const auto& e : sweep)
-    a.push_back({{"k", e.k}, {"silhouette", std::isfinite(e.silhouette) ? config::Json(e.silhouette) : config::Json(nullptr)}});
+    a.push_back(
+        {{"k", e.k}, {"silhouette", std::isfinite(e.silhouette) ? config::Json(e.silhouette) : config::Json(nullptr)}});
   return a;
 }
 

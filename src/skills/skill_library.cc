@@ -1,6 +1,3 @@
-#include "lotus/data/hdf5_lock.h"
-#include "lotus/data/hdf5_memory.h"
-#include "lotus/data/hdf5_probe.h"
 #include "lotus/skills/skill_library.h"
 
 #include <H5Cpp.h>
@@ -12,6 +9,9 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
+#include "lotus/data/hdf5_lock.h"
+#include "lotus/data/hdf5_memory.h"
+#include "lotus/data/hdf5_probe.h"
 
 namespace lotus::skills {
 
@@ -36,7 +36,9 @@ void write_string_attr(H5::H5Object& obj, const char* name, const std::string& v
 }
 
 config::Json to_json(const LibraryProvenance& p) {
-  return {{"suite", p.suite}, {"extractor", p.extractor}, {"frame_dim", p.frame_dim},
+  return {{"suite", p.suite},
+          {"extractor", p.extractor},
+          {"frame_dim", p.frame_dim},
           {"segment_feature", p.segment_feature}};
 }
 
@@ -118,11 +120,11 @@ std::vector<int> SkillLibrary::skills_of_task(const std::string& task) const {
 void SkillLibrary::check_compatible(const std::string& suite, const std::string& extractor,
                                     const std::string& where) const {
   if (!suite.empty() && suite != provenance_.suite)
-    throw Error(where + ": the skill library was built from suite '" + provenance_.suite +
-                "', not '" + suite + "'; run the base stage on this suite to make a new library");
+    throw Error(where + ": the skill library was built from suite '" + provenance_.suite + "', not '" + suite +
+                "'; run the base stage on this suite to make a new library");
   if (!extractor.empty() && extractor != provenance_.extractor)
-    throw Error(where + ": the skill library was built with features '" + provenance_.extractor +
-                "', not '" + extractor + "'; use the same features.* settings as its base stage");
+    throw Error(where + ": the skill library was built with features '" + provenance_.extractor + "', not '" +
+                extractor + "'; use the same features.* settings as its base stage");
 }
 
 int SkillLibrary::add_skill(int stage, const std::string& first_task) {
@@ -170,8 +172,8 @@ void SkillLibrary::validate(const std::string& where) const {
     if (t.demos.size() != t.lengths.size()) fail("task '" + t.name + "': demos and lengths differ in count");
     for (size_t d = 0; d < t.lengths.size(); ++d)
       if (t.lengths[d] > kMaxDemoFrames)
-        fail(strings::format("task '%s' demo %d: %d frames, more than the %d a demo may have", t.name.c_str(), t.demos[d],
-                             t.lengths[d], kMaxDemoFrames));
+        fail(strings::format("task '%s' demo %d: %d frames, more than the %d a demo may have", t.name.c_str(),
+                             t.demos[d], t.lengths[d], kMaxDemoFrames));
     for (size_t d = 0; d < t.demos.size(); ++d) {
       int at = 0;
       auto found = by_demo.find({t.name, t.demos[d]});

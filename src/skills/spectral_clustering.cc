@@ -80,8 +80,7 @@ SpectralEmbedding::SpectralEmbedding(const Eigen::MatrixXd& affinity, int max_k,
 
   // Lanczos pays off once n is well above the subspace it works in.
   const Eigen::Index ncv = std::min<Eigen::Index>(n, std::max<Eigen::Index>(2 * max_k + 1, 20));
-  bool use_lanczos = solver == EigenSolverKind::lanczos ||
-                     (solver == EigenSolverKind::automatic && n >= 96 && ncv < n);
+  bool use_lanczos = solver == EigenSolverKind::lanczos || (solver == EigenSolverKind::automatic && n >= 96 && ncv < n);
   if (use_lanczos && (max_k >= n || ncv <= max_k)) {
     if (solver == EigenSolverKind::lanczos)
       throw Error(strings::format("lanczos eigen-solver needs more items (%lld) than eigenvectors (%d) + 1",

@@ -53,7 +53,8 @@ DemoSummary::DemoSummary(const Eigen::Ref<const RowMatrixF>& f, int window, bool
     for (int i = 0; i < t; ++i)
       for (Eigen::Index j = 0; j < f.cols(); ++j)
         if (!std::isfinite(f(i, j)))
-          throw Error(strings::format("frame %d, feature %lld is %s", i, (long long)j, std::isnan(f(i, j)) ? "NaN" : "infinite"));
+          throw Error(strings::format("frame %d, feature %lld is %s", i, (long long)j,
+                                      std::isnan(f(i, j)) ? "NaN" : "infinite"));
     throw Error("the frame features are too large to sum (overflow)");
   }
   offset = Eigen::RowVectorXd::Zero(f.cols());
@@ -108,8 +109,9 @@ SegmentationTree build_segmentation_tree(const DemoSummary& demo, const Segmenta
   const bool sums_only = global && cosine;
   RowMatrixD fp(leaves, demo.sums.cols());
   for (int i = 0; i < leaves; ++i)
-    fp.row(i) = global ? Eigen::RowVectorXd(demo.sums.row(i) / (sums_only ? 1.0 : double(tree.nodes_[i].length())))
-                       : Eigen::RowVectorXd(demo.footprint(tree.nodes_[i].start, tree.nodes_[i].end, false).transpose());
+    fp.row(i) = global
+                    ? Eigen::RowVectorXd(demo.sums.row(i) / (sums_only ? 1.0 : double(tree.nodes_[i].length())))
+                    : Eigen::RowVectorXd(demo.footprint(tree.nodes_[i].start, tree.nodes_[i].end, false).transpose());
   std::vector<int> active(static_cast<size_t>(leaves)), row(static_cast<size_t>(leaves));
   std::vector<double> sq(static_cast<size_t>(leaves));
   for (int i = 0; i < leaves; ++i) {
@@ -149,9 +151,12 @@ SegmentationTree build_segmentation_tree(const DemoSummary& demo, const Segmenta
     m.distance = dist[best];
     m.score = best_score;
     const int ra = row[best], rb = row[best + 1];
-    if (sums_only) fp.row(ra) += fp.row(rb);
-    else if (global) fp.row(ra) = (fp.row(ra) * a.length() + fp.row(rb) * b.length()) / double(m.length());
-    else fp.row(ra) = demo.footprint(m.start, m.end, false).transpose();
+    if (sums_only)
+      fp.row(ra) += fp.row(rb);
+    else if (global)
+      fp.row(ra) = (fp.row(ra) * a.length() + fp.row(rb) * b.length()) / double(m.length());
+    else
+      fp.row(ra) = demo.footprint(m.start, m.end, false).transpose();
     sq[ra] = fp.row(ra).squaredNorm();
     tree.nodes_.push_back(m);
     active[best] = static_cast<int>(tree.nodes_.size()) - 1;
@@ -225,17 +230,22 @@ std::vector<int> SegmentationTree::cut_distance(double max_distance) const {
   return out;
 }
 
-std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg) {
+std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>& frames,
+                                              const SegmentationConfig& cfg) {
   return segment_demo(DemoSummary(frames, cfg.window, cfg.center_demos), cfg);
 }
 
 std::vector<std::pair<int, int>> segment_demo(const DemoSummary& demo, const SegmentationConfig& cfg) {
   SegmentationTree tree = build_segmentation_tree(demo, cfg);
   std::vector<int> cut;
-  if (cfg.cut == "depth") cut = tree.cut_depth(cfg.segment_scale);
-  else if (cfg.cut == "count") cut = tree.cut_count(cfg.segments);
-  else if (cfg.cut == "distance") cut = tree.cut_distance(cfg.merge_distance);
-  else throw Error("segmentation.cut = \"" + cfg.cut + "\" is not one of depth, count, distance");
+  if (cfg.cut == "depth")
+    cut = tree.cut_depth(cfg.segment_scale);
+  else if (cfg.cut == "count")
+    cut = tree.cut_count(cfg.segments);
+  else if (cfg.cut == "distance")
+    cut = tree.cut_distance(cfg.merge_distance);
+  else
+    throw Error("segmentation.cut = \"" + cfg.cut + "\" is not one of depth, count, distance");
 
   std::vector<std::pair<int, int>> seg;
   for (int i : cut) seg.emplace_back(tree.nodes()[i].start, tree.nodes()[i].end);
@@ -250,12 +260,15 @@ std::vector<std::pair<int, int>> segment_demo(const DemoSummary& demo, const Seg
       if (seg[i].second - seg[i].first < seg[shortest].second - seg[shortest].first) shortest = i;
     if (seg[shortest].second - seg[shortest].first >= cfg.min_length) break;
     size_t into;
-    if (shortest == 0) into = 1;
-    else if (shortest + 1 == seg.size()) into = shortest - 1;
+    if (shortest == 0)
+      into = 1;
+    else if (shortest + 1 == seg.size())
+      into = shortest - 1;
     else {
       Eigen::VectorXd f = fp(shortest);
       into = footprint_distance(f, fp(shortest - 1), cosine) <= footprint_distance(f, fp(shortest + 1), cosine)
-                 ? shortest - 1 : shortest + 1;
+                 ? shortest - 1
+                 : shortest + 1;
     }
     size_t lo = std::min(into, shortest);
     seg[lo] = {seg[lo].first, seg[lo + 1].second};

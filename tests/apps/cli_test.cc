@@ -58,10 +58,14 @@ TEST(Cli, ConfigErrorsExitNonZeroWithMessage) {
 
 TEST(Cli, EmptyAndNegativeOptionValuesAreErrors) {
   // --suite '' and friends were ignored, --seed -1 became 2^64-1, --threads -3 meant all cores.
-  for (const std::vector<std::string>& args :
-       {std::vector<std::string>{"run", "--suite", ""}, {"run", "--algo", ""}, {"config", "--preset", ""},
-        {"config", "--out", ""}, {"datagen", "--suite", ""}, {"config", "--seed", "-1"},
-        {"config", "--seed", "18446744073709551616"}, {"config", "--threads", "-3"}}) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"run", "--suite", ""},
+                                               {"run", "--algo", ""},
+                                               {"config", "--preset", ""},
+                                               {"config", "--out", ""},
+                                               {"datagen", "--suite", ""},
+                                               {"config", "--seed", "-1"},
+                                               {"config", "--seed", "18446744073709551616"},
+                                               {"config", "--threads", "-3"}}) {
     auto r = test::run_lotus(args);
     std::string line;
     for (const auto& a : args) line += "'" + a + "' ";

@@ -1,11 +1,11 @@
 #include "lotus/core/config.h"
-#include "lotus/core/json_text.h"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <functional>
 
+#include "lotus/core/json_text.h"
 #include "lotus/lotus_config.h"
 
 namespace lotus {
@@ -137,12 +137,14 @@ std::string int_error(const std::string& json) {
 
 TEST(Config, IntegersOutsideTheirTypeAreErrorsNotWrapped) {
   // 4294967298 wrapped to 2, -4294967294 to 2, 2^64 to 0 before.
-  EXPECT_NE(int_error(R"({"epochs": 4294967298})").find("epochs = 4294967298 is out of range; allowed range is [-2147483648, 2147483647]"),
+  EXPECT_NE(int_error(R"({"epochs": 4294967298})")
+                .find("epochs = 4294967298 is out of range; allowed range is [-2147483648, 2147483647]"),
             std::string::npos)
       << int_error(R"({"epochs": 4294967298})");
   EXPECT_NE(int_error(R"({"epochs": -4294967294})").find("epochs = -4294967294 is out of range"), std::string::npos);
   EXPECT_NE(int_error(R"({"epochs": 4294967298.0})").find("out of range"), std::string::npos);
-  EXPECT_NE(int_error(R"({"seed": 18446744073709551616})").find("seed = 1.8446744073709552e+19 is out of range; allowed range is [0, 18446744073709551615]"),
+  EXPECT_NE(int_error(R"({"seed": 18446744073709551616})")
+                .find("seed = 1.8446744073709552e+19 is out of range; allowed range is [0, 18446744073709551615]"),
             std::string::npos)
       << int_error(R"({"seed": 18446744073709551616})");
   EXPECT_NE(int_error(R"({"seed": -1})").find("seed: expected a non-negative integer"), std::string::npos);
@@ -192,7 +194,8 @@ TEST(LotusConfig, AConfigLayerMustBeAnObject) {
       resolve_config(layers);
       ADD_FAILURE() << text;
     } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("layer.json: a config must be a JSON object"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("layer.json: a config must be a JSON object"), std::string::npos)
+          << e.what();
     }
   }
 }
@@ -246,8 +249,8 @@ TEST(LotusConfig, SelectionRolloutsNeverSeeTheEvaluationsStates) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("sim.num_init_states = 50"), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(resolve({"train.selection=rollout", "train.select_first_init_state=0", "eval.first_init_state=20",
-                           "eval.episodes=10"}));
+  EXPECT_NO_THROW(resolve(
+      {"train.selection=rollout", "train.select_first_init_state=0", "eval.first_init_state=20", "eval.episodes=10"}));
 }
 
 TEST(LotusConfig, EveryPresetResolves) {

@@ -76,7 +76,9 @@ TEST(Files, FolderLockIsExclusiveAcrossProcesses) {
         FolderLock again(d / "run", ".lock", "run folder");
         _exit(0);
       } catch (const Error& e) {
-        _exit(std::string(e.what()).find("another lotus process is working in this run folder") != std::string::npos ? 3 : 4);
+        _exit(std::string(e.what()).find("another lotus process is working in this run folder") != std::string::npos
+                  ? 3
+                  : 4);
       }
     }
     int status = 0;

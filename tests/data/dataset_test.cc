@@ -68,12 +68,10 @@ TEST(Dataset, ImagesUprightAndHyperslabs) {
   const int64_t H = s.dim(1), W = s.dim(2);
   for (int64_t t = 0; t < s.rows(); ++t)
     for (int64_t y = 0; y < H; ++y)
-      for (int64_t x = 0; x < W * 3; ++x)
-        ASSERT_EQ(u.row(t)[y * W * 3 + x], s.row(t)[(H - 1 - y) * W * 3 + x]);
+      for (int64_t x = 0; x < W * 3; ++x) ASSERT_EQ(u.row(t)[y * W * 3 + x], s.row(t)[(H - 1 - y) * W * 3 + x]);
   ArrayU8 slab = r.read_images(1, kAgentview, 4, 3);
   ASSERT_EQ(slab.shape, (std::vector<int64_t>{3, H, W, 3}));
-  for (int64_t t = 0; t < 3; ++t)
-    EXPECT_TRUE(std::equal(slab.row(t), slab.row(t) + slab.row_size(), s.row(4 + t)));
+  for (int64_t t = 0; t < 3; ++t) EXPECT_TRUE(std::equal(slab.row(t), slab.row(t) + slab.row_size(), s.row(4 + t)));
   EXPECT_THROW(r.read_images(1, kAgentview, 10, 5), Error);
   ReadOptions none;
   none.images = false;
@@ -130,15 +128,19 @@ TEST(Dataset, ReaderErrorsNameTheFile) {
     r.read_demo(7);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("demo 7 does not exist (the file has 3 demos)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("demo 7 does not exist (the file has 3 demos)"), std::string::npos)
+        << e.what();
   }
   for (int read = 0; read < 2; ++read) {
     try {
-      if (read == 0) r.read_actions(7);
-      else r.read_lowdim(7, kJointStates);
+      if (read == 0)
+        r.read_actions(7);
+      else
+        r.read_lowdim(7, kJointStates);
       FAIL() << read;
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("demo 7 does not exist (the file has 3 demos)"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("demo 7 does not exist (the file has 3 demos)"), std::string::npos)
+          << e.what();
     }
   }
 }

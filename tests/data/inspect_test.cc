@@ -20,8 +20,8 @@ namespace fx = test_fixtures;
 namespace fs = std::filesystem;
 
 // Replaces dataset `name` of `file` by one of the given shape and type filled with `value`.
-void replace(const fs::path& file, const std::string& name, const std::vector<hsize_t>& dims,
-             const H5::PredType& type, double value) {
+void replace(const fs::path& file, const std::string& name, const std::vector<hsize_t>& dims, const H5::PredType& type,
+             double value) {
   H5::H5File f(file.string(), H5F_ACC_RDWR);
   if (f.nameExists(name)) H5Ldelete(f.getId(), name.c_str(), H5P_DEFAULT);
   H5::DataSpace sp(static_cast<int>(dims.size()), dims.data());
@@ -57,9 +57,8 @@ TEST(Inspect, GoodFile) {
   auto r = test::run_lotus({"inspect", (dir / "task_demo.hdf5").string()});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   for (const char* s : {"open_the_middle_drawer_of_the_cabinet", "\"open the middle drawer of the cabinet\"",
-                        "length min/median/max 12/13/14", "total 39 frames", "obs/agentview_rgb",
-                        "(T, 16, 16, 3)", "uint8", "obs/ee_states", "float64", "lotus_primitive_ids",
-                        "problems     none"})
+                        "length min/median/max 12/13/14", "total 39 frames", "obs/agentview_rgb", "(T, 16, 16, 3)",
+                        "uint8", "obs/ee_states", "float64", "lotus_primitive_ids", "problems     none"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
 }
 
@@ -81,7 +80,10 @@ TEST(Inspect, JsonOutput) {
 TEST(Inspect, MissingDataGroup) {
   test::TempDir dir;
   auto path = dir / "x.hdf5";
-  { H5::H5File f(path.string(), H5F_ACC_TRUNC); f.createGroup("something"); }
+  {
+    H5::H5File f(path.string(), H5F_ACC_TRUNC);
+    f.createGroup("something");
+  }
   expect_problem(test::run_lotus({"inspect", path.string()}), path.string() + ": data: missing /data group");
 }
 
@@ -106,13 +108,15 @@ TEST(Inspect, WrongShape) {
   expect_problem(b.inspect(), b.path.string() + ": data/demo_1/actions: expected shape (T, 7), found (13, 6)");
   Broken c;
   replace(c.path, "data/demo_0/obs/gripper_states", {12, 2, 1}, H5::PredType::IEEE_F64LE, 0.0);
-  expect_problem(c.inspect(), c.path.string() + ": data/demo_0/obs/gripper_states: expected rank 2, found shape (12, 2, 1)");
+  expect_problem(c.inspect(),
+                 c.path.string() + ": data/demo_0/obs/gripper_states: expected rank 2, found shape (12, 2, 1)");
 }
 
 TEST(Inspect, WrongDtype) {
   Broken b;
   replace(b.path, "data/demo_0/obs/eye_in_hand_rgb", {12, 8, 8, 3}, H5::PredType::IEEE_F32LE, 0.5);
-  expect_problem(b.inspect(), b.path.string() + ": data/demo_0/obs/eye_in_hand_rgb: expected uint8 images, found float32");
+  expect_problem(b.inspect(),
+                 b.path.string() + ": data/demo_0/obs/eye_in_hand_rgb: expected uint8 images, found float32");
   Broken c;
   replace(c.path, "data/demo_0/obs/ee_pos", {12, 3}, H5::PredType::STD_U8LE, 1);
   expect_problem(c.inspect(), c.path.string() + ": data/demo_0/obs/ee_pos: expected floating-point data, found uint8");
@@ -168,8 +172,9 @@ TEST(Inspect, DeclaredSizesAreBoundedBeforeAllocating) {
   EXPECT_LT(fs::file_size(b.path), 1u << 20);
   auto r = b.inspect();
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_NE(r.out.find(b.path.string() + ": data/demo_1/actions: declares 939.5 MB of data but the file stores 0 bytes"),
-            std::string::npos)
+  EXPECT_NE(
+      r.out.find(b.path.string() + ": data/demo_1/actions: declares 939.5 MB of data but the file stores 0 bytes"),
+      std::string::npos)
       << r.out;
   Broken c;
   declare_only(c.path, "data/demo_1/actions", {hsize_t{1} << 40, 7});  // more than any read may take
@@ -183,7 +188,8 @@ TEST(Inspect, DeclaredSizesAreBoundedBeforeAllocating) {
     DatasetReader(c.path).read_actions(1);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(c.path.string() + ": data/demo_1/actions: declares"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(c.path.string() + ": data/demo_1/actions: declares"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -194,11 +200,14 @@ TEST(Inspect, ActionsOfTheWrongWidthAreRefusedByTheReader) {
   DatasetReader r(b.path);
   for (int read = 0; read < 2; ++read) {
     try {
-      if (read == 0) r.read_actions(1);
-      else r.read_demo(1);
+      if (read == 0)
+        r.read_actions(1);
+      else
+        r.read_demo(1);
       ADD_FAILURE() << "no error";
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(b.path.string() + ": data/demo_1/actions: expected shape (T, 7) with T >= 1, found (13, 1)"),
+      EXPECT_NE(std::string(e.what()).find(b.path.string() +
+                                           ": data/demo_1/actions: expected shape (T, 7) with T >= 1, found (13, 1)"),
                 std::string::npos)
           << e.what();
     }
@@ -209,7 +218,9 @@ TEST(Inspect, ActionsOfTheWrongWidthAreRefusedByTheReader) {
     DatasetReader(c.path).read_lowdim(0, "joint_states");
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("data/demo_0/obs/joint_states: 11 rows, but actions has 12"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("data/demo_0/obs/joint_states: 11 rows, but actions has 12"),
+              std::string::npos)
+        << e.what();
   }
 }
 

@@ -70,14 +70,14 @@ TEST(Metrics, LiberoVariantUsesClampedCurves) {
   Metrics r = compute_metrics(m, MetricVariant::libero);
   EXPECT_NEAR(r.fwt_j[0], 1.1 / 3, 1e-12);
   EXPECT_NEAR(r.fwt_j[1], 0.4, 1e-12);
-  EXPECT_NEAR(r.nbt_j[0], 0.3, 1e-12);           // c[0][0] - c[1][0]: the fresh evaluation, not the curve
+  EXPECT_NEAR(r.nbt_j[0], 0.3, 1e-12);  // c[0][0] - c[1][0]: the fresh evaluation, not the curve
   EXPECT_NEAR(r.auc_j[0], (1.1 / 3 + 0.2) / 2, 1e-12);
   EXPECT_THROW(compute_metrics(make({0}, {{0.5}}), MetricVariant::libero), Error);
 }
 
 TEST(Metrics, IncompleteOrInvalidMatricesAreErrors) {
-  EXPECT_THROW(compute_metrics(make({0, 1}, {{0.5, _}, {_, 0.4}})), Error);    // missing after s(j)
-  EXPECT_THROW(compute_metrics(make({0, 1}, {{0.5, 0.1}, {0.3, 0.4}})), Error); // rate before s(j)
+  EXPECT_THROW(compute_metrics(make({0, 1}, {{0.5, _}, {_, 0.4}})), Error);      // missing after s(j)
+  EXPECT_THROW(compute_metrics(make({0, 1}, {{0.5, 0.1}, {0.3, 0.4}})), Error);  // rate before s(j)
   EXPECT_THROW(compute_metrics(make({0}, {{1.5}})), Error);
   EXPECT_THROW(compute_metrics(make({2}, {{0.5}})), Error);
 }

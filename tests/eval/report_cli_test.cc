@@ -32,7 +32,8 @@ TEST(ReportCommand, WritesReportHtml) {
   std::string page = files::read_text(d / "run/report.html");
   EXPECT_EQ(count(page, "src=\"data:image/gif;base64,"), 10u);
   // Report settings by --set, strictly checked.
-  auto one = test::run_lotus({"report", (d / "run").string(), "--set", "report.episodes_per_task=1", "--out", (d / "o").string()});
+  auto one = test::run_lotus(
+      {"report", (d / "run").string(), "--set", "report.episodes_per_task=1", "--out", (d / "o").string()});
   ASSERT_EQ(one.exit_code, 0) << one.err;
   EXPECT_EQ(count(files::read_text(d / "o/report.html"), "src=\"data:image/gif;base64,"), 5u);
   auto typo = test::run_lotus({"report", (d / "run").string(), "--set", "report.episodes_per_tsk=1"});
@@ -43,7 +44,8 @@ TEST(ReportCommand, WritesReportHtml) {
   cfg["report"] = {{"rollout_stages", "last"}};
   files::write_text_atomic(d / "run/config.json", cfg.dump());
   ASSERT_EQ(test::run_lotus({"report", (d / "run").string()}).exit_code, 0);
-  EXPECT_EQ(count(files::read_text(d / "run/report.html"), "src=\"data:image/gif;base64,"), 6u);  // 3 tasks x 2, last stage
+  EXPECT_EQ(count(files::read_text(d / "run/report.html"), "src=\"data:image/gif;base64,"),
+            6u);  // 3 tasks x 2, last stage
   // Not a run: non-zero exit, the error names the folder.
   auto bad = test::run_lotus({"report", (d / "nothing").string()});
   EXPECT_EQ(bad.exit_code, 1);
@@ -51,7 +53,8 @@ TEST(ReportCommand, WritesReportHtml) {
   fs::remove(d / "run/results.json");
   auto unfinished = test::run_lotus({"report", (d / "run").string()});
   EXPECT_EQ(unfinished.exit_code, 1);
-  EXPECT_NE(unfinished.err.find("results.json: missing; the run has not finished"), std::string::npos) << unfinished.err;
+  EXPECT_NE(unfinished.err.find("results.json: missing; the run has not finished"), std::string::npos)
+      << unfinished.err;
 }
 
 TEST(ReportCommand, CompareWritesHtml) {
@@ -70,8 +73,8 @@ TEST(ReportCommand, CompareWritesHtml) {
 TEST(ReportCommand, ReportOfARealRun) {
   test::TempDir d;
   const fs::path run = d / "run";
-  auto r = test::run_lotus({"run", "--preset", "tiny", "--algo", "lotus", "--out", run.string(), "--threads", "1", "--quiet",
-                            "--set", "data.dir=" + (d / "datasets").string()});
+  auto r = test::run_lotus({"run", "--preset", "tiny", "--algo", "lotus", "--out", run.string(), "--threads", "1",
+                            "--quiet", "--set", "data.dir=" + (d / "datasets").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto rep = test::run_lotus({"report", run.string()});
   ASSERT_EQ(rep.exit_code, 0) << rep.err;
@@ -100,7 +103,8 @@ TEST(ReportCommand, ReportOfARealRun) {
   EXPECT_EQ(count(page, "src=\"data:image/gif;base64,"), gifs);
   // The skill library: keyframes from the generated datasets, every segment on the map.
   auto lib = skills::SkillLibrary::load(run / "stage_1/library.h5");
-  EXPECT_NE(page.find("id=\"feature-map\" data-points=\"" + std::to_string(lib.segments().size()) + "\""), std::string::npos);
+  EXPECT_NE(page.find("id=\"feature-map\" data-points=\"" + std::to_string(lib.segments().size()) + "\""),
+            std::string::npos);
   EXPECT_GE(count(page, "<image class=\"keyframe\""), 3u * 2);
 }
 
@@ -112,7 +116,8 @@ TEST(ReportCommand, ChromiumScreenshotIsNotBlank) {
       chromium = c;
       break;
     }
-  if (chromium.empty()) GTEST_SKIP() << "Chromium is not installed (Debian package 'chromium'; scripts/bootstrap installs it)";
+  if (chromium.empty())
+    GTEST_SKIP() << "Chromium is not installed (Debian package 'chromium'; scripts/bootstrap installs it)";
   test::TempDir d;
   test_fixture::write_run(d / "run");
   ASSERT_EQ(test::run_lotus({"report", (d / "run").string()}).exit_code, 0);

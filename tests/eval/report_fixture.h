@@ -16,8 +16,8 @@
 #include "lotus/core/files.h"
 #include "lotus/core/rng.h"
 #include "lotus/data/dataset.h"
-#include "lotus/sim/image_io.h"
 #include "lotus/eval/metrics.h"
+#include "lotus/sim/image_io.h"
 #include "lotus/skills/skill_library.h"
 
 namespace lotus::eval::test_fixture {
@@ -72,7 +72,8 @@ inline void write_dataset(const fs::path& path, int task) {
   for (int d = 0; d < kDemos; ++d) {
     data::Demo demo;
     demo.actions = data::ArrayF64({kFrames, 7});
-    for (size_t i = 0; i < demo.actions.data.size(); ++i) demo.actions.data[i] = 0.01 * static_cast<double>(i % 50) - 0.25;
+    for (size_t i = 0; i < demo.actions.data.size(); ++i)
+      demo.actions.data[i] = 0.01 * static_cast<double>(i % 50) - 0.25;
     for (const char* key : {data::kAgentview, data::kEyeInHand}) {
       data::ArrayU8 img({kFrames, kImage, kImage, 3});
       for (int t = 0; t < kFrames; ++t) {
@@ -110,9 +111,13 @@ inline skills::SkillLibrary make_library(int stage) {
   lib.add_skill(0, kTasks[0]);
   add(0);
   add(1);
-  lib.add_stage_note({{"stage", 0}, {"kind", "base"}, {"k", 3}, {"segments", 15},
-                      {"sweep", {{{"k", 2}, {"silhouette", 0.41}}, {{"k", 3}, {"silhouette", 0.63}}, {{"k", 4}, {"silhouette", 0.5}}}},
-                      {"new_skills", {0, 1, 2}}});
+  lib.add_stage_note(
+      {{"stage", 0},
+       {"kind", "base"},
+       {"k", 3},
+       {"segments", 15},
+       {"sweep", {{{"k", 2}, {"silhouette", 0.41}}, {{"k", 3}, {"silhouette", 0.63}}, {{"k", 4}, {"silhouette", 0.5}}}},
+       {"new_skills", {0, 1, 2}}});
   if (stage >= 1) {
     lib.add_skill(1, kTasks[2]);
     add(2);
@@ -148,20 +153,31 @@ inline void write_run(const fs::path& dir, const Options& opt = {}) {
                       {"eval", {{"episodes", kEpisodes}}},
                       {"data", {{"dir", fs::absolute(ds_dir).string()}}}};
   files::write_text_atomic(dir / "config.json", cfg.dump(2));
-  files::write_text_atomic(dir / "run_info.json",
-                           config::Json({{"git_revision", "0123abcd4567"}, {"seed", 3}, {"command_line", {"lotus", "run", "--preset", "tiny"}},
-                                         {"started_utc", "2024-01-02T03:04:05Z"}, {"lotus_version", "0.1.0"}, {"threads", 2},
-                                         {"blas", "openblas"}})
-                               .dump(2));
+  files::write_text_atomic(dir / "run_info.json", config::Json({{"git_revision", "0123abcd4567"},
+                                                                {"seed", 3},
+                                                                {"command_line", {"lotus", "run", "--preset", "tiny"}},
+                                                                {"started_utc", "2024-01-02T03:04:05Z"},
+                                                                {"lotus_version", "0.1.0"},
+                                                                {"threads", 2},
+                                                                {"blas", "openblas"}})
+                                                      .dump(2));
   config::Json tasks = config::Json::array();
   for (int j = 0; j < 3; ++j) {
     // One dataset path absolute, the others relative to the run folder.
-    std::string path = j == 0 ? fs::absolute(ds_dir / (kTasks[j] + ".hdf5")).string() : "../datasets/" + kTasks[j] + ".hdf5";
-    tasks.push_back({{"index", j}, {"name", kTasks[j]}, {"language", kLanguage[j]}, {"stage", j == 2 ? 1 : 0},
-                     {"dataset", path}, {"demos", kDemos}});
+    std::string path =
+        j == 0 ? fs::absolute(ds_dir / (kTasks[j] + ".hdf5")).string() : "../datasets/" + kTasks[j] + ".hdf5";
+    tasks.push_back({{"index", j},
+                     {"name", kTasks[j]},
+                     {"language", kLanguage[j]},
+                     {"stage", j == 2 ? 1 : 0},
+                     {"dataset", path},
+                     {"demos", kDemos}});
   }
-  files::write_text_atomic(dir / "plan.json", config::Json({{"suite", "tabletop-test"}, {"algo", opt.algo}, {"tasks", tasks},
-                                                            {"stages", {{0, 1}, {2}}}, {"hierarchical", opt.hierarchical}})
+  files::write_text_atomic(dir / "plan.json", config::Json({{"suite", "tabletop-test"},
+                                                            {"algo", opt.algo},
+                                                            {"tasks", tasks},
+                                                            {"stages", {{0, 1}, {2}}},
+                                                            {"hierarchical", opt.hierarchical}})
                                                   .dump(2));
   config::Json units = config::Json::object();
   auto unit = [&](const std::string& name, double s, const std::string& phase) {
@@ -186,7 +202,8 @@ inline void write_run(const fs::path& dir, const Options& opt = {}) {
     const fs::path sd = dir / ("stage_" + std::to_string(c));
     if (opt.hierarchical) {
       make_library(c).save(sd / "library.h5");
-      config::Json disc = {{"stage", c}, {"k", c == 0 ? 3 : 4}, {"new_skills", c == 0 ? config::Json({0, 1, 2}) : config::Json({3})}};
+      config::Json disc = {
+          {"stage", c}, {"k", c == 0 ? 3 : 4}, {"new_skills", c == 0 ? config::Json({0, 1, 2}) : config::Json({3})}};
       if (c == 0) disc["quality"] = {{"frames", 180}, {"ari", 0.8}, {"boundary_f1", 0.5}};
       files::write_text_atomic(sd / "discovery.json", disc.dump(2));
     }
@@ -194,15 +211,29 @@ inline void write_run(const fs::path& dir, const Options& opt = {}) {
     config::Json units = config::Json::array();
     if (opt.hierarchical)
       for (int k = 0; k < (c == 0 ? 3 : 4); ++k)
-        units.push_back({{"unit", "skill_" + std::to_string(k)}, {"action", c == 1 && k == 1 ? "copied" : "trained"},
-                         {"epochs", 4}, {"best_epoch", 4}, {"selection", "loss"}, {"train_loss", -3.5}, {"val_loss", -3.0}});
+        units.push_back({{"unit", "skill_" + std::to_string(k)},
+                         {"action", c == 1 && k == 1 ? "copied" : "trained"},
+                         {"epochs", 4},
+                         {"best_epoch", 4},
+                         {"selection", "loss"},
+                         {"train_loss", -3.5},
+                         {"val_loss", -3.0}});
     config::Json curve = config::Json::array();
     for (int e = 2; e <= 4; e += 2)
-      curve.push_back({{"epoch", e}, {"success", e == 2 ? 0.5 : 0.25}, {"val_loss", -1.0},
-                       {"tasks", config::Json::array({{{"task", kTasks[static_cast<size_t>(c == 0 ? 0 : 2)]}, {"success", e == 2 ? 0.5 : 0.25}}})}});
-    units.push_back({{"unit", opt.hierarchical ? "meta" : "flat"}, {"action", c == 0 ? "trained" : "fine-tuned"},
-                     {"epochs", 4}, {"best_epoch", 2}, {"selection", "rollout"}, {"success", 0.5}, {"curve", curve},
-                     {"train_loss", 0.7}, {"val_loss", -1.0}});
+      curve.push_back({{"epoch", e},
+                       {"success", e == 2 ? 0.5 : 0.25},
+                       {"val_loss", -1.0},
+                       {"tasks", config::Json::array({{{"task", kTasks[static_cast<size_t>(c == 0 ? 0 : 2)]},
+                                                       {"success", e == 2 ? 0.5 : 0.25}}})}});
+    units.push_back({{"unit", opt.hierarchical ? "meta" : "flat"},
+                     {"action", c == 0 ? "trained" : "fine-tuned"},
+                     {"epochs", 4},
+                     {"best_epoch", 2},
+                     {"selection", "rollout"},
+                     {"success", 0.5},
+                     {"curve", curve},
+                     {"train_loss", 0.7},
+                     {"val_loss", -1.0}});
     files::write_text_atomic(sd / "training.json", config::Json({{"units", units}}).dump(2));
     for (int j = 0; j < 3; ++j) {
       if (!m.rates[c][j]) continue;
@@ -212,16 +243,19 @@ inline void write_run(const fs::path& dir, const Options& opt = {}) {
         const bool ok = e < successes;
         const int steps = ok ? 20 + e : 40;
         std::vector<int> skills;
-        for (int t = 0; t < steps; ++t) skills.push_back(opt.hierarchical ? (j == 2 ? (t < 10 ? 1 : 3) : t * 3 / steps) : -1);
+        for (int t = 0; t < steps; ++t)
+          skills.push_back(opt.hierarchical ? (j == 2 ? (t < 10 ? 1 : 3) : t * 3 / steps) : -1);
         eps.push_back({{"init_state", e}, {"success", ok}, {"steps", steps}, {"skills", skills}});
         std::vector<sim::Image> frames;
         for (int t = 0; t < 6; ++t) frames.push_back(frame_image(j, e % kDemos, t * 5));
         sim::write_gif(sd / "eval" / (kTasks[j] + "_ep" + std::to_string(e) + ".gif"), frames, 10);
       }
-      files::write_text_atomic(sd / "eval" / (kTasks[j] + ".json"),
-                               config::Json({{"task", kTasks[j]}, {"task_index", j}, {"stage", c},
-                                             {"success_rate", *m.rates[c][j]}, {"episodes", eps}})
-                                   .dump(2));
+      files::write_text_atomic(sd / "eval" / (kTasks[j] + ".json"), config::Json({{"task", kTasks[j]},
+                                                                                  {"task_index", j},
+                                                                                  {"stage", c},
+                                                                                  {"success_rate", *m.rates[c][j]},
+                                                                                  {"episodes", eps}})
+                                                                        .dump(2));
     }
   }
 }

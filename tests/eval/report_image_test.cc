@@ -27,7 +27,9 @@ sim::Image pattern(int w, int h, int seed) {
   return im;
 }
 
-uint8_t px(const sim::Image& im, int x, int y, int c) { return im.rgb[(static_cast<size_t>(y) * im.width + x) * 3 + c]; }
+uint8_t px(const sim::Image& im, int x, int y, int c) {
+  return im.rgb[(static_cast<size_t>(y) * im.width + x) * 3 + c];
+}
 uint8_t& px(sim::Image& im, int x, int y, int c) { return im.rgb[(static_cast<size_t>(y) * im.width + x) * 3 + c]; }
 
 TEST(ReportImage, PngBytesRoundTrip) {

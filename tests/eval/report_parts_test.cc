@@ -19,8 +19,12 @@ TEST(Html, EscapesMarkup) {
 
 TEST(Html, Base64MatchesRfc4648Vectors) {
   // RFC 4648 section 10.
-  const std::pair<const char*, const char*> v[] = {{"", ""},         {"f", "Zg=="},         {"fo", "Zm8="},
-                                                   {"foo", "Zm9v"},  {"foob", "Zm9vYg=="},  {"fooba", "Zm9vYmE="},
+  const std::pair<const char*, const char*> v[] = {{"", ""},
+                                                   {"f", "Zg=="},
+                                                   {"fo", "Zm8="},
+                                                   {"foo", "Zm9v"},
+                                                   {"foob", "Zm9vYg=="},
+                                                   {"fooba", "Zm9vYmE="},
                                                    {"foobar", "Zm9vYmFy"}};
   for (const auto& [plain, coded] : v) {
     EXPECT_EQ(html::base64_encode(plain), coded);
@@ -89,10 +93,12 @@ TEST(Svg, HeatmapAndBars) {
   EXPECT_NE(h.find("class=\"cell empty\" data-row=\"0\" data-col=\"1\""), std::string::npos);
   EXPECT_NE(h.find("b&lt;c"), std::string::npos);
   EXPECT_NE(h.find(">100.0<"), std::string::npos);
-  std::string b = svg::bar_chart("FWT", {{"x", "#000000", 0.5, 0.1, ""}, {"y", "#111111", 0.2, 0, ""}}, 1.0, "percent", 100, "%.0f");
+  std::string b = svg::bar_chart("FWT", {{"x", "#000000", 0.5, 0.1, ""}, {"y", "#111111", 0.2, 0, ""}}, 1.0, "percent",
+                                 100, "%.0f");
   EXPECT_EQ(std::count(b.begin(), b.end(), '\n'), 0);
   size_t whiskers = 0;
-  for (size_t p = b.find("class=\"whisker\""); p != std::string::npos; p = b.find("class=\"whisker\"", p + 1)) ++whiskers;
+  for (size_t p = b.find("class=\"whisker\""); p != std::string::npos; p = b.find("class=\"whisker\"", p + 1))
+    ++whiskers;
   EXPECT_EQ(whiskers, 1u);  // no whisker for a zero error
   // The axis is rounded up to a round step: 22% -> ticks every 5% up to 25%.
   std::string r = svg::bar_chart("NBT", {{"x", "#000000", 0.2, 0.02, ""}}, 0.22, "percent", 100, "%.0f");

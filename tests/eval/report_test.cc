@@ -10,8 +10,8 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/eval/compare.h"
-#include "lotus/eval/report_image.h"
 #include "lotus/eval/report_html.h"
+#include "lotus/eval/report_image.h"
 #include "support/test_support.h"
 
 namespace lotus::eval {
@@ -156,7 +156,9 @@ TEST_F(ReportTest, SkillLibrarySection) {
     for (int d = 0; d < std::min(cfg_.demos_per_task, fx::kDemos); ++d) keyframes += fx::demo_segments(j, d).size() + 1;
   EXPECT_EQ(count(s, "<image class=\"keyframe\""), keyframes);
   // A thumbnail is the dataset's upright frame, resized: decode one and compare with the source.
-  auto thumbs = matches(s, "<image class=\"keyframe\" x=\"[^\"]+\" y=\"0\" width=\"(\\d+)\" height=\"\\d+\" href=\"data:image/png;base64,([^\"]+)\"");
+  auto thumbs = matches(s,
+                        "<image class=\"keyframe\" x=\"[^\"]+\" y=\"0\" width=\"(\\d+)\" height=\"\\d+\" "
+                        "href=\"data:image/png;base64,([^\"]+)\"");
   ASSERT_FALSE(thumbs.empty());
   files::write_text_atomic(tmp_ / "thumb.png", html::base64_decode(thumbs[0][2].str()));
   sim::Image t = sim::read_png(tmp_ / "thumb.png");
@@ -249,7 +251,8 @@ TEST_F(ReportTest, MissingOptionalFilesAreNamed) {
   fs::remove(run_ / "run_info.json");
   fs::remove(run_ / "stage_0/library.h5");
   fs::remove(run_ / "stage_1/eval/open_the_drawer.json");
-  for (int e = 0; e < fx::kEpisodes; ++e) fs::remove(run_ / ("stage_1/eval/put_the_bowl_in_the_drawer_ep" + std::to_string(e) + ".gif"));
+  for (int e = 0; e < fx::kEpisodes; ++e)
+    fs::remove(run_ / ("stage_1/eval/put_the_bowl_in_the_drawer_ep" + std::to_string(e) + ".gif"));
   fs::remove(tmp_ / "datasets/open_the_drawer.hdf5");
   files::write_text_atomic(run_ / "stage_0/eval/pick_up_the_bowl_ep0.gif", "not a gif");
   std::vector<std::string> notes;
@@ -315,7 +318,8 @@ TEST_F(ReportTest, NotARunIsAnError) {
   expect_error(tmp_ / "empty", "empty: not a lotus run folder");
   files::write_text_atomic(run_ / "results.json", "{\"tasks\": [\"a\"]");
   expect_error(run_, (run_ / "results.json").string() + ": not valid JSON");
-  files::write_text_atomic(run_ / "results.json", "{\"tasks\": [\"a\"], \"task_stage\": [0], \"success_matrix\": [[0.5]]}");
+  files::write_text_atomic(run_ / "results.json",
+                           "{\"tasks\": [\"a\"], \"task_stage\": [0], \"success_matrix\": [[0.5]]}");
   expect_error(run_, (run_ / "results.json").string() + ": missing number 'fwt'");
   files::write_text_atomic(run_ / "results.json", "{\"tasks\": [\"a\"], \"success_matrix\": [[0.5]]}");
   expect_error(run_, "results.json: results: missing key 'task_stage'");
@@ -370,8 +374,10 @@ TEST_F(ReportTest, PlanDatasetsOutsideTheRunAndItsDataDirAreNotOpened) {
   files::write_text_atomic(run_ / "plan.json", plan.dump());
   std::vector<std::string> notes;
   std::string page = render_report(run_, cfg_, &notes);
-  EXPECT_TRUE(noted(notes, "plan.json names /etc/passwd as the dataset of task pick_up_the_bowl, not an .hdf5 / .h5 file"));
-  EXPECT_TRUE(noted(notes, "elsewhere.hdf5 of task open_the_drawer lies outside the run folder and the run's data.dir"));
+  EXPECT_TRUE(
+      noted(notes, "plan.json names /etc/passwd as the dataset of task pick_up_the_bowl, not an .hdf5 / .h5 file"));
+  EXPECT_TRUE(
+      noted(notes, "elsewhere.hdf5 of task open_the_drawer lies outside the run folder and the run's data.dir"));
   // The third task's dataset (relative, inside data.dir) still gives thumbnails.
   EXPECT_GT(count(section(page, "skills"), "<image class=\"keyframe\""), 0u);
 }
@@ -399,16 +405,21 @@ TEST(ComparePage, TableAndBarsWithWhiskers) {
   EXPECT_EQ(page_path, d / "cmp/compare.html");
   std::string page = files::read_text(page_path);
   // Table cells: mean and s.e. of lotus FWT over 3 seeds = 0.6 +- 0.1/sqrt(3).
-  auto cell = matches(page, "data-suite=\"goal\" data-algo=\"lotus\" data-metric=\"fwt\" data-mean=\"([^\"]+)\" data-se=\"([^\"]+)\" "
-                            "data-runs=\"3\">([^<]+)<");
+  auto cell =
+      matches(page,
+              "data-suite=\"goal\" data-algo=\"lotus\" data-metric=\"fwt\" data-mean=\"([^\"]+)\" data-se=\"([^\"]+)\" "
+              "data-runs=\"3\">([^<]+)<");
   ASSERT_EQ(cell.size(), 1u);
   EXPECT_NEAR(std::stod(cell[0][1]), 0.6, 1e-12);
   EXPECT_NEAR(std::stod(cell[0][2]), 0.1 / std::sqrt(3.0), 1e-12);
   EXPECT_EQ(cell[0][3].str(), "60.0 \u00b1 5.8 ");
   // Best per row in bold: lotus for FWT and AUC, er for NBT (lower is better).
-  EXPECT_NE(page.find("class=\"num best\" data-suite=\"goal\" data-algo=\"lotus\" data-metric=\"fwt\""), std::string::npos);
-  EXPECT_NE(page.find("class=\"num best\" data-suite=\"goal\" data-algo=\"er\" data-metric=\"nbt\""), std::string::npos);
-  EXPECT_NE(page.find("class=\"num best\" data-suite=\"goal\" data-algo=\"lotus\" data-metric=\"auc\""), std::string::npos);
+  EXPECT_NE(page.find("class=\"num best\" data-suite=\"goal\" data-algo=\"lotus\" data-metric=\"fwt\""),
+            std::string::npos);
+  EXPECT_NE(page.find("class=\"num best\" data-suite=\"goal\" data-algo=\"er\" data-metric=\"nbt\""),
+            std::string::npos);
+  EXPECT_NE(page.find("class=\"num best\" data-suite=\"goal\" data-algo=\"lotus\" data-metric=\"auc\""),
+            std::string::npos);
   // Columns in the paper's order: er before lotus.
   EXPECT_LT(page.find("<th class=\"num\">er</th>"), page.find("<th class=\"num\">lotus</th>"));
   // One chart per metric, a bar per algorithm; whiskers only where there is more than one seed.

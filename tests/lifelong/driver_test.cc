@@ -21,8 +21,18 @@ namespace fs = std::filesystem;
 config::Json read_json(const fs::path& p) { return config::Json::parse(files::read_text(p)); }
 
 std::vector<std::string> tiny_args(const std::string& algo, const fs::path& out) {
-  return {"run", "--preset", "tiny", "--suite", "tabletop-goal", "--algo", algo, "--out", out.string(),
-          "--set", "data.dir=" + std::string(LOTUS_TEST_DATA_DIR), "--quiet"};
+  return {"run",
+          "--preset",
+          "tiny",
+          "--suite",
+          "tabletop-goal",
+          "--algo",
+          algo,
+          "--out",
+          out.string(),
+          "--set",
+          "data.dir=" + std::string(LOTUS_TEST_DATA_DIR),
+          "--quiet"};
 }
 
 void expect_complete_run(const fs::path& out, bool hierarchical) {
@@ -77,13 +87,12 @@ TEST_P(TinyRun, EndToEnd) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Algorithms, TinyRun,
-                         ::testing::ValuesIn(lifelong::algorithm_names()),
-                         [](const auto& info) {
-                           std::string n = info.param;
-                           for (auto& ch : n) if (ch == '-') ch = '_';
-                           return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Algorithms, TinyRun, ::testing::ValuesIn(lifelong::algorithm_names()), [](const auto& info) {
+  std::string n = info.param;
+  for (auto& ch : n)
+    if (ch == '-') ch = '_';
+  return n;
+});
 
 // Everything a run computed that must not depend on where it was interrupted.
 config::Json fingerprint(const fs::path& out) {
@@ -148,7 +157,11 @@ TEST(Resume, KilledRunsResumeToTheSameResults) {
   for (const auto& e : fs::recursive_directory_iterator(d / "killed"))
     EXPECT_EQ(e.path().string().find(".lotus-tmp-"), std::string::npos) << e.path();
   // Resuming a finished run only re-reads it.
-  auto again = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  auto again = test::run_lotus([&] {
+    auto a = args;
+    a.push_back("--resume");
+    return a;
+  }());
   EXPECT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(fingerprint(d / "killed"), fingerprint(d / "reference"));
 }
@@ -208,14 +221,17 @@ TEST(Run, RolloutTracesOneEpisodeOfTheRunsPolicy) {
     test::TempDir d;
     auto r = test::run_lotus(tiny_args(algo, d / "run"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const std::vector<std::string> args = {"rollout", (d / "run").string(), "--task", "put_the_bowl_on_the_stove",
-                                           "--object", "bowl", "--init-state", "1", "--quiet"};
+    const std::vector<std::string> args = {
+        "rollout", (d / "run").string(), "--task", "put_the_bowl_on_the_stove", "--object", "bowl", "--init-state", "1",
+        "--quiet"};
     auto t = test::run_lotus(args);
     ASSERT_EQ(t.exit_code, 0) << t.err;
     std::istringstream in(t.out);
     std::string line;
     std::getline(in, line);
-    EXPECT_EQ(line, "step,skill,ee_x,ee_y,ee_z,finger_l,finger_r,bowl_x,bowl_y,bowl_z,a_x,a_y,a_z,a_rx,a_ry,a_rz,a_grip,success");
+    EXPECT_EQ(
+        line,
+        "step,skill,ee_x,ee_y,ee_z,finger_l,finger_r,bowl_x,bowl_y,bowl_z,a_x,a_y,a_z,a_rx,a_ry,a_rz,a_grip,success");
     int rows = 0, successes = 0;
     while (std::getline(in, line)) {
       std::vector<std::string> f;
@@ -223,8 +239,10 @@ TEST(Run, RolloutTracesOneEpisodeOfTheRunsPolicy) {
       for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
       ASSERT_EQ(f.size(), 18u) << line;
       EXPECT_EQ(std::stoi(f[0]), rows);
-      if (algo == "er") EXPECT_EQ(f[1], "-1");
-      else EXPECT_GE(std::stoi(f[1]), 0);
+      if (algo == "er")
+        EXPECT_EQ(f[1], "-1");
+      else
+        EXPECT_GE(std::stoi(f[1]), 0);
       EXPECT_GT(std::stod(f[9]), 0.5) << "the bowl stands on the table";
       for (int i = 10; i < 17; ++i) EXPECT_LE(std::abs(std::stod(f[static_cast<size_t>(i)])), 1.0);
       successes += f[17] == "1";
@@ -326,7 +344,11 @@ TEST(Run, AMissingPreviousModelOnResumeIsAnError) {
   files::write_text_atomic(d / "run" / "state.json", state.dump(2));
   fs::remove(d / "run" / "results.json");
   fs::remove(d / "run" / "stage_0" / "policy" / "flat" / "model.pt");
-  auto resumed = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  auto resumed = test::run_lotus([&] {
+    auto a = args;
+    a.push_back("--resume");
+    return a;
+  }());
   EXPECT_EQ(resumed.exit_code, 1) << resumed.err;
   EXPECT_NE(resumed.err.find((d / "run" / "stage_0" / "policy" / "flat" / "model.pt").string() + ": missing"),
             std::string::npos)
@@ -342,9 +364,14 @@ TEST(Run, ADeletedEvaluationFileIsEvaluatedAgain) {
   const config::Json before = read_json(file);
   const config::Json results = read_json(d / "run" / "results.json");
   fs::remove(file);
-  auto resumed = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  auto resumed = test::run_lotus([&] {
+    auto a = args;
+    a.push_back("--resume");
+    return a;
+  }());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
-  EXPECT_NE(resumed.err.find("evaluating put_the_bowl_on_the_stove after stage 0 again"), std::string::npos) << resumed.err;
+  EXPECT_NE(resumed.err.find("evaluating put_the_bowl_on_the_stove after stage 0 again"), std::string::npos)
+      << resumed.err;
   EXPECT_EQ(read_json(file)["episodes"], before["episodes"]);
   EXPECT_EQ(read_json(d / "run" / "results.json")["success_matrix"], results["success_matrix"]);
 }
@@ -361,7 +388,11 @@ TEST(Run, AFullDiskStopsWithOneLineAndTheRunResumesToTheSameResults) {
   EXPECT_NE(full.err.find("No space left on device"), std::string::npos) << full.err;
   EXPECT_EQ(full.err.find("terminate called"), std::string::npos) << full.err;
   ASSERT_TRUE(disk.resize("64m"));
-  auto resumed = test::run_lotus([&] { auto a = args; a.push_back("--resume"); return a; }());
+  auto resumed = test::run_lotus([&] {
+    auto a = args;
+    a.push_back("--resume");
+    return a;
+  }());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   auto reference = test::run_lotus(tiny_args("lotus", d / "reference"));
   ASSERT_EQ(reference.exit_code, 0) << reference.err;

@@ -30,8 +30,9 @@ TEST(RunState, PersistsFinishedUnitsAndPhaseTimes) {
 TEST(RunState, CorruptedFileIsAnError) {
   test::TempDir d;
   // Not JSON; nested 200,000 deep inside a unit (that overflowed the stack).
-  for (const std::string text : {std::string("{ not json"),
-                                 "{\"units\": {\"a\": {\"info\": " + std::string(200000, '[') + std::string(200000, ']') + "}}}"}) {
+  for (const std::string text :
+       {std::string("{ not json"),
+        "{\"units\": {\"a\": {\"info\": " + std::string(200000, '[') + std::string(200000, ']') + "}}}"}) {
     files::write_text_atomic(d / "state.json", text);
     try {
       RunState s(d.path());

@@ -1,10 +1,10 @@
 // GMM head: log-likelihood against a mixture of diagonal Gaussians computed by hand in double
 // precision (density products, not the code's log-sum-exp), shapes, mode and sampling.
+#include "lotus/nn/gmm_head.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "lotus/nn/gmm_head.h"
 
 namespace lotus::nn {
 namespace {

@@ -112,7 +112,7 @@ TEST(Transformer, ForwardTokenEqualsTheFullForwardsToken) {
 TEST(Transformer, MaskAndTimeEncoding) {
   auto m = block_causal_mask(3, 2, torch::TensorOptions());
   ASSERT_EQ(m.sizes(), (std::vector<int64_t>{6, 6}));
-  EXPECT_EQ(m[0][1].item<float>(), 0.0f);         // same step
+  EXPECT_EQ(m[0][1].item<float>(), 0.0f);          // same step
   EXPECT_TRUE(std::isinf(m[1][2].item<float>()));  // later step
   EXPECT_EQ(m[5][0].item<float>(), 0.0f);          // earlier step
   auto pe = sinusoidal_time_encoding(4, 6, 10.0, torch::TensorOptions());

@@ -39,8 +39,19 @@ struct Fixture {
     files::write_text_atomic(config, kSmallNets);
   }
   std::vector<std::string> args(const std::string& cmd, const std::string& modality, const fs::path& out) const {
-    return {cmd, "--data", data.string(), "--library", library.string(), "--config", config.string(), "--set",
-            "policy.modality=" + modality, "--threads", "1", "--out", out.string()};
+    return {cmd,
+            "--data",
+            data.string(),
+            "--library",
+            library.string(),
+            "--config",
+            config.string(),
+            "--set",
+            "policy.modality=" + modality,
+            "--threads",
+            "1",
+            "--out",
+            out.string()};
   }
 };
 

@@ -6,9 +6,9 @@
 
 #include <cmath>
 
+#include "policy/trainer.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
-#include "policy/trainer.h"
 
 namespace lotus::policy {
 namespace {
@@ -328,8 +328,8 @@ TEST(Checkpoint, MetaMaskFollowsTheLibrarySizeAfterReload) {
   auto tokens = grown->encode_steps(random_steps(s, 4), torch::randn({4, 12}));
   auto st = grown->state(tokens.view({1, 4, 3, 32}));
   auto prob = torch::softmax(grown->predict(st, torch::zeros({1, 4, 8})).logits, -1);
-  EXPECT_GT(prob.select(-1, 2).min().item<float>(), 0.0f);       // the new skill is selectable
-  EXPECT_EQ(prob.narrow(-1, 3, 3).max().item<float>(), 0.0f);     // beyond K_c still masked
+  EXPECT_GT(prob.select(-1, 2).min().item<float>(), 0.0f);     // the new skill is selectable
+  EXPECT_EQ(prob.narrow(-1, 3, 3).max().item<float>(), 0.0f);  // beyond K_c still masked
   // The same weights under the old size give zero probability to skill 2.
   MetaController same(s, 2);
   load_weights(*same, dir / "meta.pt", torch::kCPU);

@@ -2,6 +2,8 @@
 // seeds and batches give the same weights, losses and selected epochs (state and rgb, with
 // dropout, input noise, validation and skills of different sizes that finish at different steps),
 // and an interrupted batched stage resumes to the weights of an uninterrupted one (to float rounding).
+#include "policy/skill_stack.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/policy/training.h"
-#include "policy/skill_stack.h"
 #include "policy/trainer.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
@@ -116,8 +117,8 @@ void expect_inference_matches(const DemoStore& store, LotusConfig cfg) {
   }
   SkillStack stack(nets, torch::kCPU);
   const int64_t rows = 3, hist = spec.policy.history;
-  for (const std::vector<int64_t>& skills : {std::vector<int64_t>{2, 0}, std::vector<int64_t>{0, 1, 2, 3},
-                                             std::vector<int64_t>{3}}) {
+  for (const std::vector<int64_t>& skills :
+       {std::vector<int64_t>{2, 0}, std::vector<int64_t>{0, 1, 2, 3}, std::vector<int64_t>{3}}) {
     SCOPED_TRACE(::testing::PrintToString(skills));
     const auto j = static_cast<int64_t>(skills.size());
     stack.select(skills);

@@ -1,15 +1,15 @@
 // Windows, subgoal indices, validation split and frame labels.
 #include "lotus/policy/training_data.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <map>
 
-#include <gtest/gtest.h>
-
 #include "data/dataset_fixtures.h"
 #include "lotus/core/error.h"
-#include "support/test_support.h"
 #include "policy_test_util.h"
+#include "support/test_support.h"
 
 namespace lotus::policy {
 namespace {
@@ -35,7 +35,8 @@ TEST(DemoStore, NonFiniteInputsAreFoundBeforeTraining) {
       DemoStore::load({{path, {}}}, cfg);
       ADD_FAILURE() << "no error for " << key;
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(path.string() + ": data/demo_1/" + key + ": 1 NaN/Inf values (the first in frame 5)"),
+      EXPECT_NE(std::string(e.what()).find(path.string() + ": data/demo_1/" + key +
+                                           ": 1 NaN/Inf values (the first in frame 5)"),
                 std::string::npos)
           << e.what();
     }

@@ -13,9 +13,9 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/policy/rollout.h"
+#include "policy/trainer.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
-#include "policy/trainer.h"
 
 namespace lotus::policy {
 namespace {
@@ -40,8 +40,7 @@ TEST(Augment, OneDrawPerSampleSharedByAllItsImages) {
   auto padded = F::pad(imgs[0], F::PadFuncOptions({2, 2, 2, 2}).mode(torch::kReplicate));
   bool found = false;
   for (int oy = 0; oy <= 4 && !found; ++oy)
-    for (int ox = 0; ox <= 4 && !found; ++ox)
-      found = torch::equal(sh[0], padded.narrow(2, oy, 16).narrow(3, ox, 16));
+    for (int ox = 0; ox <= 4 && !found; ++ox) found = torch::equal(sh[0], padded.narrow(2, oy, 16).narrow(3, ox, 16));
   EXPECT_TRUE(found);
 }
 
@@ -189,7 +188,6 @@ TEST(WeightAverage, FollowsTheWarmedUpDecayAndSwaps) {
   off.swap();
   EXPECT_EQ(bn->weight[0].item<double>(), 7.0);
 }
-
 
 // A unit training `lin` on the squared output over the rows of `data` (one window per row), with
 // `seen` told the window ids of every batch.
@@ -379,7 +377,8 @@ TEST(Rollout, BatchedSkillsActAsOneCallPerSkill) {
     auto k = batched->current_skills();
     mixed_steps += std::set<int>(k.begin(), k.end()).size() > 1;
     for (int e = 0; e < envs; ++e)
-      for (int i = 0; i < 7; ++i) EXPECT_NEAR(a[size_t(e)][size_t(i)], b[size_t(e)][size_t(i)], 1e-5) << "step " << step;
+      for (int i = 0; i < 7; ++i)
+        EXPECT_NEAR(a[size_t(e)][size_t(i)], b[size_t(e)][size_t(i)], 1e-5) << "step " << step;
   }
   // the batched call had several skills at once on some steps
   EXPECT_GT(mixed_steps, 0);
@@ -399,7 +398,8 @@ TEST(RunUnit, WithEmaTheModelIsTheAverage) {
     torch::nn::Linear lin(3, 1);
     lotus::test::TempDir dir;
     std::vector<torch::Tensor> seen;  // the live weights at every step
-    TrainUnit u = linear_unit(dir.path(), lin, data, 3, [&](const torch::Tensor&) { seen.push_back(lin->weight.detach().clone()); });
+    TrainUnit u = linear_unit(dir.path(), lin, data, 3,
+                              [&](const torch::Tensor&) { seen.push_back(lin->weight.detach().clone()); });
     run_unit(u, cfg, "trained");
     torch::nn::Linear saved(3, 1);
     load_weights(*saved, dir / "model.pt", torch::kCPU);

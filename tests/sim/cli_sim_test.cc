@@ -28,8 +28,8 @@ TEST(CliSim, DatagenInspectRender) {
   auto inspect = test::run_lotus({"inspect", file.string()});
   EXPECT_EQ(inspect.exit_code, 0) << inspect.out << inspect.err;
 
-  auto render = test::run_lotus({"render", "--dataset", file.string(), "--demo", "1", "--out", (dir / "frames").string(),
-                                 "--every", "4", "--quiet"});
+  auto render = test::run_lotus({"render", "--dataset", file.string(), "--demo", "1", "--out",
+                                 (dir / "frames").string(), "--every", "4", "--quiet"});
   ASSERT_EQ(render.exit_code, 0) << render.err;
   EXPECT_TRUE(fs::exists(dir / "frames/demo_1.gif"));
   sim::Image first = sim::read_png(dir / "frames/frame_0000.png");
@@ -47,9 +47,18 @@ TEST(CliSim, DatagenOnAFullDiskStopsWithOneLineAndLeavesNoPartialFile) {
   test::TempDir dir;
   test::Tmpfs disk(dir / "disk", "16k");
   if (!disk.mounted) GTEST_SKIP() << "cannot mount a tmpfs here (needs root or a user namespace)";
-  const std::vector<std::string> args = {"datagen", "--suite", "tabletop-goal", "--task", "turn_on_the_stove",
-                                         "--demos", "2", "--out", (disk.dir / "data").string(),
-                                         "--set", "sim.image_size=32", "--quiet"};
+  const std::vector<std::string> args = {"datagen",
+                                         "--suite",
+                                         "tabletop-goal",
+                                         "--task",
+                                         "turn_on_the_stove",
+                                         "--demos",
+                                         "2",
+                                         "--out",
+                                         (disk.dir / "data").string(),
+                                         "--set",
+                                         "sim.image_size=32",
+                                         "--quiet"};
   const fs::path file = disk.dir / "data/turn_on_the_stove_demo.hdf5";
   for (const std::string size : {"16k", "96k", "200k"}) {
     ASSERT_TRUE(disk.resize(size));
@@ -67,8 +76,8 @@ TEST(CliSim, DatagenOnAFullDiskStopsWithOneLineAndLeavesNoPartialFile) {
   auto again = test::run_lotus(args);
   ASSERT_EQ(again.exit_code, 0) << again.err;
   // The same demos as a run that never met a full disk.
-  auto elsewhere = test::run_lotus({"datagen", "--suite", "tabletop-goal", "--task", "turn_on_the_stove", "--demos", "2",
-                                    "--out", (dir / "ref").string(), "--set", "sim.image_size=32", "--quiet"});
+  auto elsewhere = test::run_lotus({"datagen", "--suite", "tabletop-goal", "--task", "turn_on_the_stove", "--demos",
+                                    "2", "--out", (dir / "ref").string(), "--set", "sim.image_size=32", "--quiet"});
   ASSERT_EQ(elsewhere.exit_code, 0) << elsewhere.err;
   data::DatasetReader a(file), b(dir / "ref/turn_on_the_stove_demo.hdf5");
   ASSERT_EQ(a.num_demos(), 2);
@@ -81,8 +90,8 @@ TEST(CliSim, DatagenOnAFullDiskStopsWithOneLineAndLeavesNoPartialFile) {
 TEST(CliSim, RenderInitialStatesWithEitherBackend) {
   test::TempDir dir;
   for (const char* backend : {"osmesa", "egl"}) {
-    auto r = test::run_lotus({"render", "--suite", "tabletop-object", "--task", "3", "--init-states", "0,2",
-                              "--camera", "agentview", "--scale", "1", "--out", (dir / backend).string(), "--set",
+    auto r = test::run_lotus({"render", "--suite", "tabletop-object", "--task", "3", "--init-states", "0,2", "--camera",
+                              "agentview", "--scale", "1", "--out", (dir / backend).string(), "--set",
                               std::string("sim.renderer=") + backend, "--set", "sim.image_size=48", "--quiet"});
     ASSERT_EQ(r.exit_code, 0) << backend << ": " << r.err;
     EXPECT_TRUE(fs::exists(dir / backend / "init_states.gif"));
@@ -104,7 +113,8 @@ TEST(CliSim, UnknownSuiteOrTaskIsAnError) {
   r = test::run_lotus({"render", "--task", "turn_on_the_stov", "--out", dir.path().string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("turn_on_the_stove"), std::string::npos) << r.err;
-  r = test::run_lotus({"datagen", "--suite", "tabletop-goal", "--set", "sim.image_size=8", "--out", dir.path().string()});
+  r = test::run_lotus(
+      {"datagen", "--suite", "tabletop-goal", "--set", "sim.image_size=8", "--out", dir.path().string()});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("sim.image_size"), std::string::npos) << r.err;
 }

@@ -152,7 +152,8 @@ TEST(Datagen, BadRequestsAreErrors) {
 }
 
 TEST(Datagen, ReadableByH5pyWithLiberoKeys) {
-  if (test::run_shell("/usr/bin/python3 -c 'import h5py'").exit_code != 0) GTEST_SKIP() << "no h5py for /usr/bin/python3";
+  if (test::run_shell("/usr/bin/python3 -c 'import h5py'").exit_code != 0)
+    GTEST_SKIP() << "no h5py for /usr/bin/python3";
   test::TempDir dir;
   DatagenOptions o = options(dir, 1);
   o.tasks = {"turn_on_the_stove"};

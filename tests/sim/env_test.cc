@@ -74,7 +74,8 @@ TEST(Env, ActionsAreClippedAndScaled) {
   EXPECT_TRUE(r.clipped);
   // the target moves at most one full step, and never more than 3 cm ahead of the gripper
   EXPECT_LE(env.target_position()[0] - t0[0], kMaxTranslation + 1e-9);
-  EXPECT_LE(env.target_position()[0] - (qx + env.world().model()->body_pos[3 * env.world().body("gripper")]), 0.03 + 1e-9);
+  EXPECT_LE(env.target_position()[0] - (qx + env.world().model()->body_pos[3 * env.world().body("gripper")]),
+            0.03 + 1e-9);
   EXPECT_GE(env.target_position()[1] - t0[1], -kMaxTranslation - 1e-9);
 }
 

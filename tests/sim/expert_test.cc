@@ -60,8 +60,8 @@ Measured measure(const Task& task, int n) {
 
 void check_suite(const std::string& suite) {
   const int n = states_to_measure();
-  strings::Table table({"task", "success", "mean length", "max length", "horizon", "contacts", "constraints",
-                        "stack (mjtNum)"});
+  strings::Table table(
+      {"task", "success", "mean length", "max length", "horizon", "contacts", "constraints", "stack (mjtNum)"});
   bool all_ok = true;
   for (const auto& t : get_suite(suite).tasks) {
     Measured m = measure(t, n);

@@ -137,8 +137,10 @@ TEST_F(PredicateTest, BurnerGlowsWhenOn) {
 TEST_F(PredicateTest, ConjunctionAndEmptyGoal) {
   set_joint("stove_knob", 0.9);
   set_joint("cabinet_middle_drawer", 0.15);
-  EXPECT_TRUE(evaluate_all(w_, {parse_predicate("TurnOn(stove_knob)"), parse_predicate("Open(cabinet_middle_drawer)")}));
-  EXPECT_FALSE(evaluate_all(w_, {parse_predicate("TurnOn(stove_knob)"), parse_predicate("Close(cabinet_middle_drawer)")}));
+  EXPECT_TRUE(
+      evaluate_all(w_, {parse_predicate("TurnOn(stove_knob)"), parse_predicate("Open(cabinet_middle_drawer)")}));
+  EXPECT_FALSE(
+      evaluate_all(w_, {parse_predicate("TurnOn(stove_knob)"), parse_predicate("Close(cabinet_middle_drawer)")}));
   EXPECT_FALSE(evaluate_all(w_, {}));
 }
 

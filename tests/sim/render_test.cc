@@ -45,7 +45,9 @@ std::vector<int> hide(World& w, int body) {
   }
   return saved;
 }
-void restore(World& w, const std::vector<int>& groups) { std::copy(groups.begin(), groups.end(), w.model()->geom_group); }
+void restore(World& w, const std::vector<int>& groups) {
+  std::copy(groups.begin(), groups.end(), w.model()->geom_group);
+}
 
 // Pixels that change when the body is hidden, and their mean colour with the body drawn.
 struct Footprint {
@@ -56,7 +58,8 @@ struct Footprint {
 Footprint footprint(const std::vector<uint8_t>& with, const std::vector<uint8_t>& without) {
   Footprint f;
   for (size_t p = 0; p + 2 < with.size(); p += 3) {
-    int diff = std::abs(with[p] - without[p]) + std::abs(with[p + 1] - without[p + 1]) + std::abs(with[p + 2] - without[p + 2]);
+    int diff = std::abs(with[p] - without[p]) + std::abs(with[p + 1] - without[p + 1]) +
+               std::abs(with[p + 2] - without[p + 2]);
     if (diff < 30) continue;
     ++f.pixels;
     for (int k = 0; k < 3; ++k) f.rgb[k] += with[p + k];
@@ -133,9 +136,9 @@ void check_cameras_see_objects(const Task& task) {
   Footprint f = footprint(above.eye, hidden.eye);
   EXPECT_GE(f.pixels, 40) << task.name << ": eye_in_hand does not see " << task.plan.front().object;
   auto want = body_colour(w, target);
-  EXPECT_TRUE(same_hue(f.rgb, want, 0.08)) << task.name << ": eye_in_hand sees (" << f.rgb[0] << ", " << f.rgb[1]
-                                           << ", " << f.rgb[2] << "), colour (" << want[0] << ", " << want[1] << ", "
-                                           << want[2] << ")";
+  EXPECT_TRUE(same_hue(f.rgb, want, 0.08))
+      << task.name << ": eye_in_hand sees (" << f.rgb[0] << ", " << f.rgb[1] << ", " << f.rgb[2] << "), colour ("
+      << want[0] << ", " << want[1] << ", " << want[2] << ")";
 }
 
 TEST(Render, CamerasSeeTheGoalObjects) {
@@ -159,7 +162,7 @@ TEST(Render, StoredRowsAreBottomUp) {
     for (int x = 0; x < kSize; ++x) s += f.agent[(static_cast<size_t>(row) * kSize + x) * 3 + k];
     return s / kSize;
   };
-  EXPECT_GT(row_mean(0, 0) - row_mean(0, 2), 25.0);            // red >> blue: table
+  EXPECT_GT(row_mean(0, 0) - row_mean(0, 2), 25.0);                  // red >> blue: table
   EXPECT_LT(row_mean(kSize - 1, 0) - row_mean(kSize - 1, 2), 10.0);  // grey: wall
   Image up = upright_image(f.agent.data(), kSize, kSize);
   EXPECT_EQ(up.rgb[0], f.agent[static_cast<size_t>(kSize - 1) * kSize * 3]);

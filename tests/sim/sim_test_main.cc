@@ -12,7 +12,8 @@ class MujocoWarningListener : public testing::EmptyTestEventListener {
   void OnTestEnd(const testing::TestInfo& info) override {
     uint64_t now = lotus::sim::mujoco_warning_count();
     if (now != before_ && !allowed(info))
-      ADD_FAILURE() << (now - before_) << " MuJoCo warning(s) during the test; last: " << lotus::sim::last_mujoco_warning();
+      ADD_FAILURE() << (now - before_)
+                    << " MuJoCo warning(s) during the test; last: " << lotus::sim::last_mujoco_warning();
   }
 
  private:

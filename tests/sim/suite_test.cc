@@ -45,8 +45,8 @@ bool finite(const Observation& o) {
       if (!std::isfinite(x)) return false;
     return true;
   };
-  return ok(o.ee_pos) && ok(o.ee_ori) && ok(o.ee_quat) && ok(o.ee_states) && ok(o.gripper_states) && ok(o.joint_states) &&
-         ok(o.object_states);
+  return ok(o.ee_pos) && ok(o.ee_ori) && ok(o.ee_quat) && ok(o.ee_states) && ok(o.gripper_states) &&
+         ok(o.joint_states) && ok(o.object_states);
 }
 
 // One process per property, looping over every task (the fixed initial states are computed once
@@ -141,12 +141,16 @@ TEST(Registry, SuitesTasksAndTypos) {
   const Suite& goal = get_suite("tabletop-goal");
   ASSERT_EQ(goal.tasks.size(), 10u);
   // LIBERO-Goal's order and instructions
-  const std::vector<std::string> libero_goal = {
-      "open the middle drawer of the cabinet",      "put the bowl on the stove",
-      "put the wine bottle on top of the cabinet",  "open the top drawer and put the bowl inside",
-      "put the bowl on top of the cabinet",         "push the plate to the front of the stove",
-      "put the cream cheese in the bowl",           "turn on the stove",
-      "put the bowl on the plate",                  "put the wine bottle on the rack"};
+  const std::vector<std::string> libero_goal = {"open the middle drawer of the cabinet",
+                                                "put the bowl on the stove",
+                                                "put the wine bottle on top of the cabinet",
+                                                "open the top drawer and put the bowl inside",
+                                                "put the bowl on top of the cabinet",
+                                                "push the plate to the front of the stove",
+                                                "put the cream cheese in the bowl",
+                                                "turn on the stove",
+                                                "put the bowl on the plate",
+                                                "put the wine bottle on the rack"};
   for (size_t i = 0; i < libero_goal.size(); ++i) EXPECT_EQ(goal.tasks[i].language, libero_goal[i]);
   const Suite& obj = get_suite("tabletop-object");
   ASSERT_EQ(obj.tasks.size(), 10u);

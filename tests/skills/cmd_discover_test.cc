@@ -60,7 +60,8 @@ TEST(CmdCluster, ReadsNpy) {
   const double v[12] = {0, 0, 0.1, 0, 0, 0.1, 5, 5, 5.1, 5, 5, 5.1};
   npy.write(reinterpret_cast<const char*>(v), sizeof v);
   npy.close();
-  auto r = test::run_lotus({"cluster", "--input", (dir / "x.npy").string(), "--k", "2..4", "--metric", "euclidean", "-q"});
+  auto r =
+      test::run_lotus({"cluster", "--input", (dir / "x.npy").string(), "--k", "2..4", "--metric", "euclidean", "-q"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto labels = json_of(r)["labels"].get<std::vector<int>>();
   EXPECT_DOUBLE_EQ(skills::adjusted_rand_index(labels, {0, 0, 0, 1, 1, 1}), 1.0);
@@ -97,8 +98,8 @@ class CmdDiscover : public ::testing::Test {
   static std::string file(const std::string& task) { return (*dir_ / "goal" / (task + "_demo.hdf5")).string(); }
   // `lotus discover --stage lifelong` on one task's dataset, adding to the library `lib`.
   static test::CommandResult lifelong_stage(const std::string& lib, const std::string& task) {
-    return test::run_lotus({"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q",
-                            "--data", file(task)});
+    return test::run_lotus(
+        {"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q", "--data", file(task)});
   }
   static test::TempDir* dir_;
 };
@@ -106,9 +107,10 @@ test::TempDir* CmdDiscover::dir_ = nullptr;
 
 TEST_F(CmdDiscover, LifelongAddsSkillsForNewPrimitivesOnly) {
   const std::string lib = (*dir_ / "lib.h5").string();
-  auto r = test::run_lotus({"discover", "--preset", "cpu", "--stage", "base", "--library", lib, "--json", "-q", "--data",
-                            file("put_the_bowl_on_the_stove"), file("put_the_wine_bottle_on_top_of_the_cabinet"),
-                            file("open_the_top_drawer_and_put_the_bowl_inside"), file("put_the_bowl_on_top_of_the_cabinet")});
+  auto r = test::run_lotus(
+      {"discover", "--preset", "cpu", "--stage", "base", "--library", lib, "--json", "-q", "--data",
+       file("put_the_bowl_on_the_stove"), file("put_the_wine_bottle_on_top_of_the_cabinet"),
+       file("open_the_top_drawer_and_put_the_bowl_inside"), file("put_the_bowl_on_top_of_the_cabinet")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto base = json_of(r);
   const int k = base["num_skills"];
@@ -153,8 +155,8 @@ TEST_F(CmdDiscover, WrongSuiteWrongFeaturesAndCorruptLibrariesAreRejected) {
                             file("put_the_bowl_on_the_stove"), file("put_the_bowl_on_top_of_the_cabinet")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Other features than the library's.
-  r = test::run_lotus({"discover", "--stage", "lifelong", "--library", lib, "-q", "--set", "features.extractor=raw_pixels",
-                       "--data", file("put_the_cream_cheese_in_the_bowl")});
+  r = test::run_lotus({"discover", "--stage", "lifelong", "--library", lib, "-q", "--set",
+                       "features.extractor=raw_pixels", "--data", file("put_the_cream_cheese_in_the_bowl")});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("built with features"), std::string::npos) << r.err;
   // Another suite: a copy of a dataset whose lotus_meta says tabletop-goal, in a library of another suite.
@@ -174,7 +176,8 @@ TEST_F(CmdDiscover, WrongSuiteWrongFeaturesAndCorruptLibrariesAreRejected) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("shorter than one segmentation window"), std::string::npos) << r.err;
   // A lifelong stage on a task already in the library.
-  r = test::run_lotus({"discover", "--stage", "lifelong", "--library", lib, "-q", "--data", file("put_the_bowl_on_the_stove")});
+  r = test::run_lotus(
+      {"discover", "--stage", "lifelong", "--library", lib, "-q", "--data", file("put_the_bowl_on_the_stove")});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("already in the skill library"), std::string::npos) << r.err;
 }

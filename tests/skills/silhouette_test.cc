@@ -87,16 +87,43 @@ TEST(Silhouette, HandComputedCosine) {
 
 // Numbers from scikit-learn 1.2.1 (sklearn.metrics.silhouette_samples), computed offline.
 TEST(Silhouette, MatchesScikitLearn) {
-  RowMatrixD x = rows({{1.691, -0.466, 0.033}, {0.408, -0.789, 0.002}, {-0.001, -1.755, 1.018}, {0.6, -0.625, -0.172},
-                       {0.505, -0.261, -0.243}, {-1.453, 0.555, 0.124}, {0.274, -1.527, 1.651}, {0.154, -0.387, 2.029},
-                       {-0.045, -1.451, -0.405}, {-2.288, 1.049, -0.416}, {-0.743, 1.072, -1.651}, {0.535, -2.064, -0.662}});
+  RowMatrixD x = rows({{1.691, -0.466, 0.033},
+                       {0.408, -0.789, 0.002},
+                       {-0.001, -1.755, 1.018},
+                       {0.6, -0.625, -0.172},
+                       {0.505, -0.261, -0.243},
+                       {-1.453, 0.555, 0.124},
+                       {0.274, -1.527, 1.651},
+                       {0.154, -0.387, 2.029},
+                       {-0.045, -1.451, -0.405},
+                       {-2.288, 1.049, -0.416},
+                       {-0.743, 1.072, -1.651},
+                       {0.535, -2.064, -0.662}});
   std::vector<int> labels{0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 3, 0};
-  const double euclid[] = {0.047536148821965843, -0.11156020821958164, -0.012674695821036547, -0.27048399709271442,
-                           -0.11473908706382915, -0.22290321768203111, -0.2631322594911536, -0.34185623764335399,
-                           -0.56157449674209958, -0.44286403632978699, 0, 0.22345067941782967};
-  const double cosine[] = {0.27163320755666959, 0.65450190185409907, 0.32187898303169382, -0.75546612751098141,
-                           -0.61705501911330252, -0.67741295431881665, -0.55487735366177726, -0.3501392251478343,
-                           -0.73521802468592856, -0.73684786116426215, 0, 0.5068638041558815};
+  const double euclid[] = {0.047536148821965843,
+                           -0.11156020821958164,
+                           -0.012674695821036547,
+                           -0.27048399709271442,
+                           -0.11473908706382915,
+                           -0.22290321768203111,
+                           -0.2631322594911536,
+                           -0.34185623764335399,
+                           -0.56157449674209958,
+                           -0.44286403632978699,
+                           0,
+                           0.22345067941782967};
+  const double cosine[] = {0.27163320755666959,
+                           0.65450190185409907,
+                           0.32187898303169382,
+                           -0.75546612751098141,
+                           -0.61705501911330252,
+                           -0.67741295431881665,
+                           -0.55487735366177726,
+                           -0.3501392251478343,
+                           -0.73521802468592856,
+                           -0.73684786116426215,
+                           0,
+                           0.5068638041558815};
   auto se = silhouette_samples(pairwise_distances(x, Metric::euclidean), labels);
   auto sc = silhouette_samples(pairwise_distances(x, Metric::cosine), labels);
   for (size_t i = 0; i < labels.size(); ++i) {
@@ -128,8 +155,13 @@ TEST(Silhouette, MatchesBruteForceDefinition) {
       std::map<int, std::pair<double, int>> other;
       for (int j = 0; j < n; ++j) {
         if (j == i) continue;
-        if (labels[j] == labels[i]) { a += dist(i, j); ++na; }
-        else { other[labels[j]].first += dist(i, j); ++other[labels[j]].second; }
+        if (labels[j] == labels[i]) {
+          a += dist(i, j);
+          ++na;
+        } else {
+          other[labels[j]].first += dist(i, j);
+          ++other[labels[j]].second;
+        }
       }
       double expect = 0;
       if (na > 0) {
@@ -151,7 +183,9 @@ TEST(Silhouette, FloatAndDoubleDistancesAgree) {
   for (Metric m : {Metric::euclidean, Metric::cosine})
     EXPECT_LT((pairwise_distances(x, m) - pairwise_distances(xf, m)).cwiseAbs().maxCoeff(), 1e-5);
   EXPECT_LT((cross_distances(xf.topRows(5), xf, Metric::cosine) - pairwise_distances(xf, Metric::cosine).topRows(5))
-                .cwiseAbs().maxCoeff(), 1e-6);
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-6);
 }
 
 TEST(Silhouette, ScoreNeedsTwoToNMinusOneClusters) {

@@ -18,7 +18,8 @@ class SyntheticSuite {
     TaskDemos t;
     t.task = name;
     for (int d = 0; d < demos; ++d)
-      t.demos.push_back(test::make_demo(d, primitives, test::durations(primitives.size(), 60, 15, rng_), proto_, 0.5, rng_));
+      t.demos.push_back(
+          test::make_demo(d, primitives, test::durations(primitives.size(), 60, 15, rng_), proto_, 0.5, rng_));
     return t;
   }
 
@@ -120,7 +121,7 @@ TEST(SkillDiscovery, ReferenceOptionsRun) {
   SyntheticSuite suite;
   std::vector<TaskDemos> base{suite.task("a", {0, 1, 2}), suite.task("b", {0, 1, 3}), suite.task("c", {3, 2})};
   DiscoveryOptions ref = options();
-  ref.segmentation.cut = "depth";          // reference: the root's two children
+  ref.segmentation.cut = "depth";  // reference: the root's two children
   ref.segmentation.footprint = "mean3";
   ref.clustering.segment_feature = "start_mid_end";
   ref.clustering.recluster_after_merge = true;
@@ -169,8 +170,11 @@ TEST(SkillDiscovery, BadInputIsAClearError) {
 
   SkillLibrary lib = discover_base({suite.task("a", {0, 1, 2})}, provenance(), options());
   expect_error([&] { discover_lifelong(lib, {suite.task("a", {0})}, 1, options()); }, "already in the skill library");
-  expect_error([&] { discover_lifelong(lib, {suite.task("z", {0}), suite.task("z", {1})}, 1, options()); },
-               "given twice");
+  expect_error(
+      [&] {
+        discover_lifelong(lib, {suite.task("z", {0}), suite.task("z", {1})}, 1, options());
+      },
+      "given twice");
   SkillLibrary empty;
   expect_error([&] { discover_lifelong(empty, {suite.task("z", {0})}, 1, options()); }, "library is empty");
 }

@@ -36,10 +36,14 @@ struct Choices {
 };
 
 namespace detail {
-template <class T> struct is_vector : std::false_type {};
-template <class T, class A> struct is_vector<std::vector<T, A>> : std::true_type {};
-template <class T> constexpr bool is_section = std::is_base_of_v<Section, T>;
-template <class T> constexpr bool is_int = std::is_integral_v<T> && !std::is_same_v<T, bool>;
+template <class T>
+struct is_vector : std::false_type {};
+template <class T, class A>
+struct is_vector<std::vector<T, A>> : std::true_type {};
+template <class T>
+constexpr bool is_section = std::is_base_of_v<Section, T>;
+template <class T>
+constexpr bool is_int = std::is_integral_v<T> && !std::is_same_v<T, bool>;
 
 std::string join_path(const std::string& root, const std::string& key);
 std::string type_name_of(const Json& j);
@@ -51,7 +55,8 @@ void check_unknown(const Json& j, const std::string& path, const std::vector<std
 }  // namespace detail
 
 class Loader;
-template <class T> void load_value(const Json& j, const std::string& path, T& out);
+template <class T>
+void load_value(const Json& j, const std::string& path, T& out);
 
 // Reads fields from a JSON object; keys absent from the JSON keep their defaults.
 class Loader {
@@ -74,7 +79,9 @@ class Loader {
     check_choice(detail::join_path(path_, key), v, c);
   }
   // Unknown keys in this object are errors.
-  void finish() const { if (j_.is_object()) detail::check_unknown(j_, path_, known_); }
+  void finish() const {
+    if (j_.is_object()) detail::check_unknown(j_, path_, known_);
+  }
 
  private:
   const Json* find(const char* key) {
@@ -92,7 +99,8 @@ class Loader {
     }
   }
   static void check_choice(const std::string& path, const std::string& v, const Choices& c) {
-    for (const auto& s : c.values) if (s == v) return;
+    for (const auto& s : c.values)
+      if (s == v) return;
     detail::fail_choice(path, v, c);
   }
   static void check_choice(const std::string& path, const std::vector<std::string>& v, const Choices& c) {
@@ -120,8 +128,7 @@ void load_value(const Json& j, const std::string& path, T& out) {
     } else if (j.is_number_integer()) {
       const auto v = j.get<long long>();
       if (std::is_unsigned_v<T> && v < 0) detail::fail_type(path, expected, j);
-      if (v < static_cast<long long>(L::min()) ||
-          (!std::is_unsigned_v<T> && v > static_cast<long long>(L::max())))
+      if (v < static_cast<long long>(L::min()) || (!std::is_unsigned_v<T> && v > static_cast<long long>(L::max())))
         detail::fail_int_range(path, j, L::min(), L::max());
       out = static_cast<T>(v);
     } else if (j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()) {
@@ -157,11 +164,17 @@ void load_value(const Json& j, const std::string& path, T& out) {
 class Dumper {
  public:
   template <class T>
-  void operator()(const char* key, T& v, const char* = nullptr) { out_[key] = to_json(v); }
+  void operator()(const char* key, T& v, const char* = nullptr) {
+    out_[key] = to_json(v);
+  }
   template <class T, class L>
-  void operator()(const char* key, T& v, const char*, L, L) { out_[key] = to_json(v); }
+  void operator()(const char* key, T& v, const char*, L, L) {
+    out_[key] = to_json(v);
+  }
   template <class T>
-  void operator()(const char* key, T& v, const char*, const Choices&) { out_[key] = to_json(v); }
+  void operator()(const char* key, T& v, const char*, const Choices&) {
+    out_[key] = to_json(v);
+  }
   Json& json() { return out_; }
 
   template <class T>
@@ -193,7 +206,9 @@ class Describer {
  public:
   explicit Describer(std::string root = "") : root_(std::move(root)) {}
   template <class T>
-  void operator()(const char* key, T& v, const char* doc) { add(key, v, doc, ""); }
+  void operator()(const char* key, T& v, const char* doc) {
+    add(key, v, doc, "");
+  }
   template <class T, class L>
   void operator()(const char* key, T& v, const char* doc, L lo, L hi) {
     add(key, v, doc, "[" + Json(lo).dump() + ", " + Json(hi).dump() + "]");
@@ -232,7 +247,9 @@ void load(const Json& j, T& cfg, const std::string& root = "") {
 }
 
 template <class T>
-Json dump(const T& cfg) { return Dumper::to_json(cfg); }
+Json dump(const T& cfg) {
+  return Dumper::to_json(cfg);
+}
 
 template <class T>
 std::vector<FieldDoc> describe(const T& cfg) {

@@ -34,7 +34,7 @@ class Line {
 
 }  // namespace lotus::log
 
-#define LOTUS_LOG(lvl)                                         \
-  if (!::lotus::log::enabled(::lotus::log::Level::lvl)) {      \
-  } else                                                       \
+#define LOTUS_LOG(lvl)                                    \
+  if (!::lotus::log::enabled(::lotus::log::Level::lvl)) { \
+  } else                                                  \
     ::lotus::log::Line(::lotus::log::Level::lvl)

@@ -11,7 +11,7 @@ struct RuntimeInfo {
   int hardware_threads = 0;  // what the machine offers
   int threads = 0;           // what LibTorch was told to use (0: LibTorch is not in this process)
   bool malloc_tuned = false;
-  std::string blas;          // "OpenBLAS 0.3.21 ..." or "reference BLAS (slow)"
+  std::string blas;  // "OpenBLAS 0.3.21 ..." or "reference BLAS (slow)"
 };
 
 // Applies the settings once per process. threads <= 0 means all hardware threads.

@@ -8,15 +8,16 @@
 namespace lotus::data {
 
 struct DataConfig : config::Section {
-  int gzip_level = 4;     // deflate level for image datasets (0 = no compression)
-  std::string dir = "";   // where generated datasets are kept; empty = datasets/ under the working folder
-  uint64_t seed = 1;      // seed of generated demonstrations (apart from the run seed: a grid shares data)
+  int gzip_level = 4;    // deflate level for image datasets (0 = no compression)
+  std::string dir = "";  // where generated datasets are kept; empty = datasets/ under the working folder
+  uint64_t seed = 1;     // seed of generated demonstrations (apart from the run seed: a grid shares data)
 
   template <class V>
   void visit(V& v) {
     v("gzip_level", gzip_level, "gzip level of image datasets (0 = uncompressed)", 0, 9);
     v("dir", dir, "folder for generated datasets (empty: ./datasets)");
-    v("seed", seed, "seed of generated demonstrations; kept apart from the run seed so all runs of a grid "
+    v("seed", seed,
+      "seed of generated demonstrations; kept apart from the run seed so all runs of a grid "
       "learn from the same data");
   }
 };

@@ -43,15 +43,15 @@ inline constexpr const char* kPrimitiveIds = "lotus_primitive_ids";
 
 // One demonstration, T frames.
 struct Demo {
-  ArrayF64 actions;                          // (T, 7) in [-1, 1]
-  ArrayF64 states;                           // (T, S) flattened simulator state before actions[t]
-  ArrayF64 robot_states;                     // (T, R) LIBERO: gripper_qpos(2), eef_pos(3), eef_quat(4)
-  std::vector<uint8_t> rewards, dones;       // (T,)
-  std::map<std::string, ArrayU8> images;     // obs image keys -> (T, H, W, 3)
-  std::map<std::string, ArrayF64> lowdim;    // obs float keys -> (T, D)
-  std::vector<int32_t> primitive_ids;        // (T,) ground truth primitive per frame; empty if absent
-  std::vector<double> init_state;            // attr init_state (= states[0])
-  std::string model_file;                    // attr model_file (MJCF XML)
+  ArrayF64 actions;                        // (T, 7) in [-1, 1]
+  ArrayF64 states;                         // (T, S) flattened simulator state before actions[t]
+  ArrayF64 robot_states;                   // (T, R) LIBERO: gripper_qpos(2), eef_pos(3), eef_quat(4)
+  std::vector<uint8_t> rewards, dones;     // (T,)
+  std::map<std::string, ArrayU8> images;   // obs image keys -> (T, H, W, 3)
+  std::map<std::string, ArrayF64> lowdim;  // obs float keys -> (T, D)
+  std::vector<int32_t> primitive_ids;      // (T,) ground truth primitive per frame; empty if absent
+  std::vector<double> init_state;          // attr init_state (= states[0])
+  std::string model_file;                  // attr model_file (MJCF XML)
 
   int64_t length() const { return actions.rows(); }
 };
@@ -66,18 +66,18 @@ struct DatasetInfo {
   std::string bddl_file_name;
   std::string image_convention = "opengl";
   std::string tag = "libero-v1";
-  int64_t num_demos = 0;             // filled by the writer / read from the file
-  int64_t total = 0;                 // sum of demo lengths
-  config::Json lotus_meta;           // our own attribute; null when absent
+  int64_t num_demos = 0;    // filled by the writer / read from the file
+  int64_t total = 0;        // sum of demo lengths
+  config::Json lotus_meta;  // our own attribute; null when absent
 };
 
 enum class ImageOrder { stored, upright };
 
 struct ReadOptions {
-  bool images = true;                    // read image datasets at all
-  std::vector<std::string> image_keys;   // which ones; empty = all present
-  ImageOrder order = ImageOrder::stored; // stored = OpenGL bottom-up, as in the file
-  bool states = true;                    // read states / robot_states
+  bool images = true;                     // read image datasets at all
+  std::vector<std::string> image_keys;    // which ones; empty = all present
+  ImageOrder order = ImageOrder::stored;  // stored = OpenGL bottom-up, as in the file
+  bool states = true;                     // read states / robot_states
 };
 
 struct WriterOptions {
@@ -132,7 +132,7 @@ class DatasetReader {
                       ImageOrder order = ImageOrder::stored) const;
   ArrayF64 read_lowdim(int k, const std::string& key) const;  // obs/<key>
   ArrayF64 read_actions(int k) const;
-  std::vector<int32_t> read_primitive_ids(int k) const;       // empty when absent
+  std::vector<int32_t> read_primitive_ids(int k) const;  // empty when absent
 
  private:
   struct Impl;

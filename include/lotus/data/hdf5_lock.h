@@ -9,6 +9,8 @@
 namespace lotus::data {
 
 std::recursive_mutex& hdf5_mutex();
-inline std::unique_lock<std::recursive_mutex> hdf5_lock() { return std::unique_lock<std::recursive_mutex>(hdf5_mutex()); }
+inline std::unique_lock<std::recursive_mutex> hdf5_lock() {
+  return std::unique_lock<std::recursive_mutex>(hdf5_mutex());
+}
 
 }  // namespace lotus::data

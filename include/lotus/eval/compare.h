@@ -29,7 +29,8 @@ struct Aggregate {
 RunResult read_run(const std::filesystem::path& dir);
 
 // Runs among `dirs` that have results (others are listed in `skipped` with the reason).
-std::vector<RunResult> read_runs(const std::vector<std::filesystem::path>& dirs, std::vector<std::string>* skipped = nullptr);
+std::vector<RunResult> read_runs(const std::vector<std::filesystem::path>& dirs,
+                                 std::vector<std::string>* skipped = nullptr);
 
 // Groups by (suite, algorithm); standard error = sample std / sqrt(n) (0 for a single seed).
 // Algorithms in the paper's column order, then any others alphabetically.

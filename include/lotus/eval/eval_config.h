@@ -8,13 +8,13 @@
 namespace lotus::eval {
 
 struct EvalConfig : config::Section {
-  int episodes = 20;            // E episodes per task, from fixed initial states first_init_state..+E-1
-  int first_init_state = 0;     // first fixed initial state used
-  int horizon = 0;              // max policy steps per episode; 0 = the task's own horizon
-  int record = 2;               // episodes per task recorded as GIFs for the report
+  int episodes = 20;               // E episodes per task, from fixed initial states first_init_state..+E-1
+  int first_init_state = 0;        // first fixed initial state used
+  int horizon = 0;                 // max policy steps per episode; 0 = the task's own horizon
+  int record = 2;                  // episodes per task recorded as GIFs for the report
   bool record_all_stages = false;  // record after every stage (default: after the last stage only)
-  std::string metric = "paper"; // FWT/NBT/AUC formulas
-  bool batch_skills = false;    // hierarchical rollouts: every active skill in one batched call
+  std::string metric = "paper";    // FWT/NBT/AUC formulas
+  bool batch_skills = false;       // hierarchical rollouts: every active skill in one batched call
 
   template <class V>
   void visit(V& v) {
@@ -37,18 +37,19 @@ struct EvalConfig : config::Section {
 // What `lotus report` puts into report.html (include/lotus/eval/report.h).
 struct ReportConfig : config::Section {
   std::string rollout_stages = "own_and_last";  // which stages' evaluation episodes are shown per task
-  int episodes_per_task = 2;     // recorded episodes shown per task and stage (a success and a failure first)
-  int demos_per_task = 3;        // demos per task drawn as skill timelines
-  int thumbnail_size = 64;       // keyframe thumbnail width/height, pixels
-  int max_keyframes = 12;        // keyframe thumbnails per demo timeline (segment starts, then the last frame)
+  int episodes_per_task = 2;  // recorded episodes shown per task and stage (a success and a failure first)
+  int demos_per_task = 3;     // demos per task drawn as skill timelines
+  int thumbnail_size = 64;    // keyframe thumbnail width/height, pixels
+  int max_keyframes = 12;     // keyframe thumbnails per demo timeline (segment starts, then the last frame)
   std::string image_key = "agentview_rgb";  // dataset camera of the thumbnails
-  int max_map_points = 3000;     // segments drawn in the 2-D feature map (evenly subsampled beyond this)
-  double max_embedded_mib = 48;  // total size of embedded rollout GIFs; later ones are listed, not embedded
+  int max_map_points = 3000;                // segments drawn in the 2-D feature map (evenly subsampled beyond this)
+  double max_embedded_mib = 48;             // total size of embedded rollout GIFs; later ones are listed, not embedded
 
   template <class V>
   void visit(V& v) {
     v("rollout_stages", rollout_stages,
-      "evaluation stages whose episodes are shown per task: last, own_and_last (the task's own stage and the last), all",
+      "evaluation stages whose episodes are shown per task: last, own_and_last (the task's own stage and the last), "
+      "all",
       config::Choices{"last", "own_and_last", "all"});
     v("episodes_per_task", episodes_per_task, "recorded episodes shown per task and stage", 0, 1000);
     v("demos_per_task", demos_per_task, "demonstrations per task drawn as skill timelines", 0, 1000);

@@ -27,20 +27,20 @@ struct TaskEvaluation {
   int stage = 0;
   double success_rate = 0;
   std::vector<EpisodeRecord> episodes;
-  int64_t env_steps = 0;    // environment steps simulated
-  double seconds = 0;       // wall time of the rollouts
-  double policy_seconds = 0;// of which in policy inference
+  int64_t env_steps = 0;                // environment steps simulated
+  double seconds = 0;                   // wall time of the rollouts
+  double policy_seconds = 0;            // of which in policy inference
   std::vector<std::string> recordings;  // GIF files written (relative to the record folder)
 };
 
 struct EvaluationOptions {
   int episodes = 20;
   int first_init_state = 0;
-  int horizon = 0;                    // 0: the task's horizon (x sim.horizon_scale)
-  int record = 0;                     // episodes recorded as GIFs (the first ones)
-  std::filesystem::path record_dir;   // where GIFs go (<record_dir>/<prefix>_ep<i>.gif)
+  int horizon = 0;                   // 0: the task's horizon (x sim.horizon_scale)
+  int record = 0;                    // episodes recorded as GIFs (the first ones)
+  std::filesystem::path record_dir;  // where GIFs go (<record_dir>/<prefix>_ep<i>.gif)
   std::string record_prefix;
-  int stage = 0;                      // stored in the result
+  int stage = 0;  // stored in the result
 };
 
 // Whether the policy of this configuration reads images (rgb, features), so rollouts must render.

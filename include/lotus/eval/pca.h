@@ -8,10 +8,10 @@
 namespace lotus::eval {
 
 struct Pca {
-  Eigen::MatrixXd coords;          // n x k: the centred rows projected on the first k axes
-  Eigen::MatrixXd axes;            // d x k: unit principal directions, by decreasing variance
-  Eigen::VectorXd variance;        // k: variance (divided by n - 1) along each axis
-  double total_variance = 0;       // sum of all variances (trace of the covariance)
+  Eigen::MatrixXd coords;     // n x k: the centred rows projected on the first k axes
+  Eigen::MatrixXd axes;       // d x k: unit principal directions, by decreasing variance
+  Eigen::VectorXd variance;   // k: variance (divided by n - 1) along each axis
+  double total_variance = 0;  // sum of all variances (trace of the covariance)
   // Fraction of the total variance explained by axis i (0 when the data has no variance).
   double explained(int i) const { return total_variance > 0 ? variance(i) / total_variance : 0.0; }
 };

@@ -22,9 +22,9 @@
 namespace lotus::eval {
 
 struct ReportResult {
-  std::filesystem::path path;       // the page written
-  size_t bytes = 0;                 // its size
-  std::vector<std::string> notes;   // what was missing or skipped (also shown in the page)
+  std::filesystem::path path;      // the page written
+  size_t bytes = 0;                // its size
+  std::vector<std::string> notes;  // what was missing or skipped (also shown in the page)
 };
 
 // The report of a run folder as HTML text. A lotus::Error when `run_dir` is not a folder, is not a

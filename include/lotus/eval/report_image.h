@@ -20,7 +20,7 @@ sim::Image resize_area(const sim::Image& src, int width, int height);
 struct GifInfo {
   int width = 0, height = 0;  // logical screen size
   int frames = 0;
-  double seconds = 0;         // sum of the frame delays
+  double seconds = 0;  // sum of the frame delays
 };
 // A lotus::Error naming `what` when the bytes are not a complete GIF.
 GifInfo inspect_gif(const std::string& bytes, const std::string& what);

@@ -14,8 +14,8 @@ namespace lotus::eval::svg {
 // in row outline_row[j] is outlined (the task's own stage). Cells carry data-row, data-col and
 // data-value attributes with the exact value.
 std::string heatmap(const std::vector<std::string>& row_labels, const std::vector<std::string>& col_labels,
-                    const std::vector<std::vector<std::optional<double>>>& values,
-                    const std::vector<int>& outline_row, const std::string& caption_id = "");
+                    const std::vector<std::vector<std::optional<double>>>& values, const std::vector<int>& outline_row,
+                    const std::string& caption_id = "");
 
 struct Series {
   std::string name, color;

@@ -23,10 +23,10 @@ namespace lotus::features {
 // sim::Observation; extractors that need upright images flip them themselves.
 struct FrameBatch {
   int n = 0;
-  int image_size = 0;                     // H = W
+  int image_size = 0;  // H = W
   const uint8_t* agentview = nullptr;
-  const uint8_t* eye_in_hand = nullptr;   // may be null
-  const float* proprio = nullptr;         // N*proprio_dim, may be null
+  const uint8_t* eye_in_hand = nullptr;  // may be null
+  const float* proprio = nullptr;        // N*proprio_dim, may be null
   int proprio_dim = 0;
 };
 

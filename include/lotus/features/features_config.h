@@ -19,9 +19,9 @@ struct FeaturesConfig : config::Section {
   bool flip_upright = true;           // torchscript: flip the stored (OpenGL, upside-down) frames before the model
   int raw_size = 16;                  // raw_pixels: each camera area-averaged to raw_size^2 RGB
   std::vector<std::string> proprio = {"gripper_states", "ee_pos"};  // builtin: low-dim keys it appends
-  double proprio_weight = 1.0;        // builtin: weight of the proprioception block; 0 = images only
-  bool cache = true;                  // keep per-frame features in an HDF5 file beside the dataset
-  std::string cache_dir = "";         // where cache files go instead (empty: beside the dataset)
+  double proprio_weight = 1.0;  // builtin: weight of the proprioception block; 0 = images only
+  bool cache = true;            // keep per-frame features in an HDF5 file beside the dataset
+  std::string cache_dir = "";   // where cache files go instead (empty: beside the dataset)
 
   template <class V>
   void visit(V& v) {
@@ -29,8 +29,10 @@ struct FeaturesConfig : config::Section {
     v("model", model, "TorchScript file for extractor torchscript, e.g. dinov2_vitb14.pt (scripts/export_dinov2.py)");
     v("batch_size", batch_size, "frames per forward pass", 1, 4096);
     v("input_size", input_size, "torchscript: square input size the frames are resized to (the export size)", 14, 2048);
-    v("pooling", pooling, "torchscript: pooling of patch tokens / feature maps: mean (global average) or top_left "
-      "(the reference's bug, for comparison)", config::Choices{"mean", "top_left"});
+    v("pooling", pooling,
+      "torchscript: pooling of patch tokens / feature maps: mean (global average) or top_left "
+      "(the reference's bug, for comparison)",
+      config::Choices{"mean", "top_left"});
     v("flip_upright", flip_upright, "torchscript: flip LIBERO's upside-down frames upright before the model");
     v("raw_size", raw_size, "raw_pixels: side of the area-averaged image per camera", 1, 512);
     v("proprio", proprio, "builtin: proprioception keys (obs/<key>) appended when proprio_weight > 0",

@@ -17,10 +17,10 @@ namespace lotus::lifelong {
 
 // A task of the run and the demonstrations it is learned from.
 struct TaskData {
-  int index = 0;                   // position in the suite
+  int index = 0;  // position in the suite
   std::string name, language;
   std::filesystem::path dataset;
-  std::vector<int> demos;          // demo indices (data/demo_i) this run learns from
+  std::vector<int> demos;  // demo indices (data/demo_i) this run learns from
 };
 
 struct StageInput {
@@ -41,7 +41,8 @@ class Algorithm {
   // units `state` records as done; writes <dir>/replay.json with B_{c+1}.
   virtual void learn(const StageInput& in, RunState& state) = 0;
   // The policy a stage learned, ready for batched rollouts.
-  virtual std::unique_ptr<policy::RolloutPolicy> policy(const std::filesystem::path& stage_dir, uint64_t seed) const = 0;
+  virtual std::unique_ptr<policy::RolloutPolicy> policy(const std::filesystem::path& stage_dir,
+                                                        uint64_t seed) const = 0;
 };
 
 // A lotus::Error lists the names (and the closest one) when unknown.

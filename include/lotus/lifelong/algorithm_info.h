@@ -30,8 +30,7 @@ struct AlgorithmInfo {
 // Every algorithm, in the paper's order.
 inline const std::vector<AlgorithmInfo>& algorithm_infos() {
   static const std::vector<AlgorithmInfo> a = {
-      {"sequential", "Sequential", false, false, false, false,
-       "flat policy fine-tuned on each stage's new tasks only"},
+      {"sequential", "Sequential", false, false, false, false, "flat policy fine-tuned on each stage's new tasks only"},
       {"er", "ER", false, true, false, false, "flat policy with experience replay"},
       {"buds", "BUDS", true, true, false, true,
        "hierarchical; skills re-discovered and trained from scratch every stage on new tasks + replay"},

@@ -12,13 +12,13 @@ namespace lotus::lifelong {
 struct LifelongConfig : config::Section {
   std::string suite = "tabletop-goal";
   std::string algo = "lotus";
-  int num_tasks = 0;          // M: the first M tasks of the suite; 0 = all
+  int num_tasks = 0;               // M: the first M tasks of the suite; 0 = all
   std::vector<std::string> tasks;  // the run's tasks in order (names or 0-based suite indices); empty = num_tasks
-  int base_tasks = 6;         // m_1
+  int base_tasks = 6;              // m_1
   int tasks_per_stage = 1;
-  int base_demos = 50;        // N for base tasks
-  int new_demos = 10;         // N for each lifelong task
-  int replay_demos = 5;       // demos per task kept in the replay buffer
+  int base_demos = 50;   // N for base tasks
+  int new_demos = 10;    // N for each lifelong task
+  int replay_demos = 5;  // demos per task kept in the replay buffer
 
   template <class V>
   void visit(V& v) {

@@ -17,8 +17,8 @@ struct StagePlan {
   std::vector<int> suite_index;          // run task j -> its index in the suite
 
   int num_stages() const { return static_cast<int>(stages.size()); }
-  int stage_of(int task) const;          // s(j); -1 for a task outside the plan
-  std::vector<int> task_stages() const;  // s(j) for j = 0..M-1
+  int stage_of(int task) const;                  // s(j); -1 for a task outside the plan
+  std::vector<int> task_stages() const;          // s(j) for j = 0..M-1
   std::vector<int> seen_after(int stage) const;  // tasks learned in stages 0..stage
 };
 

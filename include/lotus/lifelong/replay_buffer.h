@@ -17,17 +17,17 @@
 namespace lotus::lifelong {
 
 struct ReplayEntry {
-  int task_index = 0;            // index in the suite
-  std::string task;              // task name
-  std::filesystem::path dataset; // its dataset file
-  std::vector<int> demos;        // kept demo indices (data/demo_i)
+  int task_index = 0;             // index in the suite
+  std::string task;               // task name
+  std::filesystem::path dataset;  // its dataset file
+  std::vector<int> demos;         // kept demo indices (data/demo_i)
 };
 
 class ReplayBuffer {
  public:
   // Keeps the first `keep` of `demos` (the demos the task was learned from).
-  void add(int task_index, const std::string& task, const std::filesystem::path& dataset,
-           const std::vector<int>& demos, int keep);
+  void add(int task_index, const std::string& task, const std::filesystem::path& dataset, const std::vector<int>& demos,
+           int keep);
   const std::vector<ReplayEntry>& entries() const { return entries_; }
   bool empty() const { return entries_.empty(); }
   int total_demos() const;

@@ -30,10 +30,10 @@ struct NetSpec {
   PolicyConfig policy;
   SkillConfig skill;
   MetaConfig meta;
-  int image_size = 0;    // rgb
+  int image_size = 0;  // rgb
   int proprio_dim = 0;
-  int object_dim = 0;    // state
-  int feature_dim = 0;   // features
+  int object_dim = 0;   // state
+  int feature_dim = 0;  // features
   int language_dim = 0;
   std::string language_id;
   std::string feature_id;
@@ -128,8 +128,8 @@ TORCH_MODULE(SkillPolicy);
 
 // Outputs of the meta-controller at every step.
 struct MetaOutput {
-  torch::Tensor logits;   // (..., K_max), already masked beyond num_skills
-  torch::Tensor subgoal;  // (..., subgoal_dim)
+  torch::Tensor logits;     // (..., K_max), already masked beyond num_skills
+  torch::Tensor subgoal;    // (..., subgoal_dim)
   nn::Posterior posterior;  // training only
 };
 
@@ -156,7 +156,7 @@ class MetaControllerImpl : public torch::nn::Module {
   // num_skills = K_c, the current library size: the mask is derived from it, never loaded.
   MetaControllerImpl(NetSpec spec, int64_t num_skills);
   torch::Tensor encode_steps(const StepBatch& steps, const torch::Tensor& language);  // (N, n, E)
-  torch::Tensor state(const torch::Tensor& tokens);  // (B, L, n, E) -> (B, L, E) readout
+  torch::Tensor state(const torch::Tensor& tokens);                              // (B, L, n, E) -> (B, L, E) readout
   torch::Tensor state_at(const torch::Tensor& tokens, const torch::Tensor& at);  // (B, E): step at[b] only
   // Training: q(z | state, subgoal target) -> heads.
   MetaOutput forward_train(const torch::Tensor& state, const torch::Tensor& subgoal_target);
@@ -182,8 +182,8 @@ class FlatPolicyImpl : public torch::nn::Module {
  public:
   explicit FlatPolicyImpl(NetSpec spec);
   torch::Tensor encode_steps(const StepBatch& steps, const torch::Tensor& language);  // (N, n, E)
-  nn::GmmParams decode(const torch::Tensor& tokens);                                 // (B, L) mixtures
-  nn::GmmParams decode_at(const torch::Tensor& tokens, const torch::Tensor& at);     // (B): step at[b] only
+  nn::GmmParams decode(const torch::Tensor& tokens);                                  // (B, L) mixtures
+  nn::GmmParams decode_at(const torch::Tensor& tokens, const torch::Tensor& at);      // (B): step at[b] only
   NetSpec spec;
   ObservationEncoder obs{nullptr};
   LanguageNorm language_norm{nullptr};

@@ -33,7 +33,7 @@ struct TransformerConfig : config::Section {
 struct GmmConfig : config::Section {
   int modes = 5;
   int hidden = 1024;
-  int layers = 2;            // hidden layers after the first (LIBERO: 2 -> 3 linear layers of 1024)
+  int layers = 2;  // hidden layers after the first (LIBERO: 2 -> 3 linear layers of 1024)
   double min_std = 1e-4;
   std::string eval = "sample";
 
@@ -138,8 +138,8 @@ struct SkillConfig : config::Section {
 };
 
 struct MetaConfig : config::Section {
-  int k_max = 20;      // size of the masked skill head
-  int query_every = 5; // env steps between meta-controller queries at rollout
+  int k_max = 20;       // size of the masked skill head
+  int query_every = 5;  // env steps between meta-controller queries at rollout
   int latent_dim = 64;
   double kl_weight = 4.0;
   double subgoal_weight = 1.0;

@@ -5,8 +5,8 @@
 //   <dir>/meta/        the same for the meta-controller
 //   <dir>/flat/        the same for the flat ResNet-T policy
 // While a unit trains, <dir>/<unit>/state.pt holds the last finished epoch (weights, AdamW state,
-// best validation loss, and with train.ema the weight average), written atomically every train.checkpoint_every epochs. Calling the same
-// function again after a kill resumes: finished units (done.json) are skipped, an interrupted one
+// best validation loss, and with train.ema the weight average), written atomically every train.checkpoint_every epochs.
+// Calling the same function again after a kill resumes: finished units (done.json) are skipped, an interrupted one
 // continues from state.pt with the same result as an uninterrupted run (per-epoch seeds).
 // Skills (train.skill_training = batched, the default) train together, every optimiser step a step
 // of each unfinished skill (SkillStack); their files are the same, state.pt holds one skill's
@@ -46,27 +46,27 @@ struct TaskSuccess {
 };
 struct SelectionPoint {
   int epoch = 0;
-  double success = 0;        // mean over the tasks
-  double val_loss = NAN;     // at the same epoch (NaN without validation demos)
+  double success = 0;     // mean over the tasks
+  double val_loss = NAN;  // at the same epoch (NaN without validation demos)
   std::vector<TaskSuccess> tasks;
 };
 
 struct UnitReport {
-  std::string unit;         // "skill_3", "meta", "flat"
-  std::string action;       // "trained", "fine-tuned", "copied", "skipped (done)"
+  std::string unit;    // "skill_3", "meta", "flat"
+  std::string action;  // "trained", "fine-tuned", "copied", "skipped (done)"
   int epochs = 0;
   int64_t train_windows = 0, val_windows = 0;
   double first_loss = NAN;  // mean training loss of the first epoch run
   double train_loss = NAN;  // of the last epoch
   double val_loss = NAN;    // of the selected epoch (NaN without validation demos)
   int best_epoch = -1;
-  double accuracy = NAN;    // meta: skill-id accuracy on validation (or training) windows, z = prior mean
+  double accuracy = NAN;  // meta: skill-id accuracy on validation (or training) windows, z = prior mean
   double seconds = 0;
   double samples_per_second = 0;
   bool resumed = false;
   std::string selection;  // how best_epoch was chosen: loss, last (no validation demos), rollout; empty: not trained
-  double success = NAN;                 // rollout: the selected epoch's mean success
-  std::vector<SelectionPoint> curve;    // rollout: every selection point
+  double success = NAN;   // rollout: the selected epoch's mean success
+  std::vector<SelectionPoint> curve;  // rollout: every selection point
 };
 
 // done.json / training.json form of a unit's report, and back (src/policy/unit_report.cc); the

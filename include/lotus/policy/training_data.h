@@ -40,19 +40,19 @@ class DemoStore {
   static DemoStore load(const std::vector<DemoSource>& sources, const LotusConfig& cfg);
 
   std::string modality;
-  int image_size = 0;    // rgb
-  int proprio_dim = 0;   // concatenation of cfg.policy.proprio keys
-  int object_dim = 0;    // state
-  int feature_dim = 0;   // features
-  std::string feature_id;// extractor id of the features (features)
+  int image_size = 0;      // rgb
+  int proprio_dim = 0;     // concatenation of cfg.policy.proprio keys
+  int object_dim = 0;      // state
+  int feature_dim = 0;     // features
+  std::string feature_id;  // extractor id of the features (features)
   int64_t frames = 0;
   std::vector<StoredDemo> demos;
-  std::vector<float> actions;         // frames x 7
-  std::vector<float> proprio;         // frames x proprio_dim
-  std::vector<float> objects;         // frames x object_dim
-  std::vector<float> features;        // frames x feature_dim
-  std::vector<uint8_t> agentview;     // frames x H x W x 3 (stored OpenGL order)
-  std::vector<uint8_t> eye_in_hand;   // frames x H x W x 3
+  std::vector<float> actions;        // frames x 7
+  std::vector<float> proprio;        // frames x proprio_dim
+  std::vector<float> objects;        // frames x object_dim
+  std::vector<float> features;       // frames x feature_dim
+  std::vector<uint8_t> agentview;    // frames x H x W x 3 (stored OpenGL order)
+  std::vector<uint8_t> eye_in_hand;  // frames x H x W x 3
 
   // An empty store for `modality` (in-memory demos, e.g. straight from a scripted expert).
   static DemoStore empty(const std::string& modality);
@@ -98,9 +98,9 @@ WindowSet demo_windows(const DemoStore& store, int history, int stride, const st
 // (global) of every frame; -1 for demos that have no segment. A lotus::Error when a demo's
 // segments overlap or leave frames uncovered.
 struct FrameLabels {
-  std::vector<int> skill;         // frames
-  std::vector<int64_t> subgoal;   // frames
-  std::vector<bool> labelled;     // stored demos
+  std::vector<int> skill;        // frames
+  std::vector<int64_t> subgoal;  // frames
+  std::vector<bool> labelled;    // stored demos
 };
 FrameLabels frame_labels(const DemoStore& store, const std::vector<skills::Segment>& segments, int horizon);
 

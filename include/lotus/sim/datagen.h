@@ -27,23 +27,23 @@ namespace lotus::sim {
 
 struct DatagenOptions {
   std::string suite = "tabletop-goal";
-  std::vector<std::string> tasks;   // task names or indices; empty = every task of the suite
-  int demos = 50;                   // successful demonstrations per task
-  std::filesystem::path out_dir;    // folder of the .hdf5 files (created)
-  uint64_t seed = 1;                // seed of initial states and expert styles
-  bool reuse = true;                // keep an existing file made with the same settings and >= demos
-  int threads = 0;                  // 0: sim.threads (0 = hardware threads)
-  bool progress = true;             // draw a progress bar
+  std::vector<std::string> tasks;  // task names or indices; empty = every task of the suite
+  int demos = 50;                  // successful demonstrations per task
+  std::filesystem::path out_dir;   // folder of the .hdf5 files (created)
+  uint64_t seed = 1;               // seed of initial states and expert styles
+  bool reuse = true;               // keep an existing file made with the same settings and >= demos
+  int threads = 0;                 // 0: sim.threads (0 = hardware threads)
+  bool progress = true;            // draw a progress bar
 };
 
 struct TaskDatagenResult {
   std::string task;
   int task_index = 0;
   std::filesystem::path file;
-  int demos = 0;              // successful demonstrations written (or found, when reused)
-  int attempts = 0;           // episodes run (0 when reused)
-  double success_rate = 0;    // demos / attempts (the reused file's recorded rate)
-  double mean_length = 0;     // mean demo length, steps
+  int demos = 0;            // successful demonstrations written (or found, when reused)
+  int attempts = 0;         // episodes run (0 when reused)
+  double success_rate = 0;  // demos / attempts (the reused file's recorded rate)
+  double mean_length = 0;   // mean demo length, steps
   double seconds = 0;
   bool reused = false;
 };

@@ -38,7 +38,7 @@ namespace lotus::sim {
 
 class Renderer;
 
-inline constexpr double kControlPeriod = 0.05;  // seconds per step (20 Hz)
+inline constexpr double kControlPeriod = 0.05;   // seconds per step (20 Hz)
 inline constexpr double kMaxTranslation = 0.05;  // metres per step at |action| = 1
 inline constexpr double kMaxRotation = 0.5;      // radians per step at |action| = 1
 inline constexpr int kJointStateDim = 6;
@@ -131,8 +131,8 @@ class Env {
   int gripper_body_ = -1, ee_site_ = -1;
   std::array<int, 6> arm_joints_{}, arm_actuators_{}, velocity_actuators_{};
   std::array<int, 2> finger_joints_{}, finger_actuators_{};
-  std::vector<int> object_bodies_;     // Suite::objects order
-  std::vector<int> fixture_joints_;    // Suite::fixture_joints order
+  std::vector<int> object_bodies_;   // Suite::objects order
+  std::vector<int> fixture_joints_;  // Suite::fixture_joints order
   int knob_joint_ = -1, burner_geom_ = -1;
 };
 

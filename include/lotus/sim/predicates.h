@@ -1,5 +1,6 @@
 // Goal predicates, checked after every step as LIBERO does (its BDDL goal predicates On, In, Open,
-// Close, TurnOn, evaluated by the environment's check_success), adapted to our fixtures. Arguments are names in the scene: object bodies, region sites, joints.
+// Close, TurnOn, evaluated by the environment's check_success), adapted to our fixtures. Arguments are names in the
+// scene: object bodies, region sites, joints.
 //
 //   On(a, b)  b an object body: p(b).z <= p(a).z, contact(a, b), |p(a).xy - p(b).xy| < 0.03 m
 //   On(a, r)  r a region site: d = R^T (p(a) - p(r)); size.z - 0.005 < d.z < size.z + 0.10,
@@ -22,8 +23,8 @@ enum class PredicateKind { on, in, open, close, turn_on, turn_off };
 
 struct Predicate {
   PredicateKind kind = PredicateKind::on;
-  std::string a;  // object body, or the joint of open/close/turn_on/turn_off
-  std::string b;  // on/in: the target (object body or region site); empty otherwise
+  std::string a;            // object body, or the joint of open/close/turn_on/turn_off
+  std::string b;            // on/in: the target (object body or region site); empty otherwise
   std::string str() const;  // "On(bowl, stove_cook_region)"
 };
 

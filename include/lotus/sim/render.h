@@ -7,11 +7,11 @@
 // them: rows bottom-up (OpenGL order), the order LIBERO stores.
 #pragma once
 
+#include <mujoco/mujoco.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
-
-#include <mujoco/mujoco.h>
 
 #include "lotus/sim/sim_config.h"
 

@@ -37,16 +37,16 @@ struct Subtask {
 
 // Everything that defines a task.
 struct Task {
-  std::string suite;        // e.g. "tabletop-goal"
-  std::string name;         // LIBERO-style file name, e.g. "open_the_middle_drawer_of_the_cabinet"
-  std::string language;     // the instruction: the name with spaces (what LIBERO trains on)
-  int index = 0;            // position in the suite
-  int horizon = 0;          // maximum policy steps per episode (before sim.horizon_scale)
-  std::string scene;        // scene asset, e.g. "tabletop/goal_scene.xml"
-  std::vector<std::string> objects;      // movable objects in play (the rest of the scene's are removed)
-  std::vector<Placement> placements;     // initial-state regions of the objects in play
-  std::vector<Predicate> goal;           // success = all of them hold
-  std::vector<Subtask> plan;             // the scripted expert's plan
+  std::string suite;                  // e.g. "tabletop-goal"
+  std::string name;                   // LIBERO-style file name, e.g. "open_the_middle_drawer_of_the_cabinet"
+  std::string language;               // the instruction: the name with spaces (what LIBERO trains on)
+  int index = 0;                      // position in the suite
+  int horizon = 0;                    // maximum policy steps per episode (before sim.horizon_scale)
+  std::string scene;                  // scene asset, e.g. "tabletop/goal_scene.xml"
+  std::vector<std::string> objects;   // movable objects in play (the rest of the scene's are removed)
+  std::vector<Placement> placements;  // initial-state regions of the objects in play
+  std::vector<Predicate> goal;        // success = all of them hold
+  std::vector<Subtask> plan;          // the scripted expert's plan
 };
 
 // An ordered, named list of tasks sharing one scene.

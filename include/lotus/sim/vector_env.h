@@ -40,7 +40,8 @@ class VectorEnv {
   const std::vector<Observation>& reset(const std::vector<int>& init_indices);
   // Steps env i with actions[i] when `active` is null or active[i] != 0; inactive envs keep
   // their last observation and a default StepResult. Returns the observations.
-  const std::vector<Observation>& step(const std::vector<Action>& actions, const std::vector<uint8_t>* active = nullptr);
+  const std::vector<Observation>& step(const std::vector<Action>& actions,
+                                       const std::vector<uint8_t>* active = nullptr);
 
   const std::vector<Observation>& observations() const { return obs_; }
   // Results of the last step() (default for envs that did not step).

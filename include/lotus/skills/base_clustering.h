@@ -16,13 +16,13 @@ struct SweepEntry {
 };
 
 struct ClusteringResult {
-  int k = 0;                        // the chosen K
-  std::vector<int> labels;          // 0..k-1 per row
-  double silhouette = 0;            // mean silhouette of the chosen clustering
-  std::vector<double> samples;      // per-row silhouette values of the chosen clustering
-  std::vector<SweepEntry> sweep;    // every K tried, ascending
-  double gamma = 0;                 // rbf gamma used (spectral, rbf affinity)
-  const char* eigen_solver = "";    // solver that computed the spectral embedding
+  int k = 0;                      // the chosen K
+  std::vector<int> labels;        // 0..k-1 per row
+  double silhouette = 0;          // mean silhouette of the chosen clustering
+  std::vector<double> samples;    // per-row silhouette values of the chosen clustering
+  std::vector<SweepEntry> sweep;  // every K tried, ascending
+  double gamma = 0;               // rbf gamma used (spectral, rbf affinity)
+  const char* eigen_solver = "";  // solver that computed the spectral embedding
 };
 
 // Clusters the rows of x with cfg.method for every K in [k_min, k_max] (k_max is capped at

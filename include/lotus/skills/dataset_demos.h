@@ -12,8 +12,8 @@
 namespace lotus::skills {
 
 struct DatasetTask {
-  TaskDemos demos;            // task = the dataset's problem name (file stem when it has none)
-  std::string suite;          // lotus_meta.suite, else the dataset's folder name
+  TaskDemos demos;    // task = the dataset's problem name (file stem when it has none)
+  std::string suite;  // lotus_meta.suite, else the dataset's folder name
   std::filesystem::path path;
 };
 

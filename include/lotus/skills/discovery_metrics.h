@@ -12,7 +12,7 @@ namespace lotus::skills {
 double adjusted_rand_index(const std::vector<int>& a, const std::vector<int>& b);
 
 struct BoundaryScore {
-  int64_t matched = 0;    // predicted boundaries matched one-to-one to a true one within the tolerance
+  int64_t matched = 0;  // predicted boundaries matched one-to-one to a true one within the tolerance
   int64_t predicted = 0;
   int64_t truth = 0;
   double precision() const { return predicted ? double(matched) / double(predicted) : (truth ? 0.0 : 1.0); }

@@ -11,10 +11,10 @@
 namespace lotus::skills {
 
 struct IncrementalResult {
-  std::vector<int> labels;       // per new row
-  std::vector<double> scores;    // silhouette rule: the best partition's silhouette per new row;
-                                 // medoid_spread: distance to the chosen centre
-  int num_skills = 0;            // skills after the stage (old + created)
+  std::vector<int> labels;     // per new row
+  std::vector<double> scores;  // silhouette rule: the best partition's silhouette per new row;
+                               // medoid_spread: distance to the chosen centre
+  int num_skills = 0;          // skills after the stage (old + created)
 };
 
 // The paper's rule. For new item x and partition P_k: a_k = mean distance of x to P_k's members,

@@ -11,16 +11,16 @@
 namespace lotus::skills {
 
 struct KMeansOptions {
-  int restarts = 10;          // independent k-means++ initialisations
-  int max_iterations = 300;   // Lloyd iterations per restart at most
-  double tolerance = 1e-10;   // stop when the centres move less than this (squared, summed)
+  int restarts = 10;         // independent k-means++ initialisations
+  int max_iterations = 300;  // Lloyd iterations per restart at most
+  double tolerance = 1e-10;  // stop when the centres move less than this (squared, summed)
 };
 
 struct KMeansResult {
-  std::vector<int> labels;    // 0..k-1 per row
-  RowMatrixD centers;         // k x d
-  double inertia = 0;         // sum of squared distances to the assigned centre
-  int iterations = 0;         // of the kept restart
+  std::vector<int> labels;  // 0..k-1 per row
+  RowMatrixD centers;       // k x d
+  double inertia = 0;       // sum of squared distances to the assigned centre
+  int iterations = 0;       // of the kept restart
 };
 
 // Clusters the rows of x into k groups (1 <= k <= rows). An empty cluster during the iterations is

@@ -41,11 +41,11 @@ struct DiscoveryOptions {
 // What one stage did (also stored in the library's stage notes).
 struct StageReport {
   int stage = 0;
-  int segments_before_merge = 0;      // segments from the temporal segmentation
-  int segments = 0;                   // segments stored (after merging same-skill neighbours)
-  std::vector<SweepEntry> sweep;      // base: silhouette per K
-  int k = 0;                          // base: chosen K_1 (after min_mean_length pruning)
-  std::vector<int> new_skills;        // skills created by this stage
+  int segments_before_merge = 0;  // segments from the temporal segmentation
+  int segments = 0;               // segments stored (after merging same-skill neighbours)
+  std::vector<SweepEntry> sweep;  // base: silhouette per K
+  int k = 0;                      // base: chosen K_1 (after min_mean_length pruning)
+  std::vector<int> new_skills;    // skills created by this stage
   double seconds = 0;
 };
 
@@ -73,7 +73,7 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
 // Scores of a library against the ground truth carried by `tasks` (demos without ground truth
 // are skipped): ARI of per-frame skills vs primitive ids over all frames, and boundary F1.
 struct DiscoveryQuality {
-  bool available = false;     // some demo had ground truth
+  bool available = false;  // some demo had ground truth
   int64_t frames = 0;
   double ari = 0;
   double boundary_precision = 0, boundary_recall = 0, boundary_f1 = 0;

@@ -27,10 +27,10 @@ namespace fs = std::filesystem;
 
 // What a library was built from; a library is only extended with data of the same kind.
 struct LibraryProvenance {
-  std::string suite;                              // task suite of the demonstrations
-  std::string extractor;                          // FeatureExtractor::id() of the frame features
-  int frame_dim = 0;                              // width of the per-frame features
-  std::string segment_feature = "global_pooling"; // clustering.segment_feature used for segment vectors
+  std::string suite;                               // task suite of the demonstrations
+  std::string extractor;                           // FeatureExtractor::id() of the frame features
+  int frame_dim = 0;                               // width of the per-frame features
+  std::string segment_feature = "global_pooling";  // clustering.segment_feature used for segment vectors
 };
 
 struct SkillInfo {
@@ -41,9 +41,9 @@ struct SkillInfo {
 
 struct TaskRecord {
   std::string name;
-  int stage = 0;              // stage in which the task's demonstrations were discovered
-  std::vector<int> demos;     // demo indices (data/demo_i)
-  std::vector<int> lengths;   // frames of each demo
+  int stage = 0;             // stage in which the task's demonstrations were discovered
+  std::vector<int> demos;    // demo indices (data/demo_i)
+  std::vector<int> lengths;  // frames of each demo
 };
 
 // The most frames a demo may have in a library (LIBERO's demos have a few hundred): per-frame

@@ -20,37 +20,47 @@ struct SegmentationConfig : config::Section {
   std::string footprint = "global_pooling";  // segment summary: mean of all its frames (paper) | "mean3" (reference
                                              // default: mean of first, middle and last frame)
   std::string distance = "cosine";           // between adjacent footprints: cosine (paper) | l2 (reference default)
-  double length_penalty = 0.2;               // score += length_penalty * (len_a + len_b) / nodes (reference: 1/5); 0 = off
-  std::string cut = "depth";                 // how the tree becomes segments: depth | count | distance (see docs below)
-  int segment_scale = 1;                     // cut=depth: shallowest tree depth with >= segment_scale nodes
-                                             // (reference: 1 -> the root's two children)
-  int segments = 4;                          // cut=count: the nodes left when agglomeration reached this many
-  double merge_distance = 0.05;              // cut=distance: the largest subtrees whose merges all joined
-                                             // footprints at most this far apart (the dendrogram cut at this height)
-  int min_length = 0;                        // after the cut, segments shorter than this many frames are merged into
-                                             // their more similar neighbour (reference passes 0)
-  bool center_demos = false;                 // subtract each demo's mean frame feature before segmenting and
-                                             // clustering (removes what is static in a demo, e.g. the scene)
+  double length_penalty = 0.2;   // score += length_penalty * (len_a + len_b) / nodes (reference: 1/5); 0 = off
+  std::string cut = "depth";     // how the tree becomes segments: depth | count | distance (see docs below)
+  int segment_scale = 1;         // cut=depth: shallowest tree depth with >= segment_scale nodes
+                                 // (reference: 1 -> the root's two children)
+  int segments = 4;              // cut=count: the nodes left when agglomeration reached this many
+  double merge_distance = 0.05;  // cut=distance: the largest subtrees whose merges all joined
+                                 // footprints at most this far apart (the dendrogram cut at this height)
+  int min_length = 0;            // after the cut, segments shorter than this many frames are merged into
+                                 // their more similar neighbour (reference passes 0)
+  bool center_demos = false;     // subtract each demo's mean frame feature before segmenting and
+                                 // clustering (removes what is static in a demo, e.g. the scene)
 
   template <class V>
   void visit(V& v) {
     v("window", window, "frames per initial window (leaf) of the agglomerative segmentation", 1, 100000);
-    v("footprint", footprint, "segment footprint for merging: global_pooling = mean of all frames (paper); "
-      "mean3 = mean of first/middle/last frame (reference default)", config::Choices{"global_pooling", "mean3"});
+    v("footprint", footprint,
+      "segment footprint for merging: global_pooling = mean of all frames (paper); "
+      "mean3 = mean of first/middle/last frame (reference default)",
+      config::Choices{"global_pooling", "mean3"});
     v("distance", distance, "distance between adjacent footprints: cosine (paper) or l2 (reference default)",
       config::Choices{"cosine", "l2"});
-    v("length_penalty", length_penalty, "merge score += length_penalty*(len_a+len_b)/number_of_nodes "
-      "(reference 1/5; 0 disables)", 0.0, 1000.0);
-    v("cut", cut, "tree cut: depth = shallowest depth with >= segment_scale nodes (reference); count = the "
+    v("length_penalty", length_penalty,
+      "merge score += length_penalty*(len_a+len_b)/number_of_nodes "
+      "(reference 1/5; 0 disables)",
+      0.0, 1000.0);
+    v("cut", cut,
+      "tree cut: depth = shallowest depth with >= segment_scale nodes (reference); count = the "
       "`segments` nodes left when merging reached that many; distance = largest subtrees with no merge above "
       "merge_distance",
       config::Choices{"depth", "count", "distance"});
-    v("segment_scale", segment_scale, "cut=depth: minimum node count of the cut (reference 1 = root's children)", 1, 100000);
+    v("segment_scale", segment_scale, "cut=depth: minimum node count of the cut (reference 1 = root's children)", 1,
+      100000);
     v("segments", segments, "cut=count: segments per demonstration", 1, 100000);
-    v("merge_distance", merge_distance, "cut=distance: largest footprint distance merged inside one segment", 0.0, 1000.0);
-    v("min_length", min_length, "segments shorter than this (frames) merge into their more similar neighbour "
-      "(0 = off, the reference)", 0, 100000);
-    v("center_demos", center_demos, "subtract each demonstration's mean frame feature before segmentation and "
+    v("merge_distance", merge_distance, "cut=distance: largest footprint distance merged inside one segment", 0.0,
+      1000.0);
+    v("min_length", min_length,
+      "segments shorter than this (frames) merge into their more similar neighbour "
+      "(0 = off, the reference)",
+      0, 100000);
+    v("center_demos", center_demos,
+      "subtract each demonstration's mean frame feature before segmentation and "
       "clustering (not in the paper or the reference; removes the static scene)");
   }
 };
@@ -71,18 +81,18 @@ struct ClusteringConfig : config::Section {
   std::string eigen_solver = "auto";               // auto | dense (Eigen) | lanczos (Spectra)
   int kmeans_restarts = 10;                        // k-means++ restarts; the lowest inertia wins
   int kmeans_iterations = 300;                     // Lloyd iterations per restart at most
-  bool merge_adjacent = true;                      // merge adjacent segments of one demo with the same skill (reference)
-  bool recluster_after_merge = false;              // reference: cluster the merged segments again with the same K
-  int min_mean_length = 0;                         // reference min_len_thresh (README 30): dissolve base clusters whose
-                                                   // mean segment length is below this into neighbours; 0 = off
-  std::string lifelong_rule = "silhouette";        // silhouette (paper) | medoid_spread (reference code)
-  double silhouette_threshold = 0.1;               // join the best partition when its silhouette is >= this
-  bool allow_new_skills = true;                    // false: every new segment joins an existing skill (ablation)
-  int min_new_skill_segments = 0;                  // silhouette rule: a skill created in a stage that ends with fewer
-                                                   // segments is folded back into the nearest old skills; 0 = off (paper)
-  int medoid_min_members = 5;                      // medoid_spread: a (skill, task) centre needs this many members
-  int fold_below = 15;                             // medoid_spread: new skills with fewer segments are folded into old
-  int fold_target_min_members = 10;                // medoid_spread: members a folding target group needs
+  bool merge_adjacent = true;                // merge adjacent segments of one demo with the same skill (reference)
+  bool recluster_after_merge = false;        // reference: cluster the merged segments again with the same K
+  int min_mean_length = 0;                   // reference min_len_thresh (README 30): dissolve base clusters whose
+                                             // mean segment length is below this into neighbours; 0 = off
+  std::string lifelong_rule = "silhouette";  // silhouette (paper) | medoid_spread (reference code)
+  double silhouette_threshold = 0.1;         // join the best partition when its silhouette is >= this
+  bool allow_new_skills = true;              // false: every new segment joins an existing skill (ablation)
+  int min_new_skill_segments = 0;            // silhouette rule: a skill created in a stage that ends with fewer
+                                             // segments is folded back into the nearest old skills; 0 = off (paper)
+  int medoid_min_members = 5;                // medoid_spread: a (skill, task) centre needs this many members
+  int fold_below = 15;                       // medoid_spread: new skills with fewer segments are folded into old
+  int fold_target_min_members = 10;          // medoid_spread: members a folding target group needs
 
   template <class V>
   void visit(V& v) {
@@ -90,7 +100,8 @@ struct ClusteringConfig : config::Section {
     v("k_max", k_max, "largest K_1 tried by the silhouette sweep", 2, 64);
     v("method", method, "base-stage clustering of segments: spectral (paper) or kmeans",
       config::Choices{"spectral", "kmeans"});
-    v("segment_feature", segment_feature, "segment vector clustered: global_pooling = mean of its frames; "
+    v("segment_feature", segment_feature,
+      "segment vector clustered: global_pooling = mean of its frames; "
       "start_mid_end = first/middle/last frame concatenated (reference concat_1)",
       config::Choices{"global_pooling", "start_mid_end"});
     v("metric", metric, "distance for silhouettes and lifelong assignment", config::Choices{"cosine", "euclidean"});
@@ -103,16 +114,23 @@ struct ClusteringConfig : config::Section {
     v("kmeans_iterations", kmeans_iterations, "Lloyd iterations per k-means restart at most", 1, 100000);
     v("merge_adjacent", merge_adjacent, "merge adjacent segments of a demo that got the same skill");
     v("recluster_after_merge", recluster_after_merge, "reference: cluster the merged segments again with the same K");
-    v("min_mean_length", min_mean_length, "reference min_len_thresh: dissolve base clusters whose mean segment "
-      "length (frames) is below this; 0 = off", 0, 100000);
-    v("lifelong_rule", lifelong_rule, "lifelong assignment: silhouette threshold (paper) or per-task medoids with "
+    v("min_mean_length", min_mean_length,
+      "reference min_len_thresh: dissolve base clusters whose mean segment "
+      "length (frames) is below this; 0 = off",
+      0, 100000);
+    v("lifelong_rule", lifelong_rule,
+      "lifelong assignment: silhouette threshold (paper) or per-task medoids with "
       "the skill's medoid spread as threshold plus small-cluster folding (reference code)",
       config::Choices{"silhouette", "medoid_spread"});
-    v("silhouette_threshold", silhouette_threshold, "lifelong: a segment joins the partition with the highest "
-      "silhouette when it is >= this, else it starts a new skill", -1.0, 1.0);
+    v("silhouette_threshold", silhouette_threshold,
+      "lifelong: a segment joins the partition with the highest "
+      "silhouette when it is >= this, else it starts a new skill",
+      -1.0, 1.0);
     v("allow_new_skills", allow_new_skills, "lifelong: create new skills (false = always join the best existing)");
-    v("min_new_skill_segments", min_new_skill_segments, "silhouette rule: new skills with fewer segments at the end "
-      "of the stage are folded into the nearest old skill (0 = keep all, the paper)", 0, 100000);
+    v("min_new_skill_segments", min_new_skill_segments,
+      "silhouette rule: new skills with fewer segments at the end "
+      "of the stage are folded into the nearest old skill (0 = keep all, the paper)",
+      0, 100000);
     v("medoid_min_members", medoid_min_members, "medoid_spread: members a (skill, task) centre needs", 1, 100000);
     v("fold_below", fold_below, "medoid_spread: new skills with fewer segments are folded into old ones", 0, 100000);
     v("fold_target_min_members", fold_target_min_members, "medoid_spread: members a folding target needs", 0, 100000);

@@ -16,7 +16,7 @@ namespace lotus::skills {
 enum class Affinity { rbf, cosine };
 enum class EigenSolverKind { automatic, dense, lanczos };
 
-Affinity parse_affinity(const std::string& name);        // rbf | cosine
+Affinity parse_affinity(const std::string& name);             // rbf | cosine
 EigenSolverKind parse_eigen_solver(const std::string& name);  // auto | dense | lanczos
 
 // rbf: exp(-gamma |x_i - x_j|^2), with gamma <= 0 meaning 1 / median of the squared distances

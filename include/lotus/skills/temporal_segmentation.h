@@ -60,9 +60,9 @@ std::vector<std::pair<int, int>> initial_windows(int frames, int window);
 // these sums). `offset`, when set, is subtracted from every frame (segmentation.center_demos).
 struct DemoSummary {
   Eigen::Ref<const RowMatrixF> frames;
-  std::vector<int> bounds;      // window boundaries 0, w, 2w, ..., T (windows + 1 entries)
-  RowMatrixD sums;              // windows x dim: the sums of each window's frames (minus offset)
-  Eigen::RowVectorXd offset;    // subtracted from each frame (zeros when not centring)
+  std::vector<int> bounds;    // window boundaries 0, w, 2w, ..., T (windows + 1 entries)
+  RowMatrixD sums;            // windows x dim: the sums of each window's frames (minus offset)
+  Eigen::RowVectorXd offset;  // subtracted from each frame (zeros when not centring)
 
   // Errors name the frame and feature of a NaN/Inf, or a demo shorter than one window.
   DemoSummary(const Eigen::Ref<const RowMatrixF>& frames, int window, bool center);
@@ -82,7 +82,8 @@ SegmentationTree build_segmentation_tree(const Eigen::Ref<const RowMatrixF>& fra
 SegmentationTree build_segmentation_tree(const DemoSummary& demo, const SegmentationConfig& cfg);
 
 // Tree + the configured cut + the min_length rule: [start, end) ranges covering [0, T) in order.
-std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>& frames, const SegmentationConfig& cfg);
+std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>& frames,
+                                              const SegmentationConfig& cfg);
 std::vector<std::pair<int, int>> segment_demo(const DemoSummary& demo, const SegmentationConfig& cfg);
 
 // Distance between two footprints (cosine or l2), as the segmentation uses it.
