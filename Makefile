@@ -3,12 +3,12 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 LOTUS := $(BUILD)/apps/lotus
 
-.PHONY: demo test build configure bootstrap bootstrap-test bench clean
+.PHONY: demo test build configure bootstrap bootstrap-test format-check bench clean
 
 demo: bootstrap build
 	$(LOTUS) run --preset demo --suite tabletop-goal --algo lotus --seed 1 --out runs/demo --resume
 
-test: bootstrap-test build
+test: bootstrap-test format-check build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
 bootstrap:
@@ -16,6 +16,10 @@ bootstrap:
 
 bootstrap-test:
 	scripts/bootstrap --test
+
+# Every C++ file formatted by .clang-format (scripts/check-format --fix formats them).
+format-check:
+	scripts/check-format
 
 configure:
 	@test -f $(BUILD)/CMakeCache.txt || cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release
