@@ -2,11 +2,13 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -25,7 +27,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr size_t kMaxBytes = size_t{256} << 20;  // all variable-length strings of one file
-constexpr hssize_t kMaxStrings = 1000000;         // elements of one attribute
+constexpr hssize_t kMaxStrings = 1000000;        // elements of one attribute
 
 // Exit codes of the child.
 constexpr int kChildOk = 0, kChildCannotOpen = 2, kChildReadFailed = 3, kChildTooLarge = 4, kChildPipe = 5;
@@ -183,6 +185,27 @@ std::shared_ptr<const Strings> strings_of(const fs::path& path, double timeout_s
   }
 }
 
+// A corrupt object header can make libhdf5 ask for 8 GiB (found by fuzz/fuzz_dataset: malloc of
+// 8589935016 bytes in H5C_protect): the child's address space may grow by at most kChildMemory
+// beyond what it inherits, so such a request fails inside libhdf5 (the file is then reported as
+// corrupt) instead of taking the machine's memory. Not under the sanitizers, whose shadow memory
+// needs the address space (there, libFuzzer's malloc limit applies).
+constexpr uint64_t kChildMemory = uint64_t{2} << 30;
+void limit_child_memory() {
+  if (__sanitizer_set_death_callback) return;
+  uint64_t pages = 0;
+  if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+    unsigned long long size = 0;
+    if (std::fscanf(f, "%llu", &size) == 1) pages = size;
+    std::fclose(f);
+  }
+  if (pages == 0) return;
+  const uint64_t have = pages * static_cast<uint64_t>(::sysconf(_SC_PAGESIZE));
+  rlimit r{};
+  r.rlim_cur = r.rlim_max = have + kChildMemory;
+  ::setrlimit(RLIMIT_AS, &r);
+}
+
 // What a child sent and how it ended.
 struct ChildEnd {
   std::string bytes;
@@ -210,6 +233,7 @@ ChildEnd run_child(const fs::path& path, const std::function<void(int)>& child_m
   }
   if (pid == 0) {
     ::close(fds[0]);
+    limit_child_memory();
     child_main(fds[1]);
     _exit(kChildPipe);  // child_main does not return
   }
@@ -259,7 +283,8 @@ int exit_code(const ChildEnd& end, const std::string& what, const std::string& r
 
 std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::path& canon, const Key& key,
                                              double timeout_seconds) {
-  const ChildEnd end = run_child(path, [&](int out) { child(canon.string(), out); }, timeout_seconds, kMaxBytes);
+  const ChildEnd end = run_child(
+      path, [&](int out) { child(canon.string(), out); }, timeout_seconds, kMaxBytes);
   const std::string what = path.string() + ": corrupt HDF5 file: ";
   const int code = exit_code(end, what, "reading its string attributes", timeout_seconds);
   const std::string& bytes = end.bytes;

@@ -100,7 +100,10 @@ TEST(Hdf5Fuzz, AChunkLargerThanTheFileIsRefused) {
 // (ASan) or loops forever while reading attributes. All of it happens in the attribute-reading
 // child; inspect reports the file as corrupt and exits 1.
 TEST(Hdf5Fuzz, LibraryFaultsAndHangsInTheAttributeReaderAreReportedAsCorrupt) {
-  for (const char* name : {"fuzz-attr-convert-overlap.hdf5", "fuzz-attr-iterate-overflow.hdf5", "fuzz-probe-hang.hdf5"}) {
+  // fuzz-probe-8gib-object-header.hdf5: an object header that makes libhdf5 ask for 8 GiB (in the
+  // child, whose address space is bounded).
+  for (const char* name : {"fuzz-attr-convert-overlap.hdf5", "fuzz-attr-iterate-overflow.hdf5", "fuzz-probe-hang.hdf5",
+                           "fuzz-probe-8gib-object-header.hdf5"}) {
     const auto p = std::filesystem::path(LOTUS_SOURCE_DIR) / "tests/data/files" / name;
     auto r = test::run_lotus({"inspect", p.string()});
     EXPECT_EQ(r.exit_code, 1) << name << "\n" << r.out << r.err;
