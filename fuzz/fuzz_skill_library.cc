@@ -26,21 +26,6 @@ using lotus::skills::SkillLibrary;
 namespace {
 fs::path g_dir;
 
-SkillLibrary seed_library() {
-  SkillLibrary lib({"tabletop-goal", "builtin-v1", 4, "global_pooling"});
-  lib.add_skill(0, "t0");
-  lib.add_skill(0, "t0");
-  RowMatrixF f(3, 4);
-  f << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12;
-  lib.add_task({"t0", 0, {0, 3}, {30, 20}}, {{"t0", 0, 0, 10, 0}, {"t0", 0, 10, 30, 1}, {"t0", 3, 0, 20, 1}}, f);
-  lib.add_skill(1, "t1");
-  RowMatrixF g(2, 4);
-  g << 0, 1, 0, 1, 2, 2, 2, 2;
-  lib.add_task({"t1", 1, {5}, {25}}, {{"t1", 5, 0, 15, 2}, {"t1", 5, 15, 25, 0}}, g);
-  lib.add_stage_note({{"stage", 0}, {"kind", "base"}, {"k", 2}});
-  return lib;
-}
-
 // Everything the rest of lotus asks of a loaded library.
 void query(const SkillLibrary& lib) {
   (void)lib.partitions();
@@ -67,7 +52,7 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
     const char* a = (*argv)[i];
     if (a[0] == '-' || !fs::is_directory(a)) continue;
     if (fs::is_empty(a)) {
-      seed_library().save(g_dir / "seed.h5");
+      lotus::skills::test_fixtures::small_library().save(g_dir / "seed.h5");
       lotus::files::write_text_atomic(fs::path(a) / "seed_file",
                                       std::string(1, '\0') + lotus::files::read_text(g_dir / "seed.h5"));
       const std::string meta =

@@ -1,7 +1,7 @@
-// Writes a skill library file from its parts, as a crafted or damaged file would hold them: any
-// metadata text, any segment features (or only a declared shape), and a checksum that matches, so
-// that SkillLibrary::load gets past the checksum to the content. For the tests and
-// fuzz/fuzz_skill_library.
+// For the skill library tests and fuzz/fuzz_skill_library: a small valid library, and a library
+// file written from its parts as a crafted or damaged file would hold them (any metadata text, any
+// segment features or only a declared shape, and a checksum that matches, so that
+// SkillLibrary::load gets past the checksum to the content).
 #pragma once
 
 #include <H5Cpp.h>
@@ -13,6 +13,23 @@
 #include "lotus/skills/skill_library.h"
 
 namespace lotus::skills::test_fixtures {
+
+// A small valid library: skills 0 and 1 of stage 0 on task t0 (demos 0 and 3), skill 2 of stage 1
+// on task t1 (demo 5, which reuses skill 0).
+inline SkillLibrary small_library() {
+  SkillLibrary lib({"tabletop-goal", "builtin-v1", 4, "global_pooling"});
+  lib.add_skill(0, "t0");
+  lib.add_skill(0, "t0");
+  RowMatrixF f(3, 4);
+  f << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12;
+  lib.add_task({"t0", 0, {0, 3}, {30, 20}}, {{"t0", 0, 0, 10, 0}, {"t0", 0, 10, 30, 1}, {"t0", 3, 0, 20, 1}}, f);
+  lib.add_skill(1, "t1");
+  RowMatrixF g(2, 4);
+  g << 0, 1, 0, 1, 2, 2, 2, 2;
+  lib.add_task({"t1", 1, {5}, {25}}, {{"t1", 5, 0, 15, 2}, {"t1", 5, 15, 25, 0}}, g);
+  lib.add_stage_note({{"stage", 0}});
+  return lib;
+}
 
 // `declared_rows` > 0: segment_features is declared (declared_rows, features.cols()) and chunked,
 // with nothing written (a small file claiming a huge array); the checksum is then the one of

@@ -12,20 +12,7 @@
 namespace lotus::skills {
 namespace {
 
-SkillLibrary small_library() {
-  SkillLibrary lib({"tabletop-goal", "builtin-v1", 4, "global_pooling"});
-  lib.add_skill(0, "t0");
-  lib.add_skill(0, "t0");
-  RowMatrixF f(3, 4);
-  f << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12;
-  lib.add_task({"t0", 0, {0, 3}, {30, 20}}, {{"t0", 0, 0, 10, 0}, {"t0", 0, 10, 30, 1}, {"t0", 3, 0, 20, 1}}, f);
-  lib.add_skill(1, "t1");
-  RowMatrixF g(2, 4);
-  g << 0, 1, 0, 1, 2, 2, 2, 2;
-  lib.add_task({"t1", 1, {5}, {25}}, {{"t1", 5, 0, 15, 2}, {"t1", 5, 15, 25, 0}}, g);
-  lib.add_stage_note({{"stage", 0}});
-  return lib;
-}
+using test_fixtures::small_library;
 
 TEST(SkillLibrary, QueriesForTraining) {
   SkillLibrary lib = small_library();
