@@ -34,7 +34,7 @@ void setup(CLI::App& sub) {
     o.previous = *previous;
     o.train_only = *only;
     LOTUS_LOG(info) << "training " << in.num_skills << " skills on " << in.store.demos.size() << " demos ("
-                    << in.store.frames << " frames, " << ctx.cfg.policy.modality << ")";
+                    << in.store.frames << " frames, " << policy::to_string(ctx.cfg.policy.modality) << ")";
     std::cout << policy::format_reports(
         policy::train_skills(in.store, in.segments, in.num_skills, common->out, ctx.cfg, o));
   });

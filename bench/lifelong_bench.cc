@@ -74,7 +74,7 @@ double median(std::vector<double> v) {
 double simulator_limit(const LotusConfig& cfg, const std::string& task_name, int envs, int steps) {
   const sim::Task& task = sim::get_task(cfg.lifelong.suite, task_name);
   sim::SimConfig sc = cfg.sim;
-  sc.render = cfg.policy.modality != "state";
+  sc.render = cfg.policy.modality != policy::Modality::state;
   sim::VectorEnv ve(task, sc, envs);
   std::vector<int> inits(static_cast<size_t>(envs));
   for (int i = 0; i < envs; ++i) inits[static_cast<size_t>(i)] = i;

@@ -73,7 +73,7 @@ const std::vector<Case>& cases() {
 // The paper's network sizes (LIBERO ResNet-T / LOTUS reference) for every case.
 NetSpec spec_for(const Case& c) {
   NetSpec s;
-  s.policy.modality = c.modality;
+  s.policy.modality = modality_of(c.modality);
   s.policy.encoder = c.encoder;
   s.image_size = c.image_size;
   s.proprio_dim = 8;  // joint_states 6 + gripper 2, as the built-in benchmark
@@ -87,7 +87,7 @@ NetSpec spec_for(const Case& c) {
 // Synthetic frames: 8 demos x 60 frames of random images / low-dim values.
 DemoStore synthetic(const Case& c, Rng& rng) {
   DemoStore s;
-  s.modality = c.modality;
+  s.modality = modality_of(c.modality);
   s.proprio_dim = 8;
   s.object_dim = c.modality == "state" ? 32 : 0;
   s.feature_dim = c.modality == "features" ? 768 : 0;
@@ -217,7 +217,7 @@ Stats bench_rollout(const Case& c, int steps, bool batch_skills = false, bool sp
   save_weights(*m, dir / "meta" / "model.pt");
   write_net_json(spec, dir / "meta");
   LotusConfig cfg;
-  cfg.policy.modality = c.modality;
+  cfg.policy.modality = modality_of(c.modality);
   cfg.eval.batch_skills = batch_skills;
   auto pi = load_hierarchical_policy(dir, cfg, c.skills, 1);
   pi->reset(c.batch);

@@ -52,7 +52,7 @@ Stats summarize(std::vector<double> v) {
 DemoStore synthetic(const std::vector<int64_t>& partitions, const std::string& modality, int image_size,
                     std::vector<skills::Segment>* segments) {
   DemoStore s;
-  s.modality = modality;
+  s.modality = modality_of(modality);
   s.proprio_dim = 8;
   s.object_dim = modality == "state" ? 32 : 0;
   s.image_size = modality == "rgb" ? image_size : 0;
@@ -109,10 +109,11 @@ bool run_peer(const LotusConfig& cfg, const std::vector<int64_t>& partitions, in
       "--heads %d --head-dim %d --mlp %d --dropout %g --gmm-modes %d --gmm-hidden %d --gmm-layers %d "
       "--lowdim-hidden %d --subgoal-dim %d --history %d --proprio-dim 8 --object-dim 32 --lr %g --weight-decay %g "
       "--grad-clip %g",
-      LOTUS_SOURCE_DIR, p.modality.c_str(), p.encoder.c_str(), p.modality == "rgb" ? 64 : 0, cfg.train.batch_size,
-      threads, repeats, parts.c_str(), cfg.train.skill_epochs, p.embed_dim, p.transformer.layers, p.transformer.heads,
-      p.transformer.head_dim, p.transformer.mlp_dim, p.transformer.dropout, p.gmm.modes, p.gmm.hidden, p.gmm.layers,
-      p.lowdim_hidden, cfg.skill.subgoal_dim, p.history, cfg.train.lr, cfg.train.weight_decay, cfg.train.grad_clip);
+      LOTUS_SOURCE_DIR, to_string(p.modality).c_str(), p.encoder.c_str(), p.modality == Modality::rgb ? 64 : 0,
+      cfg.train.batch_size, threads, repeats, parts.c_str(), cfg.train.skill_epochs, p.embed_dim, p.transformer.layers,
+      p.transformer.heads, p.transformer.head_dim, p.transformer.mlp_dim, p.transformer.dropout, p.gmm.modes,
+      p.gmm.hidden, p.gmm.layers, p.lowdim_hidden, cfg.skill.subgoal_dim, p.history, cfg.train.lr,
+      cfg.train.weight_decay, cfg.train.grad_clip);
   std::string text;
   bool ok = false;
   if (FILE* f = popen(cmd.c_str(), "r")) {

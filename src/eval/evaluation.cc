@@ -47,7 +47,7 @@ void write_recording(const sim::Task& task, const LotusConfig& cfg, const std::v
 }
 }  // namespace
 
-bool needs_images(const LotusConfig& cfg) { return cfg.policy.modality != "state"; }
+bool needs_images(const LotusConfig& cfg) { return cfg.policy.modality != policy::Modality::state; }
 
 TaskEvaluation evaluate_task(policy::RolloutPolicy& policy, const sim::Task& task, const LotusConfig& cfg,
                              const EvaluationOptions& opt) {

@@ -71,8 +71,8 @@ nn::ImageEncoderOptions image_options(const NetSpec& s, int64_t out_dim, int64_t
       .cond_dim(cond_dim);
 }
 
-void require(const torch::Tensor& t, const char* what, const std::string& modality) {
-  if (!t.defined()) throw Error(std::string("policy input: modality ") + modality + " needs " + what);
+void require(const torch::Tensor& t, const char* what, Modality modality) {
+  if (!t.defined()) throw Error("policy input: modality " + to_string(modality) + " needs " + what);
 }
 
 }  // namespace
@@ -102,19 +102,19 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
   proprio_ = register_module("proprio", torch::nn::Linear(s.proprio_dim, e));
   proprio_mean_ = register_buffer("proprio_mean", torch::zeros({s.proprio_dim}));
   proprio_std_ = register_buffer("proprio_std", torch::ones({s.proprio_dim}));
-  if (m == "rgb") {
+  if (m == Modality::rgb) {
     if (s.image_size <= 0) throw Error("ObservationEncoder: rgb needs image_size");
     agent_ = register_module("agentview", nn::ImageEncoder(image_options(s, e, cond)));
     if (options.eye_in_hand()) eye_ = register_module("eye_in_hand", nn::ImageEncoder(image_options(s, e, cond)));
   } else {
-    const int64_t in = m == "state" ? s.object_dim : s.feature_dim;
-    if (in <= 0) throw Error("ObservationEncoder: modality " + m + " needs a positive input width");
+    const int64_t in = m == Modality::state ? s.object_dim : s.feature_dim;
+    if (in <= 0) throw Error("ObservationEncoder: modality " + to_string(m) + " needs a positive input width");
     const int64_t mlp_in = lowdim_mlp_width(s.policy, in, s.proprio_dim);
     lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(mlp_in, s.policy.lowdim_hidden));
     lowdim_out_ = register_module("lowdim_out", torch::nn::Linear(s.policy.lowdim_hidden, e));
     if (cond > 0)
       lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
-    if (m == "state") {
+    if (m == Modality::state) {
       objects_mean_ = register_buffer("objects_mean", torch::zeros({in}));
       objects_std_ = register_buffer("objects_std", torch::ones({in}));
     } else {
@@ -133,10 +133,10 @@ StepBatch ObservationEncoderImpl::normalize(const StepBatch& x) const {
   const auto& m = options.spec().policy.modality;
   require(x.proprio, "proprio", m);
   out.proprio = (x.proprio - proprio_mean_) / proprio_std_;
-  if (m == "state") {
+  if (m == Modality::state) {
     require(x.objects, "object states", m);
     out.objects = (x.objects - objects_mean_) / objects_std_;
-  } else if (m == "features") {
+  } else if (m == Modality::features) {
     require(x.features, "features", m);
     out.features = (x.features - features_mean_) / features_std_;
   } else {
@@ -175,7 +175,7 @@ torch::Tensor ObservationEncoderImpl::forward(const StepBatch& raw, const torch:
   std::vector<torch::Tensor> tokens;
   if (agent_) tokens.push_back(agent_->forward(x.agentview, cond));
   if (eye_) {
-    require(x.eye_in_hand, "eye-in-hand images", "rgb");
+    require(x.eye_in_hand, "eye-in-hand images", Modality::rgb);
     tokens.push_back(eye_->forward(x.eye_in_hand, cond));
   }
   if (lowdim_in_) {
@@ -192,17 +192,17 @@ torch::Tensor ObservationEncoderImpl::forward(const StepBatch& raw, const torch:
 
 SubgoalEncoderImpl::SubgoalEncoderImpl(const NetSpec& s) : modality_(s.policy.modality) {
   const int64_t out = s.skill.subgoal_dim, hid = s.policy.lowdim_hidden;
-  if (modality_ == "rgb") {
+  if (modality_ == Modality::rgb) {
     image_ = register_module("image", nn::ImageEncoder(image_options(s, out, 0)));
   } else {
-    const int64_t in = modality_ == "state" ? s.object_dim + s.proprio_dim : s.feature_dim;
+    const int64_t in = modality_ == Modality::state ? s.object_dim + s.proprio_dim : s.feature_dim;
     mlp_ = register_module("mlp", nn::Mlp(nn::MlpOptions(in, {hid, hid}, out)));
   }
 }
 
 torch::Tensor SubgoalEncoderImpl::forward(const StepBatch& x) {
   if (image_) return image_->forward(x.agentview);
-  if (modality_ == "state") return mlp_->forward(torch::cat({x.objects, x.proprio}, 1));
+  if (modality_ == Modality::state) return mlp_->forward(torch::cat({x.objects, x.proprio}, 1));
   return mlp_->forward(x.features);
 }
 

@@ -77,7 +77,7 @@ class RolloutBase : public RolloutPolicy {
   }
   StepBatch steps(const std::vector<sim::Observation>& obs, const NetSpec& spec) {
     StepBatch b = observations_to_steps(obs, spec, spec.policy.proprio, device_);
-    if (spec.policy.modality == "features") b.features = features(obs, spec);
+    if (spec.policy.modality == Modality::features) b.features = features(obs, spec);
     return b;
   }
   torch::Tensor features(const std::vector<sim::Observation>& obs, const NetSpec& spec) {

@@ -222,8 +222,8 @@ SkillStack::Lowdim SkillStack::normalize(const StepBatch& x, int64_t per_slot_ro
   };
   Lowdim out;
   out.proprio = one(x.proprio, "proprio", true);
-  out.objects = one(x.objects, "objects", pol.modality == "state");
-  out.features = one(x.features, "features", pol.modality == "features");
+  out.objects = one(x.objects, "objects", pol.modality == Modality::state);
+  out.features = one(x.features, "features", pol.modality == Modality::features);
   if (noise > 0) {
     // ObservationEncoder::normalize: proprio, then objects / features, each randn_like of the real rows.
     std::vector<std::vector<torch::Tensor>> draws(static_cast<size_t>(n));
@@ -360,10 +360,10 @@ torch::Tensor SkillStack::loss(const Batch& batch, int64_t first, int64_t count,
   // SubgoalEncoder on the normalised subgoal frames, then the subgoal token first at every step.
   const Lowdim g = normalize(batch.subgoals, B, real, train, gens);
   torch::Tensor omega;
-  if (pol.modality == "rgb") {
+  if (pol.modality == Modality::rgb) {
     omega = image_encoder(batch.subgoals.agentview, "subgoal_encoder.image.", real, 1, B, train);
   } else {
-    auto in = pol.modality == "state" ? torch::cat({g.objects, g.proprio}, -1) : g.features;
+    auto in = pol.modality == Modality::state ? torch::cat({g.objects, g.proprio}, -1) : g.features;
     omega = mlp(in, "subgoal_encoder.mlp.", 3, nn::Activation::relu);
   }
   auto goal = linear(omega, "subgoal_token").view({n, B, 1, 1, e}).expand({n, B, T, 1, e});
@@ -393,7 +393,7 @@ torch::Tensor SkillStack::observation_tokens(const StepBatch& frames, const Lowd
                                              int64_t per_row, int64_t rows_per_slot, bool train) {
   const auto& pol = spec_.policy;
   std::vector<torch::Tensor> tokens;
-  if (pol.modality == "rgb") {
+  if (pol.modality == Modality::rgb) {
     tokens.push_back(image_encoder(frames.agentview, "obs.agentview.", real, per_row, rows_per_slot, train));
     if (has_w("obs.eye_in_hand.proj.weight"))
       tokens.push_back(image_encoder(frames.eye_in_hand, "obs.eye_in_hand.", real, per_row, rows_per_slot, train));

@@ -80,7 +80,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
   for (size_t i = 0; i < slots.size(); ++i) gens.push_back(at::globalContext().defaultGenerator(frames.device).clone());
 
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  const bool rgb = stack.spec().policy.modality == "rgb";
+  const bool rgb = stack.spec().policy.modality == Modality::rgb;
 
   // Window rows of slot i (ids into its train or validation windows) as padded global frame
   // indices: (B * T) window frames and (B) subgoal frames, padding repeating the first row.

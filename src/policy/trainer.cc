@@ -159,7 +159,7 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
                                   prop.size() - before, spec.proprio_dim));
   }
   b.proprio = torch::from_blob(prop.data(), {n, spec.proprio_dim}, torch::kFloat32).to(device).clone();
-  if (m == "state") {
+  if (m == Modality::state) {
     std::vector<float> ob;
     for (int i : ids) {
       const auto& o = obs[static_cast<size_t>(i)];
@@ -170,7 +170,7 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
     }
     b.objects = torch::from_blob(ob.data(), {n, spec.object_dim}, torch::kFloat32).to(device).clone();
   }
-  if (m == "rgb") {
+  if (m == Modality::rgb) {
     const int64_t hw = spec.image_size;
     std::vector<uint8_t> ag(static_cast<size_t>(n * hw * hw * 3)), eh(ag.size());
     for (int64_t j = 0; j < n; ++j) {

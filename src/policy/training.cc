@@ -49,11 +49,12 @@ void check_compatible(const NetSpec& prev, const DemoStore& s, const fs::path& w
   auto fail = [&](const std::string& what) {
     throw Error(where.string() + ": cannot fine-tune on this data: " + what);
   };
-  if (prev.policy.modality != s.modality) fail("modality " + prev.policy.modality + " vs " + s.modality);
+  if (prev.policy.modality != s.modality)
+    fail("modality " + to_string(prev.policy.modality) + " vs " + to_string(s.modality));
   if (prev.proprio_dim != s.proprio_dim) fail("proprioception width differs");
-  if (s.modality == "rgb" && prev.image_size != s.image_size) fail("image size differs");
-  if (s.modality == "state" && prev.object_dim != s.object_dim) fail("object-state width differs");
-  if (s.modality == "features" && (prev.feature_dim != s.feature_dim || prev.feature_id != s.feature_id))
+  if (s.modality == Modality::rgb && prev.image_size != s.image_size) fail("image size differs");
+  if (s.modality == Modality::state && prev.object_dim != s.object_dim) fail("object-state width differs");
+  if (s.modality == Modality::features && (prev.feature_dim != s.feature_dim || prev.feature_id != s.feature_id))
     fail("feature extractor differs");
 }
 

@@ -44,7 +44,8 @@ void append_rows(std::vector<float>& out, const data::ArrayF64& a, int64_t rows,
 DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusConfig& cfg) {
   DemoStore s;
   s.modality = cfg.policy.modality;
-  const bool rgb = s.modality == "rgb", state = s.modality == "state", feats = s.modality == "features";
+  const bool rgb = s.modality == Modality::rgb, state = s.modality == Modality::state,
+             feats = s.modality == Modality::features;
   std::unique_ptr<features::FeatureExtractor> extractor;
   if (feats) {
     extractor = features::make_extractor(cfg.features);
@@ -129,12 +130,13 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
     }
   }
   if (s.demos.empty()) throw Error("policy training data: no demonstrations selected");
-  LOTUS_LOG(debug) << "loaded " << s.demos.size() << " demos, " << s.frames << " frames (" << s.modality << ")";
+  LOTUS_LOG(debug) << "loaded " << s.demos.size() << " demos, " << s.frames << " frames (" << to_string(s.modality)
+                   << ")";
   return s;
 }
 
-DemoStore DemoStore::empty(const std::string& modality) {
-  if (modality == "features") throw Error("DemoStore::empty: the features modality needs dataset files");
+DemoStore DemoStore::empty(Modality modality) {
+  if (modality == Modality::features) throw Error("DemoStore::empty: the features modality needs dataset files");
   DemoStore s;
   s.modality = modality;
   return s;
@@ -175,13 +177,13 @@ void DemoStore::add_demo(const std::string& task, const std::string& language, i
     const int pd = static_cast<int>(proprio.size() - before);
     if (proprio_dim == 0) proprio_dim = pd;
     if (pd != proprio_dim) throw Error("add_demo: proprioception width changed");
-    if (modality == "state") {
+    if (modality == Modality::state) {
       if (object_dim == 0) object_dim = static_cast<int>(o.object_states.size());
       if (static_cast<int>(o.object_states.size()) != object_dim || object_dim == 0)
         throw Error("add_demo: object-state width changed or is zero");
       for (double x : o.object_states) objects.push_back(static_cast<float>(x));
     }
-    if (modality == "rgb") {
+    if (modality == Modality::rgb) {
       if (image_size == 0) image_size = o.image_size;
       const size_t n = static_cast<size_t>(image_size) * image_size * 3;
       if (o.image_size != image_size || o.agentview.size() != n || o.eye_in_hand.size() != n)

@@ -182,6 +182,44 @@ TEST(Config, ParseTextOrDiscardedBoundsNestingAndNeverThrows) {
   EXPECT_TRUE(config::parse_text_or_discarded(std::string(200000, '[') + std::string(200000, ']')).is_discarded());
 }
 
+enum class Shape { box, ball };
+struct WithEnum : config::Section {
+  Shape shape = Shape::ball;
+  template <class V>
+  void visit(V& v) {
+    v("shape", shape, "what it is", config::Names<Shape>{{"box", Shape::box}, {"ball", Shape::ball}});
+  }
+};
+
+TEST(Config, EnumFieldsAreNamesInFilesAndValuesInCode) {
+  WithEnum w;
+  config::load(config::Json::parse(R"({"shape": "box"})"), w);
+  EXPECT_EQ(w.shape, Shape::box);
+  EXPECT_EQ(config::dump(w), config::Json::parse(R"({"shape": "box"})"));
+  const auto docs = config::describe(WithEnum{});
+  ASSERT_EQ(docs.size(), 1u);
+  EXPECT_EQ(docs[0].value, "\"ball\"");
+  EXPECT_EQ(docs[0].allowed, "box|ball");
+  EXPECT_EQ(docs[0].type, "string");
+  auto error = [](const char* text) {
+    WithEnum x;
+    try {
+      config::load(config::Json::parse(text), x, "thing");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error(R"({"shape": "bxo"})")
+                .find("thing.shape = \"bxo\" is not allowed; choose one of: box, ball (did you mean \"box\"?)"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"shape": 1})").find("thing.shape: expected a string"), std::string::npos);
+  // The policy's modality is one: net.json and configs keep the name.
+  EXPECT_EQ(policy::modality_of("state"), policy::Modality::state);
+  EXPECT_EQ(policy::to_string(policy::Modality::features), "features");
+  EXPECT_THROW(policy::modality_of("pixels"), ConfigError);
+}
+
 TEST(LotusConfig, AConfigLayerMustBeAnObject) {
   for (const char* text : {"null", "[1]", "3"}) {
     ConfigLayers layers;

@@ -33,7 +33,7 @@ constexpr const char* kTask = "turn_on_the_stove";
 LotusConfig closed_loop_config() {
   LotusConfig cfg;
   cfg.sim.render = false;
-  cfg.policy.modality = "state";
+  cfg.policy.modality = policy::Modality::state;
   cfg.policy.embed_dim = 64;
   cfg.policy.lowdim_hidden = 128;
   cfg.policy.history = 10;
@@ -64,7 +64,7 @@ LotusConfig closed_loop_config() {
 // 20 successful expert demos from sampled initial states, with segments = runs of the expert's
 // primitives (skill ids in order of first appearance).
 struct Demos {
-  DemoStore store = DemoStore::empty("state");
+  DemoStore store = DemoStore::empty(policy::Modality::state);
   std::vector<skills::Segment> segments;
   int num_skills = 0;
   std::string language;

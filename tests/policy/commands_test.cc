@@ -88,7 +88,7 @@ TEST(TrainCommands, ErrorsNameTheProblem) {
 TEST(StageInputs, LoadsTheDatasetForEachModality) {
   Fixture f;
   LotusConfig cfg;
-  cfg.policy.modality = "rgb";
+  cfg.policy.modality = policy::Modality::rgb;
   auto in = load_stage_inputs({f.data.string()}, f.library.string(), 2, cfg);
   EXPECT_EQ(in.num_skills, 2);
   EXPECT_EQ(in.store.demos.size(), 2u);
@@ -97,7 +97,7 @@ TEST(StageInputs, LoadsTheDatasetForEachModality) {
   EXPECT_EQ(in.store.proprio_dim, 4 + 2);
   EXPECT_EQ(in.store.agentview.size(), size_t(25 * 8 * 8 * 3));
   EXPECT_TRUE(in.store.objects.empty());
-  cfg.policy.modality = "state";
+  cfg.policy.modality = policy::Modality::state;
   auto st = load_stage_inputs({f.dir.path().string()}, f.library.string(), 0, cfg);
   EXPECT_EQ(st.store.demos.size(), 3u);
   EXPECT_EQ(st.store.object_dim, 14);

@@ -13,7 +13,8 @@
 namespace lotus::policy {
 namespace {
 
-NetSpec spec_for(const std::string& modality) {
+NetSpec spec_for(const std::string& name) {
+  const Modality modality = modality_of(name);
   auto cfg = test::tiny_config();
   cfg.policy.modality = modality;
   cfg.policy.encoder = "slim";
@@ -23,9 +24,9 @@ NetSpec spec_for(const std::string& modality) {
   s.skill = cfg.skill;
   s.meta = cfg.meta;
   s.proprio_dim = 3;
-  s.image_size = modality == "rgb" ? 32 : 0;
-  s.object_dim = modality == "state" ? 4 : 0;
-  s.feature_dim = modality == "features" ? 10 : 0;
+  s.image_size = modality == Modality::rgb ? 32 : 0;
+  s.object_dim = modality == Modality::state ? 4 : 0;
+  s.feature_dim = modality == Modality::features ? 10 : 0;
   s.language_dim = 12;
   s.language_id = "test";
   return s;
@@ -34,12 +35,12 @@ NetSpec spec_for(const std::string& modality) {
 StepBatch random_steps(const NetSpec& s, int64_t n) {
   StepBatch b;
   b.proprio = torch::randn({n, s.proprio_dim});
-  if (s.policy.modality == "rgb") {
+  if (s.policy.modality == Modality::rgb) {
     b.agentview = torch::rand({n, 3, s.image_size, s.image_size});
     b.eye_in_hand = torch::rand({n, 3, s.image_size, s.image_size});
   }
-  if (s.policy.modality == "state") b.objects = torch::randn({n, s.object_dim});
-  if (s.policy.modality == "features") b.features = torch::randn({n, s.feature_dim});
+  if (s.policy.modality == Modality::state) b.objects = torch::randn({n, s.object_dim});
+  if (s.policy.modality == Modality::features) b.features = torch::randn({n, s.feature_dim});
   return b;
 }
 
@@ -51,7 +52,7 @@ TEST_P(PerModality, SkillPolicyShapes) {
   SkillPolicy net(s);
   const int64_t b = 3, t = 4;
   auto tokens = net->encode_steps(random_steps(s, b * t));
-  EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, s.policy.modality == "rgb" ? 3 : 2, 32}));
+  EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, s.policy.modality == Modality::rgb ? 3 : 2, 32}));
   auto omega = net->encode_subgoal(random_steps(s, b));
   EXPECT_EQ(omega.sizes(), (std::vector<int64_t>{b, 16}));
   auto p = net->forward(random_steps(s, b * t), random_steps(s, b), t);
@@ -78,7 +79,7 @@ TEST_P(PerModality, MetaControllerShapes) {
   MetaController net(s, 3);
   const int64_t b = 2, t = 4;
   auto tokens = net->encode_steps(random_steps(s, b * t), torch::randn({b * t, 12}));
-  const int64_t n = s.policy.modality == "rgb" ? 3 : 3;  // [agentview | lowdim, proprio, language]
+  const int64_t n = s.policy.modality == Modality::rgb ? 3 : 3;  // [agentview | lowdim, proprio, language]
   EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, n, 32}));
   auto st = net->state(tokens.view({b, t, n, 32}));
   EXPECT_EQ(st.sizes(), (std::vector<int64_t>{b, t, 32}));
@@ -103,7 +104,7 @@ TEST_P(PerModality, FlatPolicyShapes) {
   FlatPolicy net(s);
   const int64_t b = 2, t = 4;
   auto tokens = net->encode_steps(random_steps(s, b * t), torch::randn({b * t, 12}));
-  const int64_t n = s.policy.modality == "rgb" ? 4 : 3;
+  const int64_t n = s.policy.modality == Modality::rgb ? 4 : 3;
   EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{b * t, n, 32}));
   auto p = net->decode(tokens.view({b, t, n, 32}));
   EXPECT_EQ(p.means.sizes(), (std::vector<int64_t>{b, t, 5, 7}));

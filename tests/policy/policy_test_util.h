@@ -12,7 +12,7 @@ namespace lotus::policy::test {
 // A tiny network config (state modality) that trains in seconds on 2 cores.
 inline LotusConfig tiny_config() {
   LotusConfig cfg;
-  cfg.policy.modality = "state";
+  cfg.policy.modality = policy::Modality::state;
   cfg.policy.embed_dim = 32;
   cfg.policy.lowdim_hidden = 64;
   cfg.policy.history = 4;
@@ -43,7 +43,7 @@ inline LotusConfig tiny_config() {
 inline DemoStore synthetic_store(int tasks, int demos_per_task, int length, uint64_t seed,
                                  std::vector<skills::Segment>* segments = nullptr) {
   DemoStore s;
-  s.modality = "state";
+  s.modality = policy::Modality::state;
   s.proprio_dim = 3;
   s.object_dim = 4;
   Rng rng(seed);

@@ -43,7 +43,7 @@ double weight_difference(const fs::path& a, const fs::path& b) {
 // An rgb version of the synthetic store: 16x16 images whose bright square moves with the phase.
 DemoStore rgb_store(std::vector<skills::Segment>* segments) {
   DemoStore s = test::synthetic_store(2, 3, 16, 21, segments);
-  s.modality = "rgb";
+  s.modality = policy::Modality::rgb;
   s.image_size = 16;
   s.objects.clear();
   s.object_dim = 0;
@@ -170,7 +170,7 @@ TEST(SkillStack, RolloutInferenceOfChosenSkillsEqualsEachSkillsOwnRgb) {
   std::vector<skills::Segment> segments;
   const DemoStore store = rgb_store(&segments);
   auto cfg = test::tiny_config();
-  cfg.policy.modality = "rgb";
+  cfg.policy.modality = policy::Modality::rgb;
   cfg.policy.history = 3;
   expect_inference_matches(store, cfg);
 }
@@ -228,7 +228,7 @@ TEST(SkillStack, BatchedTrainingGivesTheWeightsOfOneSkillAfterAnotherRgb) {
   std::vector<skills::Segment> segments;
   const DemoStore store = rgb_store(&segments);
   auto cfg = test::tiny_config();
-  cfg.policy.modality = "rgb";
+  cfg.policy.modality = policy::Modality::rgb;
   cfg.policy.encoder = "slim";
   cfg.policy.keypoints = 8;
   cfg.policy.transformer.dropout = 0.1;

@@ -18,7 +18,7 @@ namespace {
 // and key, not minutes later as "the training loss became -nan".
 TEST(DemoStore, NonFiniteInputsAreFoundBeforeTraining) {
   LotusConfig cfg = test::tiny_config();
-  cfg.policy.modality = "state";
+  cfg.policy.modality = policy::Modality::state;
   for (const std::string key : {"actions", "obs/joint_states"}) {
     lotus::test::TempDir dir;
     const auto path = dir / "task_demo.hdf5";

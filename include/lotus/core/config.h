@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "lotus/core/error.h"
@@ -33,6 +34,38 @@ struct Choices {
   std::vector<std::string> values;
   Choices(std::initializer_list<std::string> v) : values(v) {}
   explicit Choices(std::vector<std::string> v) : values(std::move(v)) {}
+};
+
+// A string choice held as an enum: files and dumps hold the name, code holds the value, parsed
+// once when the config is loaded.
+//
+//   enum class Modality { rgb, state };
+//   inline const config::Names<Modality> kModalities{{"rgb", Modality::rgb}, {"state", Modality::state}};
+//   v("modality", modality, "observation input", kModalities);
+template <class E>
+struct Names {
+  std::vector<std::pair<std::string, E>> values;
+  Names(std::initializer_list<std::pair<std::string, E>> v) : values(v) {}
+  // The name of a value (every value a field can hold is listed).
+  const std::string& name(E e) const {
+    for (const auto& [n, v] : values)
+      if (v == e) return n;
+    throw Error("config: an enum value without a name");
+  }
+  // The value of a name; false when it is none of them.
+  bool find(const std::string& n, E& out) const {
+    for (const auto& [k, v] : values)
+      if (k == n) {
+        out = v;
+        return true;
+      }
+    return false;
+  }
+  Choices choices() const {
+    std::vector<std::string> c;
+    for (const auto& [n, v] : values) c.push_back(n);
+    return Choices(std::move(c));
+  }
 };
 
 namespace detail {
@@ -77,6 +110,14 @@ class Loader {
   void operator()(const char* key, T& v, const char* doc, const Choices& c) {
     (*this)(key, v, doc);
     check_choice(detail::join_path(path_, key), v, c);
+  }
+  template <class E>
+  void operator()(const char* key, E& v, const char*, const Names<E>& names) {
+    const Json* e = find(key);
+    if (!e) return;
+    const std::string path = detail::join_path(path_, key);
+    if (!e->is_string()) detail::fail_type(path, "a string", *e);
+    if (!names.find(e->get<std::string>(), v)) detail::fail_choice(path, e->get<std::string>(), names.choices());
   }
   // Unknown keys in this object are errors.
   void finish() const {
@@ -175,6 +216,10 @@ class Dumper {
   void operator()(const char* key, T& v, const char*, const Choices&) {
     out_[key] = to_json(v);
   }
+  template <class E>
+  void operator()(const char* key, E& v, const char*, const Names<E>& names) {
+    out_[key] = names.name(v);
+  }
   Json& json() { return out_; }
 
   template <class T>
@@ -215,13 +260,21 @@ class Describer {
   }
   template <class T>
   void operator()(const char* key, T& v, const char* doc, const Choices& c) {
-    std::string a;
-    for (const auto& s : c.values) a += (a.empty() ? "" : "|") + s;
-    add(key, v, doc, a);
+    add(key, v, doc, allowed(c));
+  }
+  template <class E>
+  void operator()(const char* key, E& v, const char* doc, const Names<E>& names) {
+    std::string name = names.name(v);
+    add(key, name, doc, allowed(names.choices()));
   }
   std::vector<FieldDoc>& fields() { return fields_; }
 
  private:
+  static std::string allowed(const Choices& c) {
+    std::string a;
+    for (const auto& s : c.values) a += (a.empty() ? "" : "|") + s;
+    return a;
+  }
   template <class T>
   void add(const char* key, T& v, const char* doc, std::string allowed) {
     std::string path = detail::join_path(root_, key);

@@ -96,7 +96,7 @@ class SubgoalEncoderImpl : public torch::nn::Module {
   torch::Tensor forward(const StepBatch& normalized);
 
  private:
-  std::string modality_;
+  Modality modality_;
   nn::ImageEncoder image_{nullptr};
   nn::Mlp mlp_{nullptr};
 };

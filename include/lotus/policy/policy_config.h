@@ -11,6 +11,20 @@
 
 namespace lotus::policy {
 
+// What the networks see besides proprioception and language: camera images (rgb, encoded end to
+// end), frozen per-frame features (features), or the objects' poses (state).
+enum class Modality { rgb, features, state };
+inline const config::Names<Modality> kModalities{
+    {"rgb", Modality::rgb}, {"features", Modality::features}, {"state", Modality::state}};
+inline const std::string& to_string(Modality m) { return kModalities.name(m); }
+// The modality of a name; a ConfigError listing the names otherwise (for tools that take one on
+// their command line).
+inline Modality modality_of(const std::string& name) {
+  Modality m = Modality::rgb;
+  if (!kModalities.find(name, m)) config::detail::fail_choice("modality", name, kModalities.choices());
+  return m;
+}
+
 // The pre-LayerNorm temporal transformer shared by every policy.
 struct TransformerConfig : config::Section {
   int layers = 4;
@@ -70,7 +84,7 @@ struct LanguageConfig : config::Section {
 };
 
 struct PolicyConfig : config::Section {
-  std::string modality = "rgb";  // observation modality
+  Modality modality = Modality::rgb;  // observation modality
   std::string device = "cpu";
   std::string encoder = "resnet18";
   int keypoints = 32;
@@ -91,7 +105,7 @@ struct PolicyConfig : config::Section {
     v("modality", modality,
       "observation input: rgb (end-to-end image encoders), features (frozen per-frame features of "
       "features.extractor), state (proprio + object states)",
-      config::Choices{"rgb", "features", "state"});
+      kModalities);
     v("device", device, "where networks run", config::Choices{"cpu", "cuda"});
     v("encoder", encoder, "image encoder: resnet18 (ResNet-18 stem+layer1+layer2, 64/128 channels) or slim (16/32)",
       config::Choices{"resnet18", "slim"});

@@ -39,7 +39,7 @@ class DemoStore {
   // states only for state). A lotus::Error names the file for a missing key or mismatched widths.
   static DemoStore load(const std::vector<DemoSource>& sources, const LotusConfig& cfg);
 
-  std::string modality;
+  Modality modality = Modality::rgb;
   int image_size = 0;      // rgb
   int proprio_dim = 0;     // concatenation of cfg.policy.proprio keys
   int object_dim = 0;      // state
@@ -55,7 +55,7 @@ class DemoStore {
   std::vector<uint8_t> eye_in_hand;  // frames x H x W x 3
 
   // An empty store for `modality` (in-memory demos, e.g. straight from a scripted expert).
-  static DemoStore empty(const std::string& modality);
+  static DemoStore empty(Modality modality);
   // Appends one demo recorded as observations + actions (same length): proprio from the
   // proprio keys, objects (state), images (rgb). Features are not supported here.
   void add_demo(const std::string& task, const std::string& language, int demo,
