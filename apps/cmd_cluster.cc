@@ -47,7 +47,7 @@ void setup(CLI::App& sub) {
   sub.callback([=] {
     Context ctx = prepare(*common);
     skills::ClusteringConfig cfg = ctx.cfg.clustering;
-    if (!o->method.empty()) cfg.method = o->method;
+    if (!o->method.empty()) skills::kBaseMethods.find(o->method, cfg.method);  // CLI11 checked the name
     if (!o->metric.empty()) cfg.metric = o->metric;
     if (!o->affinity.empty()) cfg.affinity = o->affinity;
     if (o->gamma >= 0) cfg.gamma = o->gamma;
@@ -63,7 +63,7 @@ void setup(CLI::App& sub) {
     config::Json j = {{"input", o->input},
                       {"rows", x.rows()},
                       {"cols", x.cols()},
-                      {"method", cfg.method},
+                      {"method", skills::kBaseMethods.name(cfg.method)},
                       {"metric", cfg.metric},
                       {"seed", ctx.cfg.seed},
                       {"k", r.k},
@@ -71,7 +71,7 @@ void setup(CLI::App& sub) {
                       {"sweep", sweep},
                       {"labels", r.labels},
                       {"silhouette_samples", r.samples}};
-    if (cfg.method == "spectral") {
+    if (cfg.method == skills::BaseMethod::spectral) {
       j["affinity"] = cfg.affinity;
       if (cfg.affinity == "rbf") j["gamma"] = r.gamma;
       j["eigen_solver"] = r.eigen_solver;

@@ -71,16 +71,14 @@ ClusteringResult cluster_with_sweep(const RowMatrixF& x, int k_min, int k_max, c
 
   std::unique_ptr<SpectralEmbedding> embedding;
   RowMatrixD km;
-  if (cfg.method == "spectral") {
+  if (cfg.method == BaseMethod::spectral) {
     double gamma = 0;
     Eigen::MatrixXd a = affinity_from_gram(gram, parse_affinity(cfg.affinity), cfg.gamma, &gamma);
     embedding = std::make_unique<SpectralEmbedding>(a, k_max, parse_eigen_solver(cfg.eigen_solver));
     best.gamma = gamma;
     best.eigen_solver = embedding->solver_used();
-  } else if (cfg.method == "kmeans") {
-    km = kmeans_input(x, metric);
   } else {
-    throw Error("clustering.method = \"" + cfg.method + "\" is not one of spectral, kmeans");
+    km = kmeans_input(x, metric);
   }
 
   const KMeansOptions ko = kmeans_options(cfg);
@@ -111,7 +109,7 @@ std::vector<int> cluster_fixed_k(const RowMatrixF& x, int k, const ClusteringCon
   if (k < 1 || k > x.rows()) throw Error(strings::format("clustering: K = %d with %lld items", k, (long long)x.rows()));
   Rng rng(derive_seed(seed, static_cast<uint64_t>(k)));
   const KMeansOptions ko = kmeans_options(cfg);
-  if (cfg.method == "kmeans") return kmeans(kmeans_input(x, parse_metric(cfg.metric)), k, ko, rng).labels;
+  if (cfg.method == BaseMethod::kmeans) return kmeans(kmeans_input(x, parse_metric(cfg.metric)), k, ko, rng).labels;
   Eigen::MatrixXd a = affinity_matrix(x, parse_affinity(cfg.affinity), cfg.gamma);
   SpectralEmbedding e(a, k, parse_eigen_solver(cfg.eigen_solver));
   return spectral_labels(e, k, ko, rng);

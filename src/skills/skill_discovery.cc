@@ -367,17 +367,15 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
     std::vector<int> old_labels;
     for (const auto& s : library.segments()) old_labels.push_back(s.skill);
     IncrementalResult r;
-    if (cc.lifelong_rule == "silhouette") {
+    if (cc.lifelong_rule == LifelongRule::silhouette) {
       r = assign_by_silhouette(library.segment_features(), old_labels, library.num_skills(), x, cc);
-    } else if (cc.lifelong_rule == "medoid_spread") {
+    } else {
       std::map<std::string, int> group;
       std::vector<int> old_groups;
       for (const auto& s : library.segments())
         old_groups.push_back(group.emplace(s.task, int(group.size())).first->second);
       r = assign_by_medoid_spread(library.segment_features(), old_labels, old_groups, library.num_skills(), x,
                                   static_cast<int>(group.size()), cc);
-    } else {
-      throw Error("clustering.lifelong_rule = \"" + cc.lifelong_rule + "\" is not silhouette or medoid_spread");
     }
     for (size_t i = 0; i < mine.size(); ++i)
       LOTUS_LOG(debug) << "lifelong " << tasks[ti].task << " demo " << tasks[ti].demos[mine[i].demo].demo << " ["
@@ -398,7 +396,7 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
   const double secs = seconds_since(t0);
   library.add_stage_note({{"stage", stage},
                           {"kind", "lifelong"},
-                          {"rule", cc.lifelong_rule},
+                          {"rule", kLifelongRules.name(cc.lifelong_rule)},
                           {"tasks", task_names},
                           {"segments_from_segmentation", from_segmentation},
                           {"segments", stored},

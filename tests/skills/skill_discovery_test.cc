@@ -126,7 +126,7 @@ TEST(SkillDiscovery, ReferenceOptionsRun) {
   ref.clustering.segment_feature = "start_mid_end";
   ref.clustering.recluster_after_merge = true;
   ref.clustering.min_mean_length = 30;
-  ref.clustering.lifelong_rule = "medoid_spread";
+  ref.clustering.lifelong_rule = LifelongRule::medoid_spread;
   SkillLibrary lib = discover_base(base, provenance(), ref);
   EXPECT_GE(lib.num_skills(), 2);
   for (const auto& t : base)

@@ -67,7 +67,7 @@ TEST(Spectral, SweepPicksTrueKAndIsDeterministic) {
     auto b = test::make_blobs(true_k, 20, 12, 5.0, 0.5, data);
     for (const char* method : {"spectral", "kmeans"}) {
       ClusteringConfig cfg;
-      cfg.method = method;
+      ASSERT_TRUE(kBaseMethods.find(method, cfg.method));
       cfg.metric = "euclidean";
       auto r1 = cluster_with_sweep(b.x, 2, 10, cfg, 42);
       auto r2 = cluster_with_sweep(b.x, 2, 10, cfg, 42);

@@ -13,6 +13,13 @@
 
 namespace lotus::skills {
 
+// How the base stage clusters segments, and how a lifelong stage assigns new segments to skills.
+enum class BaseMethod { spectral, kmeans };
+inline const config::Names<BaseMethod> kBaseMethods{{"spectral", BaseMethod::spectral}, {"kmeans", BaseMethod::kmeans}};
+enum class LifelongRule { silhouette, medoid_spread };
+inline const config::Names<LifelongRule> kLifelongRules{{"silhouette", LifelongRule::silhouette},
+                                                        {"medoid_spread", LifelongRule::medoid_spread}};
+
 // BUDS-style bottom-up agglomeration of one demonstration into a binary tree of temporally
 // adjacent segments, then a cut of the tree into disjoint segments.
 struct SegmentationConfig : config::Section {
@@ -70,7 +77,7 @@ struct SegmentationConfig : config::Section {
 struct ClusteringConfig : config::Section {
   int k_min = 2;                                   // silhouette sweep lower bound for K_1
   int k_max = 10;                                  // silhouette sweep upper bound for K_1
-  std::string method = "spectral";                 // base clustering: spectral (paper) | kmeans
+  BaseMethod method = BaseMethod::spectral;        // base clustering: spectral (paper) | kmeans
   std::string segment_feature = "global_pooling";  // segment vector: mean of its frames | start_mid_end
                                                    // (reference concat_1: first, middle, last frame concatenated)
   std::string metric = "cosine";                   // distance of silhouettes and lifelong assignment
@@ -81,25 +88,24 @@ struct ClusteringConfig : config::Section {
   std::string eigen_solver = "auto";               // auto | dense (Eigen) | lanczos (Spectra)
   int kmeans_restarts = 10;                        // k-means++ restarts; the lowest inertia wins
   int kmeans_iterations = 300;                     // Lloyd iterations per restart at most
-  bool merge_adjacent = true;                // merge adjacent segments of one demo with the same skill (reference)
-  bool recluster_after_merge = false;        // reference: cluster the merged segments again with the same K
-  int min_mean_length = 0;                   // reference min_len_thresh (README 30): dissolve base clusters whose
-                                             // mean segment length is below this into neighbours; 0 = off
-  std::string lifelong_rule = "silhouette";  // silhouette (paper) | medoid_spread (reference code)
-  double silhouette_threshold = 0.1;         // join the best partition when its silhouette is >= this
-  bool allow_new_skills = true;              // false: every new segment joins an existing skill (ablation)
-  int min_new_skill_segments = 0;            // silhouette rule: a skill created in a stage that ends with fewer
-                                             // segments is folded back into the nearest old skills; 0 = off (paper)
-  int medoid_min_members = 5;                // medoid_spread: a (skill, task) centre needs this many members
-  int fold_below = 15;                       // medoid_spread: new skills with fewer segments are folded into old
-  int fold_target_min_members = 10;          // medoid_spread: members a folding target group needs
+  bool merge_adjacent = true;          // merge adjacent segments of one demo with the same skill (reference)
+  bool recluster_after_merge = false;  // reference: cluster the merged segments again with the same K
+  int min_mean_length = 0;             // reference min_len_thresh (README 30): dissolve base clusters whose
+                                       // mean segment length is below this into neighbours; 0 = off
+  LifelongRule lifelong_rule = LifelongRule::silhouette;  // silhouette (paper) | medoid_spread (reference code)
+  double silhouette_threshold = 0.1;                      // join the best partition when its silhouette is >= this
+  bool allow_new_skills = true;                           // false: every new segment joins an existing skill (ablation)
+  int min_new_skill_segments = 0;    // silhouette rule: a skill created in a stage that ends with fewer
+                                     // segments is folded back into the nearest old skills; 0 = off (paper)
+  int medoid_min_members = 5;        // medoid_spread: a (skill, task) centre needs this many members
+  int fold_below = 15;               // medoid_spread: new skills with fewer segments are folded into old
+  int fold_target_min_members = 10;  // medoid_spread: members a folding target group needs
 
   template <class V>
   void visit(V& v) {
     v("k_min", k_min, "smallest K_1 tried by the silhouette sweep", 2, 64);
     v("k_max", k_max, "largest K_1 tried by the silhouette sweep", 2, 64);
-    v("method", method, "base-stage clustering of segments: spectral (paper) or kmeans",
-      config::Choices{"spectral", "kmeans"});
+    v("method", method, "base-stage clustering of segments: spectral (paper) or kmeans", kBaseMethods);
     v("segment_feature", segment_feature,
       "segment vector clustered: global_pooling = mean of its frames; "
       "start_mid_end = first/middle/last frame concatenated (reference concat_1)",
@@ -121,7 +127,7 @@ struct ClusteringConfig : config::Section {
     v("lifelong_rule", lifelong_rule,
       "lifelong assignment: silhouette threshold (paper) or per-task medoids with "
       "the skill's medoid spread as threshold plus small-cluster folding (reference code)",
-      config::Choices{"silhouette", "medoid_spread"});
+      kLifelongRules);
     v("silhouette_threshold", silhouette_threshold,
       "lifelong: a segment joins the partition with the highest "
       "silhouette when it is >= this, else it starts a new skill",
