@@ -15,8 +15,3 @@ lotus_add_gtest(lotus_sim_integration_tests
   DEPS lotus_sim lotus_sim_test_main
   LABELS integration
   TIMEOUT 900)
-# The sim needs no LibTorch: drop the shared libraries nothing references (lotus_core's link
-# interface lists torch), so test processes start fast.
-foreach(_t lotus_sim_unit_tests lotus_sim_conformance_tests lotus_sim_integration_tests)
-  target_link_options(${_t} PRIVATE "LINKER:--as-needed")
-endforeach()
