@@ -126,10 +126,8 @@ extern "C" void __sanitizer_set_death_callback(void (*callback)(void)) __attribu
 constexpr int kChildSanitizer = 6;
 void child_died() { _exit(kChildSanitizer); }
 
-[[noreturn]] void child(const std::string& path, int out) {
-  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(child_died);
-  g_out = out;
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+// The attribute reader's child (run_child has set up its pipe, g_out, and error handling).
+[[noreturn]] void child(const std::string& path) {
   hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) _exit(kChildCannotOpen);
   if (H5Ovisit(f, H5_INDEX_NAME, H5_ITER_NATIVE, visit_object, nullptr) < 0 && g_status == kChildOk)
@@ -213,10 +211,11 @@ struct ChildEnd {
   int status = 0;  // waitpid's
 };
 
-// Forks; the child runs `child_main(write_fd)` (which must _exit); the parent collects what the
-// child writes until it closes the pipe, exits or runs past `timeout_seconds` (then it is killed),
-// at most `max_bytes` (plus a margin).
-ChildEnd run_child(const fs::path& path, const std::function<void(int)>& child_main, double timeout_seconds,
+// Forks; the child (its writes to g_out go to the pipe, libhdf5 prints nothing, a sanitizer error
+// ends it with kChildSanitizer, its memory is bounded) runs `child_main`, which must _exit; the
+// parent collects what the child writes until it closes the pipe, exits or runs past
+// `timeout_seconds` (then it is killed), at most `max_bytes` (plus a margin).
+ChildEnd run_child(const fs::path& path, const std::function<void()>& child_main, double timeout_seconds,
                    size_t max_bytes) {
   int fds[2];
   if (::pipe(fds) != 0) throw Error(path.string() + ": cannot read it (pipe: " + std::strerror(errno) + ")");
@@ -233,8 +232,11 @@ ChildEnd run_child(const fs::path& path, const std::function<void(int)>& child_m
   }
   if (pid == 0) {
     ::close(fds[0]);
+    if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(child_died);
+    g_out = fds[1];
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     limit_child_memory();
-    child_main(fds[1]);
+    child_main();
     _exit(kChildPipe);  // child_main does not return
   }
   ::close(fds[1]);
@@ -284,7 +286,7 @@ int exit_code(const ChildEnd& end, const std::string& what, const std::string& r
 std::shared_ptr<const Strings> read_in_child(const fs::path& path, const fs::path& canon, const Key& key,
                                              double timeout_seconds) {
   const ChildEnd end = run_child(
-      path, [&](int out) { child(canon.string(), out); }, timeout_seconds, kMaxBytes);
+      path, [&] { child(canon.string()); }, timeout_seconds, kMaxBytes);
   const std::string what = path.string() + ": corrupt HDF5 file: ";
   const int code = exit_code(end, what, "reading its string attributes", timeout_seconds);
   const std::string& bytes = end.bytes;
@@ -322,41 +324,50 @@ std::string h5_name(hid_t id, ssize_t (*get)(hid_t, char*, size_t)) {
 
 void probe_hdf5_file(const fs::path& path, double timeout_seconds) { strings_of(path, timeout_seconds); }
 
-std::string read_in_child_process(const fs::path& path, const std::function<std::string()>& work,
-                                  double timeout_seconds, size_t max_bytes) {
-  // The child sends one byte (0: the result follows, 1: a lotus::Error's message follows), then
-  // the text, and exits 0.
-  auto child_main = [&](int out) {
-    if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(child_died);
-    g_out = out;
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    char tag = 0;
-    std::string text;
+std::vector<std::string> read_in_child_process(const fs::path& path,
+                                               const std::function<std::vector<std::string>()>& work,
+                                               double timeout_seconds, size_t max_bytes) {
+  // The child sends "0" and the parts, or "1" and a lotus::Error's message, each string with its
+  // length (put_string), and exits 0.
+  auto child_main = [&] {
+    std::vector<std::string> parts;
+    bool failed = false;
     try {
-      text = work();
-      if (text.size() > max_bytes) {
-        tag = 1;
-        text = "it holds more than " + std::to_string(max_bytes >> 20) + " MB to read";
+      parts = work();
+      size_t n = 0;
+      for (const auto& p : parts) n += p.size();
+      if (n > max_bytes) {
+        failed = true;
+        parts = {"it holds more than " + std::to_string(max_bytes >> 20) + " MB to read"};
       }
     } catch (const std::exception& e) {
-      tag = 1;
-      text = e.what();
+      failed = true;
+      parts = {e.what()};
     } catch (...) {
-      tag = 1;
-      text = "an unknown error";
+      failed = true;
+      parts = {"an unknown error"};
     }
-    put(&tag, 1);
-    put(text.data(), text.size());
+    put_string(failed ? "1" : "0");
+    for (const auto& p : parts) put_string(p);
     ::close(g_out);
     _exit(kChildOk);  // no destructors, no atexit handlers, no stdio flush of the parent's buffers
   };
   const ChildEnd end = run_child(path, child_main, timeout_seconds, max_bytes);
   const std::string what = path.string() + ": corrupt HDF5 file: ";
   const int code = exit_code(end, what, "reading it", timeout_seconds);
-  if (code != kChildOk || end.bytes.empty())
+  if (code != kChildOk)
     throw Error(what + "the reading process ended with code " + std::to_string(code) + "; the file is not read");
-  if (end.bytes[0] != 0) throw Error(end.bytes.substr(1));
-  return end.bytes.substr(1);
+  std::vector<std::string> parts;
+  for (size_t at = 0; at < end.bytes.size();) {
+    std::string part;
+    if (!take(end.bytes, at, part)) throw Error(what + "the reading process's reply came back garbled");
+    parts.push_back(std::move(part));
+  }
+  if (parts.empty() || (parts[0] != "0" && parts[0] != "1") || (parts[0] == "1" && parts.size() != 2))
+    throw Error(what + "the reading process's reply came back garbled");
+  if (parts[0] == "1") throw Error(parts[1]);
+  parts.erase(parts.begin());
+  return parts;
 }
 
 std::string read_string_attribute(const H5::H5Object& obj, const std::string& name) {

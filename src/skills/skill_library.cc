@@ -3,6 +3,7 @@
 #include <H5Cpp.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <set>
 
@@ -243,10 +244,8 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
   };
   // The file is read in a child process (data/hdf5_probe.h): libhdf5 never touches a library in
   // this process, so a crafted one cannot damage libhdf5's state for the files read after it. The
-  // child sends back the metadata text, the checksum and the features.
-  auto put_u64 = [](std::string& out, uint64_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
-  const std::string parts = data::read_in_child_process(path, [&] {
-    std::string out;
+  // child sends back the metadata text, the checksum, the features' shape ("rows cols") and bytes.
+  const std::vector<std::string> parts = data::read_in_child_process(path, [&] {
     try {
       H5::Exception::dontPrint();
       if (!H5::H5File::isHdf5(where)) throw Error(where + ": not a skill library (not an HDF5 file, or corrupted)");
@@ -283,43 +282,24 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
                  "segment_features");
       RowMatrixF feats(static_cast<Eigen::Index>(fdims[0]), static_cast<Eigen::Index>(fdims[1]));
       if (feats.size() > 0) d.read(feats.data(), H5::PredType::NATIVE_FLOAT);
-      put_u64(out, meta.size());
-      out += meta;
-      put_u64(out, sum.size());
-      out += sum;
-      put_u64(out, static_cast<uint64_t>(feats.rows()));
-      put_u64(out, static_cast<uint64_t>(feats.cols()));
-      out.append(reinterpret_cast<const char*>(feats.data()), sizeof(float) * static_cast<size_t>(feats.size()));
+      return std::vector<std::string>{
+          meta, sum, std::to_string(feats.rows()) + " " + std::to_string(feats.cols()),
+          std::string(reinterpret_cast<const char*>(feats.data()), sizeof(float) * static_cast<size_t>(feats.size()))};
     } catch (const H5::Exception& e) {
       throw Error(where + ": corrupted skill library (" + e.getDetailMsg() + ")");
     }
-    return out;
   });
   {
-    size_t at = 0;
-    auto u64 = [&]() {
-      uint64_t v = 0;
-      if (parts.size() - at < sizeof v) throw Error(where + ": corrupted skill library (garbled by its reader)");
-      std::memcpy(&v, parts.data() + at, sizeof v);
-      at += sizeof v;
-      return v;
-    };
-    auto str = [&]() {
-      const uint64_t n = u64();
-      if (parts.size() - at < n) throw Error(where + ": corrupted skill library (garbled by its reader)");
-      std::string v = parts.substr(at, n);
-      at += n;
-      return v;
-    };
-    text = str();
-    stored_sum = str();
-    const uint64_t rows = u64(), cols = u64();
-    if (cols != 0 && rows > (parts.size() - at) / sizeof(float) / cols)
-      throw Error(where + ": corrupted skill library (garbled by its reader)");
+    const auto garbled = [&] { return Error(where + ": corrupted skill library (garbled by its reader)"); };
+    long long rows = -1, cols = -1;
+    if (parts.size() != 4 || std::sscanf(parts[2].c_str(), "%lld %lld", &rows, &cols) != 2 || rows < 0 || cols < 0 ||
+        (cols > 0 && static_cast<unsigned long long>(rows) > parts[3].size() / sizeof(float) / cols))
+      throw garbled();
+    text = parts[0];
+    stored_sum = parts[1];
     features.resize(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
-    if (parts.size() - at != sizeof(float) * static_cast<size_t>(features.size()))
-      throw Error(where + ": corrupted skill library (garbled by its reader)");
-    if (features.size() > 0) std::memcpy(features.data(), parts.data() + at, parts.size() - at);
+    if (parts[3].size() != sizeof(float) * static_cast<size_t>(features.size())) throw garbled();
+    if (features.size() > 0) std::memcpy(features.data(), parts[3].data(), parts[3].size());
   }
   if (library_checksum(text, features) != stored_sum)
     throw Error(where + ": corrupted skill library (checksum mismatch: the file was changed or damaged)");

@@ -33,15 +33,16 @@ void probe_hdf5_file(const std::filesystem::path& path, double timeout_seconds =
 // attribute lotus reads goes through here.
 std::string read_string_attribute(const H5::H5Object& obj, const std::string& name);
 
-// Runs `work` in a forked child process and returns the text it returns: for reading a whole
+// Runs `work` in a forked child process and returns the strings it returns: for reading a whole
 // small untrusted HDF5 file (a skill library) without libhdf5 touching it in this process. (A
 // crafted skill library read in-process left libhdf5's free lists damaged: later reads of other,
 // intact files leaked and read freed memory; found by fuzz/fuzz_report.) A crash, a sanitizer
 // error or a run past `timeout_seconds` in the child is a lotus::Error "PATH: corrupt HDF5 file:
-// ..."; an exception thrown by `work` comes back as a lotus::Error with its message; a result over
-// `max_bytes` is an error.
-std::string read_in_child_process(const std::filesystem::path& path, const std::function<std::string()>& work,
-                                  double timeout_seconds = 20.0, size_t max_bytes = size_t{1} << 30);
+// ..."; an exception thrown by `work` comes back as a lotus::Error with its message; results over
+// `max_bytes` in all are an error.
+std::vector<std::string> read_in_child_process(const std::filesystem::path& path,
+                                               const std::function<std::vector<std::string>()>& work,
+                                               double timeout_seconds = 20.0, size_t max_bytes = size_t{1} << 30);
 
 // Bounds on what one read of a dataset may allocate, checked before anything is allocated:
 // kMaxReadBytes in memory, and no more than kMaxCompression times the bytes the file stores for
