@@ -732,11 +732,14 @@ std::string skills_section(Run& r) {
     stage_tasks[t.stage].push_back(t.name);
     task_stage[t.name] = t.stage;
   }
-  // Discovery quality against the scripted experts' primitives (discovery.json "quality"), when known.
+  // Every stage's discovery.json, read once: its quality against the scripted experts' primitives
+  // ("quality", when known) goes into the table, the whole file into the details below.
+  std::vector<JsonFile> discovery;
+  for (int c = 0; c < C; ++c) discovery.push_back(read_optional(stage_dir(r.dir, c) / "discovery.json"));
   std::vector<std::optional<std::pair<double, double>>> quality(static_cast<size_t>(C));
   bool any_quality = false;
   for (int c = 0; c < C; ++c) {
-    JsonFile d = read_optional(stage_dir(r.dir, c) / "discovery.json");
+    const JsonFile& d = discovery[static_cast<size_t>(c)];
     const Json* q = d.ok() ? find_path(d.json, {"quality"}) : nullptr;
     if (q && q->is_object() && q->contains("ari") && (*q)["ari"].is_number() && q->contains("boundary_f1") &&
         (*q)["boundary_f1"].is_number()) {
@@ -804,7 +807,7 @@ std::string skills_section(Run& r) {
   // discovery.json per stage.
   std::string disc;
   for (int c = 0; c < C; ++c) {
-    JsonFile d = read_optional(stage_dir(r.dir, c) / "discovery.json");
+    const JsonFile& d = discovery[static_cast<size_t>(c)];
     if (!d.present) continue;
     if (!d.ok()) {
       disc += r.file_problem(d, "the discovery details of " + stage_name(c));
