@@ -116,8 +116,9 @@ class Loader {
     const Json* e = find(key);
     if (!e) return;
     const std::string path = detail::join_path(path_, key);
-    if (!e->is_string()) detail::fail_type(path, "a string", *e);
-    if (!names.find(e->get<std::string>(), v)) detail::fail_choice(path, e->get<std::string>(), names.choices());
+    std::string name;
+    load_value(*e, path, name);  // a string, or the usual type error
+    if (!names.find(name, v)) detail::fail_choice(path, name, names.choices());
   }
   // Unknown keys in this object are errors.
   void finish() const {
