@@ -12,6 +12,7 @@ config::Json NetSpec::to_json() const {
   j["image_size"] = image_size;
   j["proprio_dim"] = proprio_dim;
   j["object_dim"] = object_dim;
+  j["relative_objects"] = relative_objects;
   j["feature_dim"] = feature_dim;
   j["language_dim"] = language_dim;
   j["language_id"] = language_id;
@@ -27,6 +28,7 @@ NetSpec NetSpec::from_json(const config::Json& j) {
   s.image_size = j.at("image_size").get<int>();
   s.proprio_dim = j.at("proprio_dim").get<int>();
   s.object_dim = j.at("object_dim").get<int>();
+  s.relative_objects = j.value("relative_objects", 0);  // absent in net.json files written before the option
   s.feature_dim = j.at("feature_dim").get<int>();
   s.language_dim = j.at("language_dim").get<int>();
   s.language_id = j.at("language_id").get<std::string>();

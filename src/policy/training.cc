@@ -24,6 +24,7 @@ NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbe
   spec.image_size = s.image_size;
   spec.proprio_dim = s.proprio_dim;
   spec.object_dim = s.object_dim;
+  spec.relative_objects = s.relative_objects;
   spec.feature_dim = s.feature_dim;
   spec.feature_id = s.feature_id;
   if (lang) {
@@ -54,6 +55,9 @@ void check_compatible(const NetSpec& prev, const DemoStore& s, const fs::path& w
   if (prev.proprio_dim != s.proprio_dim) fail("proprioception width differs");
   if (s.modality == Modality::rgb && prev.image_size != s.image_size) fail("image size differs");
   if (s.modality == Modality::state && prev.object_dim != s.object_dim) fail("object-state width differs");
+  if (s.modality == Modality::state && prev.relative_objects != s.relative_objects)
+    fail(strings::format("gripper-relative object positions differ (policy.object_relative: %d objects before, %d now)",
+                         prev.relative_objects, s.relative_objects));
   if (s.modality == Modality::features && (prev.feature_dim != s.feature_dim || prev.feature_id != s.feature_id))
     fail("feature extractor differs");
 }

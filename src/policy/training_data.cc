@@ -11,6 +11,7 @@
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
 #include "lotus/features/feature_extractor.h"
+#include "lotus/sim/task.h"
 
 namespace lotus::policy {
 
@@ -39,7 +40,30 @@ void append_rows(std::vector<float>& out, const data::ArrayF64& a, int64_t rows,
   for (double x : a.data) out.push_back(static_cast<float>(x));
 }
 
+// policy.object_relative: how many objects the dataset lists (the built-in datasets' lotus_meta).
+int listed_objects(const data::DatasetInfo& info, const std::string& file) {
+  const auto& m = info.lotus_meta;
+  if (!m.is_object() || !m.contains("object_states") || !m["object_states"].is_object() ||
+      !m["object_states"].contains("objects") || !m["object_states"]["objects"].is_array())
+    throw Error(file +
+                ": policy.object_relative needs the dataset's object list (attribute lotus_meta, key "
+                "object_states.objects), which only datasets of the built-in suites have; set "
+                "policy.object_relative=false for this data");
+  return static_cast<int>(m["object_states"]["objects"].size());
+}
+
 }  // namespace
+
+void append_object_vector(const double* object_states, int64_t num_states, const double* ee_pos, int relative_objects,
+                          std::vector<float>& out) {
+  if (num_states < static_cast<int64_t>(sim::kObjectPoseDim) * relative_objects)
+    throw Error(strings::format("object states: %lld values cannot hold %d objects' poses", (long long)num_states,
+                                relative_objects));
+  for (int64_t i = 0; i < num_states; ++i) out.push_back(static_cast<float>(object_states[i]));
+  for (int k = 0; k < relative_objects; ++k)
+    for (int c = 0; c < 3; ++c)
+      out.push_back(static_cast<float>(object_states[sim::kObjectPoseDim * k + c] - ee_pos[c]));
+}
 
 DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusConfig& cfg) {
   DemoStore s;
@@ -52,9 +76,19 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
     s.feature_id = extractor->id();
     s.feature_dim = extractor->dim();
   }
+  if (cfg.policy.object_relative && !state)
+    throw Error("policy.object_relative = true needs policy.modality = state (it is " + to_string(s.modality) + ")");
   for (const auto& src : sources) {
     data::DatasetReader reader(src.dataset);
     const std::string file = src.dataset.string();
+    int relative = 0;
+    if (state && cfg.policy.object_relative) {
+      relative = listed_objects(reader.info(), file);
+      if (!s.demos.empty() && relative != s.relative_objects)
+        throw Error(strings::format("%s: lists %d objects, earlier datasets %d (policy.object_relative)", file.c_str(),
+                                    relative, s.relative_objects));
+      s.relative_objects = relative;
+    }
     std::map<int, int> by_index;  // data/demo_i -> k
     for (int k = 0; k < reader.num_demos(); ++k) by_index[reader.demo_index(k)] = k;
     std::vector<int> ks;
@@ -100,12 +134,28 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
                                     s.proprio_dim));
       if (state) {
         auto a = reader.read_lowdim(k, data::kObjectStates);
-        const int od = static_cast<int>(a.row_size());
+        const int od = object_vector_width(static_cast<int>(a.row_size()), relative);
         if (s.object_dim == 0) s.object_dim = od;
         if (od != s.object_dim)
           throw Error(strings::format("%s: %s has %d values per frame, earlier demos %d", where.c_str(),
                                       data::kObjectStates, od, s.object_dim));
-        append_rows(s.objects, a, t, where + "/obs/" + data::kObjectStates);
+        if (relative == 0) {
+          append_rows(s.objects, a, t, where + "/obs/" + data::kObjectStates);
+        } else {
+          const std::string what = where + "/obs/" + data::kObjectStates;
+          if (a.rows() != t) throw Error(what + " has a different frame count");
+          check_finite(a, what);
+          auto ee = reader.read_lowdim(k, data::kEePos);
+          if (ee.rows() != t || ee.row_size() != 3)
+            throw Error(where + "/obs/" + data::kEePos + " is not (frames, 3) (policy.object_relative needs it)");
+          check_finite(ee, where + "/obs/" + data::kEePos);
+          try {
+            for (int64_t f = 0; f < t; ++f)
+              append_object_vector(a.row(f), a.row_size(), ee.row(f), relative, s.objects);
+          } catch (const Error& e) {
+            throw Error(what + ": " + e.what());
+          }
+        }
       }
       if (rgb) {
         for (const char* key : {data::kAgentview, data::kEyeInHand}) {
@@ -135,10 +185,11 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
   return s;
 }
 
-DemoStore DemoStore::empty(Modality modality) {
+DemoStore DemoStore::empty(Modality modality, int relative_objects) {
   if (modality == Modality::features) throw Error("DemoStore::empty: the features modality needs dataset files");
   DemoStore s;
   s.modality = modality;
+  s.relative_objects = modality == Modality::state ? relative_objects : 0;
   return s;
 }
 
@@ -178,10 +229,11 @@ void DemoStore::add_demo(const std::string& task, const std::string& language, i
     if (proprio_dim == 0) proprio_dim = pd;
     if (pd != proprio_dim) throw Error("add_demo: proprioception width changed");
     if (modality == Modality::state) {
-      if (object_dim == 0) object_dim = static_cast<int>(o.object_states.size());
-      if (static_cast<int>(o.object_states.size()) != object_dim || object_dim == 0)
-        throw Error("add_demo: object-state width changed or is zero");
-      for (double x : o.object_states) objects.push_back(static_cast<float>(x));
+      const int od = object_vector_width(static_cast<int>(o.object_states.size()), relative_objects);
+      if (object_dim == 0) object_dim = od;
+      if (od != object_dim || o.object_states.empty()) throw Error("add_demo: object-state width changed or is zero");
+      append_object_vector(o.object_states.data(), static_cast<int64_t>(o.object_states.size()), o.ee_pos.data(),
+                           relative_objects, objects);
     }
     if (modality == Modality::rgb) {
       if (image_size == 0) image_size = o.image_size;

@@ -8,6 +8,7 @@
 
 #include "data/dataset_fixtures.h"
 #include "lotus/core/error.h"
+#include "policy/trainer.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
 
@@ -41,6 +42,73 @@ TEST(DemoStore, NonFiniteInputsAreFoundBeforeTraining) {
           << e.what();
     }
   }
+}
+
+// policy.object_relative: each listed object's position minus the gripper's closes the object
+// vector, computed the same from a dataset file, from recorded observations (add_demo) and at rollout
+// (observations_to_steps); data that do not list their objects are refused, naming the file.
+TEST(DemoStore, ObjectRelativePositionsFromFilesObservationsAndRollouts) {
+  LotusConfig cfg = test::tiny_config();
+  cfg.policy.modality = policy::Modality::state;
+  cfg.policy.object_relative = true;
+  lotus::test::TempDir dir;
+  const auto path = dir / "task_demo.hdf5";
+  data::Demo demo = data::test_fixtures::make_demo(12, 8, 100);  // 14 object states: two poses
+  {
+    data::DatasetInfo info = data::test_fixtures::make_info();
+    info.lotus_meta["object_states"] = {{"objects", {"bowl", "plate"}}, {"fixture_joints", config::Json::array()}};
+    data::DatasetWriter w(path, info);
+    w.add_demo(demo);
+    w.close();
+  }
+  const DemoStore s = DemoStore::load({{path, {}}}, cfg);
+  ASSERT_EQ(s.relative_objects, 2);
+  ASSERT_EQ(s.object_dim, 14 + 6);
+  const auto& obj = demo.lowdim.at(data::kObjectStates);
+  const auto& ee = demo.lowdim.at(data::kEePos);
+  for (int64_t f = 0; f < 12; ++f) {
+    const float* row = s.objects.data() + f * s.object_dim;
+    for (int c = 0; c < 14; ++c) EXPECT_FLOAT_EQ(row[c], float(obj.row(f)[c]));
+    for (int k = 0; k < 2; ++k)
+      for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(row[14 + 3 * k + c], float(obj.row(f)[7 * k + c] - ee.row(f)[c]));
+  }
+
+  // The same frames as observations: add_demo and the rollout's batch give the same vectors.
+  std::vector<sim::Observation> obs(12);
+  std::vector<lotus::Action> acts(12);
+  for (int64_t f = 0; f < 12; ++f) {
+    obs[f].object_states.assign(obj.row(f), obj.row(f) + 14);
+    for (int c = 0; c < 3; ++c) obs[f].ee_pos[c] = ee.row(f)[c];
+    obs[f].joint_states.assign(demo.lowdim.at(data::kJointStates).row(f),
+                               demo.lowdim.at(data::kJointStates).row(f) + 4);
+    for (int c = 0; c < 2; ++c) obs[f].gripper_states[c] = demo.lowdim.at(data::kGripperStates).row(f)[c];
+  }
+  DemoStore m = DemoStore::empty(Modality::state, 2);
+  m.add_demo("t", "l", 0, obs, acts, cfg.policy.proprio);
+  ASSERT_EQ(m.object_dim, s.object_dim);
+  for (size_t i = 0; i < s.objects.size(); ++i) EXPECT_FLOAT_EQ(m.objects[i], s.objects[i]) << i;
+  const NetSpec spec = make_spec(cfg, s, nullptr);
+  EXPECT_EQ(spec.relative_objects, 2);
+  EXPECT_EQ(NetSpec::from_json(spec.to_json()).relative_objects, 2);
+  const auto steps = observations_to_steps(obs, spec, cfg.policy.proprio, torch::kCPU, nullptr);
+  ASSERT_EQ(steps.objects.size(1), s.object_dim);
+  auto flat = steps.objects.contiguous();
+  for (int64_t i = 0; i < flat.numel(); ++i)
+    EXPECT_FLOAT_EQ(flat.data_ptr<float>()[i], s.objects[static_cast<size_t>(i)]) << i;
+
+  // A file without the object list (e.g. a LIBERO file) is refused, naming the file and the key.
+  const auto plain = dir / "plain_demo.hdf5";
+  data::test_fixtures::write_file(plain, 1);
+  try {
+    DemoStore::load({{plain, {}}}, cfg);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(plain.string() + ": policy.object_relative needs the dataset's object list"),
+              std::string::npos)
+        << e.what();
+  }
+  cfg.policy.modality = policy::Modality::rgb;
+  EXPECT_THROW(DemoStore::load({{path, {}}}, cfg), Error);
 }
 
 TEST(SubgoalIndex, LooksAheadAndIsCappedAtTheSegmentEnd) {

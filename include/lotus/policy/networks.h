@@ -32,8 +32,9 @@ struct NetSpec {
   MetaConfig meta;
   int image_size = 0;  // rgb
   int proprio_dim = 0;
-  int object_dim = 0;   // state
-  int feature_dim = 0;  // features
+  int object_dim = 0;        // state: the object states plus 3 per relative position
+  int relative_objects = 0;  // state: objects whose gripper-relative positions close the object vector
+  int feature_dim = 0;       // features
   int language_dim = 0;
   std::string language_id;
   std::string feature_id;

@@ -92,6 +92,7 @@ struct PolicyConfig : config::Section {
   int lowdim_hidden = 128;
   bool lowdim_proprio = false;
   int lowdim_fourier = 0;
+  bool object_relative = false;
   double std_floor = 0.01;
   double input_clip = 0.0;
   std::vector<std::string> proprio{"joint_states", "gripper_states"};
@@ -122,6 +123,10 @@ struct PolicyConfig : config::Section {
       "close the gripper 4 mm above an object, on an input whose demos span 25 cm) is learnable from few demos; "
       "0 = the inputs as they are",
       0, 16);
+    v("object_relative", object_relative,
+      "state: append every object's position relative to the gripper (object minus ee_pos, robosuite's "
+      "obj_to_eef_pos) to the object states, so a grasp's alignment is one input rather than the difference of "
+      "two; needs datasets that list their objects (lotus_meta object_states.objects: the built-in suites')");
     v("std_floor", std_floor,
       "smallest standard deviation of a low-dim input's statistics (m, rad or unitless as the input): an input "
       "that barely varied in the first stage's demos (an object at rest) would otherwise turn a small deviation "

@@ -40,11 +40,12 @@ class DemoStore {
   static DemoStore load(const std::vector<DemoSource>& sources, const LotusConfig& cfg);
 
   Modality modality = Modality::rgb;
-  int image_size = 0;      // rgb
-  int proprio_dim = 0;     // concatenation of cfg.policy.proprio keys
-  int object_dim = 0;      // state
-  int feature_dim = 0;     // features
-  std::string feature_id;  // extractor id of the features (features)
+  int image_size = 0;        // rgb
+  int proprio_dim = 0;       // concatenation of cfg.policy.proprio keys
+  int object_dim = 0;        // state: object_states, then relative_objects x 3 gripper-relative positions
+  int relative_objects = 0;  // state, policy.object_relative: how many objects' relative positions
+  int feature_dim = 0;       // features
+  std::string feature_id;    // extractor id of the features (features)
   int64_t frames = 0;
   std::vector<StoredDemo> demos;
   std::vector<float> actions;        // frames x 7
@@ -54,8 +55,9 @@ class DemoStore {
   std::vector<uint8_t> agentview;    // frames x H x W x 3 (stored OpenGL order)
   std::vector<uint8_t> eye_in_hand;  // frames x H x W x 3
 
-  // An empty store for `modality` (in-memory demos, e.g. straight from a scripted expert).
-  static DemoStore empty(Modality modality);
+  // An empty store for `modality` (in-memory demos, e.g. straight from a scripted expert);
+  // relative_objects > 0 appends that many objects' gripper-relative positions (policy.object_relative).
+  static DemoStore empty(Modality modality, int relative_objects = 0);
   // Appends one demo recorded as observations + actions (same length): proprio from the
   // proprio keys, objects (state), images (rgb). Features are not supported here.
   void add_demo(const std::string& task, const std::string& language, int demo,
@@ -67,6 +69,15 @@ class DemoStore {
   // Distinct tasks in load order, with their instruction.
   std::vector<std::pair<std::string, std::string>> tasks() const;
 };
+
+// The state modality's object vector of one frame: the object states as they are, then, for the
+// first `relative_objects` objects (pos(3) quat(4) each, the built-in layout), object position minus
+// the gripper position ee_pos (policy.object_relative). Appended to `out`; throws when object_states
+// is too short for that many objects.
+void append_object_vector(const double* object_states, int64_t num_states, const double* ee_pos, int relative_objects,
+                          std::vector<float>& out);
+// The width that vector has.
+inline int object_vector_width(int object_states, int relative_objects) { return object_states + 3 * relative_objects; }
 
 // The subgoal frame of frame t in a segment ending at `segment_end` (exclusive): min(end - 1, t + horizon).
 int subgoal_index(int t, int segment_end, int horizon);
