@@ -27,18 +27,26 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Keys whose values differ between two resolved configs (for a refused --resume).
-void diff_keys(const config::Json& a, const config::Json& b, const std::string& path, std::vector<std::string>& out) {
+// Keys whose values differ between two resolved configs (for a refused --resume). A key the saved
+// config `a` lacks while `b` has it at the built-in default (`defaults`) is a key added to lotus since
+// the run started, at the value that keeps what the run computes: listed in `added`, not a difference.
+void diff_keys(const config::Json& a, const config::Json& b, const config::Json& defaults, const std::string& path,
+               std::vector<std::string>& out, std::vector<std::string>& added) {
   if (a.is_object() && b.is_object()) {
     for (auto it = a.begin(); it != a.end(); ++it) {
       std::string p = path.empty() ? it.key() : path + "." + it.key();
       if (!b.contains(it.key()))
         out.push_back(p);
       else
-        diff_keys(*it, b[it.key()], p, out);
+        diff_keys(*it, b[it.key()], defaults.is_object() && defaults.contains(it.key()) ? defaults[it.key()] : nullptr,
+                  p, out, added);
     }
     for (auto it = b.begin(); it != b.end(); ++it)
-      if (!a.contains(it.key())) out.push_back(path.empty() ? it.key() : path + "." + it.key());
+      if (!a.contains(it.key())) {
+        const std::string p = path.empty() ? it.key() : path + "." + it.key();
+        const bool at_default = defaults.is_object() && defaults.contains(it.key()) && defaults[it.key()] == it.value();
+        (at_default ? added : out).push_back(p);
+      }
   } else if (a != b) {
     out.push_back(path);
   }
@@ -58,8 +66,12 @@ void open_run_folder(const LotusConfig& cfg, const RunOptions& opt) {
                 " already holds a run (state.json); pass --resume to continue it, or choose another --out");
   if (fs::exists(opt.out / "config.json")) {
     config::Json saved = config::read_json_file(opt.out / "config.json");
-    std::vector<std::string> diff;
-    diff_keys(comparable(saved), comparable(opt.resolved), "", diff);
+    std::vector<std::string> diff, added;
+    diff_keys(comparable(saved), comparable(opt.resolved), config::dump(LotusConfig{}), "", diff, added);
+    if (!added.empty())
+      LOTUS_LOG(warn) << opt.out.string() << "/config.json lacks keys added to lotus since the run started ("
+                      << strings::join(added, ", ") << "); resuming with their defaults, which compute what the "
+                      << "run computed before they existed";
     if (!diff.empty()) {
       if (diff.size() > 6) diff.resize(6);
       throw Error(opt.out.string() + "/config.json: the run was started with other settings (" +

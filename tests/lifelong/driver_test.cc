@@ -297,6 +297,25 @@ TEST(Run, RefusesToOverwriteOrChangeSettings) {
   auto changed = test::run_lotus(args);
   EXPECT_EQ(changed.exit_code, 1);
   EXPECT_NE(changed.err.find("the run was started with other settings (train.lr)"), std::string::npos) << changed.err;
+  args.resize(args.size() - 2);
+
+  // A key added to lotus after the run started is taken at its built-in default (it computes what the
+  // run computed before the key existed); one whose preset value is not the default is a difference.
+  config::Json saved = read_json(d / "run" / "config.json");
+  config::Json older = saved;
+  older["policy"].erase("object_relative");
+  std::ofstream(d / "run" / "config.json") << older.dump(2);
+  auto added = test::run_lotus(args);
+  EXPECT_EQ(added.exit_code, 0) << added.err;
+  EXPECT_NE(added.err.find("lacks keys added to lotus since the run started (policy.object_relative)"),
+            std::string::npos)
+      << added.err;
+  older["policy"].erase("modality");  // the tiny preset's "state", not the default "rgb"
+  std::ofstream(d / "run" / "config.json") << older.dump(2);
+  auto missing = test::run_lotus(args);
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("the run was started with other settings (policy.modality)"), std::string::npos)
+      << missing.err;
 }
 
 TEST(Run, OneProcessPerRunFolder) {
