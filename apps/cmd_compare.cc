@@ -30,11 +30,7 @@ void setup(CLI::App& sub) {
       std::cout << j.dump(2) << "\n";
     else
       std::cout << eval::format_table(rows);
-    if (!common->out.empty()) {
-      files::write_text_atomic(std::filesystem::path(common->out) / "compare.json", j.dump(2) + "\n");
-      files::write_text_atomic(std::filesystem::path(common->out) / "compare.txt", eval::format_table(rows));
-      eval::write_compare_page(common->out, rows, runs);
-    }
+    if (!common->out.empty()) eval::write_comparison(runs, common->out);
   });
 }
 

@@ -13,7 +13,7 @@ add_custom_target(lotus_git_revision
   BYPRODUCTS "${_gen}/git_revision.cc")
 
 lotus_add_library(core
-  SOURCES config.cc files.cc log.cc lotus_config.cc progress.cc rng.cc run_info.cc runtime.cc strings.cc
+  SOURCES config.cc files.cc log.cc lotus_config.cc process.cc progress.cc rng.cc run_info.cc runtime.cc strings.cc
           "${_gen}/presets.cc" "${_gen}/git_revision.cc"
   DEPS nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS ${CMAKE_DL_LIBS})

@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -171,14 +172,24 @@ void unregister_lock(int fd) {
 }
 }  // namespace
 
-FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what) {
+FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what)
+    : FolderLock(dir, name, what, false) {}
+
+FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what, bool wait) {
   ensure_dir(dir);
   const fs::path p = dir / name;
   fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0)
     throw Error("cannot lock " + what + " " + dir.string() + ": cannot open " + p.string() + ": " +
                 std::strerror(errno));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  int rc = ::flock(fd_, LOCK_EX | LOCK_NB);
+  if (rc != 0 && errno == EWOULDBLOCK && wait) {
+    std::fprintf(stderr, "lotus: waiting for another lotus process working in %s %s\n", what.c_str(),
+                 dir.string().c_str());
+    while ((rc = ::flock(fd_, LOCK_EX)) != 0 && errno == EINTR) {
+    }
+  }
+  if (rc != 0) {
     const int err = errno;
     ::close(fd_);
     fd_ = -1;

@@ -8,6 +8,7 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
+#include "lotus/eval/report.h"
 #include "lotus/lifelong/algorithm_info.h"
 
 namespace lotus::eval {
@@ -190,6 +191,15 @@ config::Json to_json(const std::vector<Aggregate>& rows, const std::vector<RunRe
                   {"auc", r.auc}});
   j["runs"] = rs;
   return j;
+}
+
+std::string write_comparison(const std::vector<RunResult>& runs, const std::filesystem::path& out) {
+  const auto rows = aggregate(runs);
+  const std::string table = format_table(rows);
+  files::write_text_atomic(out / "compare.json", to_json(rows, runs).dump(2) + "\n");
+  files::write_text_atomic(out / "compare.txt", table);
+  write_compare_page(out, rows, runs);
+  return table;
 }
 
 }  // namespace lotus::eval

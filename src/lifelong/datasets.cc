@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "lotus/core/error.h"
+#include "lotus/core/files.h"
 #include "lotus/core/log.h"
 #include "lotus/sim/datagen.h"
 
@@ -33,7 +34,9 @@ std::vector<TaskData> ensure_datasets(const LotusConfig& cfg, const sim::Suite& 
   }
   // Base tasks and lifelong tasks need different numbers of demonstrations: one batch each, each
   // parallel over its tasks. Files made earlier with the same settings and enough demos are reused.
+  // Runs started together (a grid) share the folder: one generates, the others wait and reuse.
   auto t0 = std::chrono::steady_clock::now();
+  files::FolderLock lock(folder, ".datagen.lock", "datasets folder", /*wait=*/true);
   std::vector<sim::TaskDatagenResult> results;
   for (int base = 1; base >= 0; --base) {
     sim::DatagenOptions o;

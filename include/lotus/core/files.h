@@ -62,6 +62,8 @@ int remove_stale_temporaries(const fs::path& dir);
 class FolderLock {
  public:
   explicit FolderLock(const fs::path& dir, const std::string& name = ".lock", const std::string& what = "folder");
+  // wait = true: blocks until the other process lets go (saying so once on stderr) instead of throwing.
+  FolderLock(const fs::path& dir, const std::string& name, const std::string& what, bool wait);
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;

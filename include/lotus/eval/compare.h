@@ -40,4 +40,7 @@ std::vector<Aggregate> aggregate(const std::vector<RunResult>& runs);
 std::string format_table(const std::vector<Aggregate>& rows);
 config::Json to_json(const std::vector<Aggregate>& rows, const std::vector<RunResult>& runs);
 
+// Writes <out>/compare.json, compare.txt and compare.html (atomically) for `runs`; returns the table.
+std::string write_comparison(const std::vector<RunResult>& runs, const std::filesystem::path& out);
+
 }  // namespace lotus::eval
