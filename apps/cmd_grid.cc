@@ -42,8 +42,8 @@ void setup(CLI::App& sub) {
   auto task = std::make_shared<int>(-1);
   auto slurm = std::make_shared<lifelong::SlurmOptions>();
   sub.add_option("--suites", *suites, "suites, comma-separated")->delimiter(',')->capture_default_str();
-  sub.add_option("--algos", *algos, "algorithms, comma-separated (default: all, " +
-                                        strings::join(lifelong::algorithm_names(), ", ") + ")")
+  sub.add_option("--algos", *algos,
+                 "algorithms, comma-separated (default: all, " + strings::join(lifelong::algorithm_names(), ", ") + ")")
       ->delimiter(',');
   sub.add_option("--seeds", *seeds, "seeds, comma-separated")->delimiter(',')->capture_default_str();
   sub.add_option("--executor", *executor, "local: runs here, --parallel at a time; slurm: one sbatch job array")
@@ -62,7 +62,8 @@ void setup(CLI::App& sub) {
   sub.add_option("--slurm-cpus", slurm->cpus, "cpus per task (default: --threads)")
       ->group(g)
       ->check(CLI::Range(1, 1024));
-  sub.add_option("--slurm-option", slurm->extra, "one more sbatch option for every job, e.g. --account=lab (repeatable)")
+  sub.add_option("--slurm-option", slurm->extra,
+                 "one more sbatch option for every job, e.g. --account=lab (repeatable)")
       ->group(g);
   sub.footer(
       "Each run is lotus run --resume into <out>/<suite>/<algo>/seed<n> (datasets shared in <out>/datasets): rerun\n"

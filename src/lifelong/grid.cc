@@ -29,9 +29,7 @@ namespace {
 constexpr int kGridFormat = 1;
 
 fs::path grid_file(const fs::path& out) { return out / "grid.json"; }
-fs::path status_file(const fs::path& out, int index) {
-  return out / "status" / (std::to_string(index) + ".json");
-}
+fs::path status_file(const fs::path& out, int index) { return out / "status" / (std::to_string(index) + ".json"); }
 fs::path submissions_file(const fs::path& out) { return out / "slurm" / "submissions.json"; }
 
 // A JSON file of the grid folder, or null when absent; a damaged one is an error naming it.
@@ -75,6 +73,18 @@ struct SlurmView {
   std::string note;                             // why Slurm could not be asked
 };
 
+// "id|state" lines (squeue -o '%i|%T', sacct -P -o JobID,State) as a map.
+std::map<std::string, std::string> id_state_lines(const std::string& text) {
+  std::map<std::string, std::string> m;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto bar = line.find('|');
+    if (bar != std::string::npos) m[trim(line.substr(0, bar))] = trim(line.substr(bar + 1));
+  }
+  return m;
+}
+
 SlurmView ask_slurm(const std::set<std::string>& array_jobs) {
   SlurmView v;
   if (array_jobs.empty()) return v;
@@ -89,24 +99,10 @@ SlurmView ask_slurm(const std::set<std::string>& array_jobs) {
     v.note = "squeue failed: " + trim(q.err);
     return v;
   }
-  if (q.status == 0) {
-    std::istringstream in(q.out);
-    std::string line;
-    while (std::getline(in, line)) {
-      auto bar = line.find('|');
-      if (bar != std::string::npos) v.queued[trim(line.substr(0, bar))] = trim(line.substr(bar + 1));
-    }
-  }
+  if (q.status == 0) v.queued = id_state_lines(q.out);
   if (process::on_path("sacct")) {
     auto a = process::capture({"sacct", "-n", "-P", "-X", "-j", ids, "-o", "JobID,State"});
-    if (a.status == 0) {
-      std::istringstream in(a.out);
-      std::string line;
-      while (std::getline(in, line)) {
-        auto bar = line.find('|');
-        if (bar != std::string::npos) v.finished[trim(line.substr(0, bar))] = trim(line.substr(bar + 1));
-      }
-    }
+    if (a.status == 0) v.finished = id_state_lines(a.out);
   }
   return v;
 }
@@ -119,7 +115,8 @@ std::map<int, std::string> submitted_tasks(const fs::path& out) {
     for (const auto& s : subs) {
       if (!s.is_object() || !s.contains("array_job") || !s.contains("indices")) continue;
       for (const auto& i : s["indices"])
-        if (i.is_number_integer()) m[i.get<int>()] = s["array_job"].get<std::string>() + "_" + std::to_string(i.get<int>());
+        if (i.is_number_integer())
+          m[i.get<int>()] = s["array_job"].get<std::string>() + "_" + std::to_string(i.get<int>());
     }
   return m;
 }
@@ -148,7 +145,8 @@ GridSpec GridSpec::from_json(const config::Json& j, const std::string& where) {
     s.sets = j.at("sets").get<std::vector<std::string>>();
     s.threads = j.at("threads").get<int>();
     for (const auto& c : j.at("cells"))
-      s.cells.push_back({c.at("suite").get<std::string>(), c.at("algo").get<std::string>(), c.at("seed").get<uint64_t>()});
+      s.cells.push_back(
+          {c.at("suite").get<std::string>(), c.at("algo").get<std::string>(), c.at("seed").get<uint64_t>()});
     return s;
   } catch (const config::Json::exception& e) {
     throw Error(where + ": not a grid description: " + e.what());
@@ -235,16 +233,21 @@ std::vector<int> open_grid(const GridSpec& spec, const fs::path& out) {
 GridSpec read_grid(const fs::path& out) {
   const config::Json j = read_json_or_null(grid_file(out));
   if (j.is_null())
-    throw Error(out.string() + " is not a grid folder (no grid.json); start the grid with lotus grid --suites ... --out " +
+    throw Error(out.string() +
+                " is not a grid folder (no grid.json); start the grid with lotus grid --suites ... --out " +
                 out.string());
   return GridSpec::from_json(j, grid_file(out).string());
 }
 
 std::vector<std::string> run_command(const GridSpec& spec, const GridRun& run, const fs::path& lotus,
                                      const fs::path& out) {
-  std::vector<std::string> c{lotus.string(), "run",   "--suite", run.suite,    "--algo",
-                             run.algo,       "--seed", std::to_string(run.seed), "--out", run.dir.string(),
-                             "--threads",    std::to_string(spec.threads), "--quiet", "--resume"};
+  std::vector<std::string> c{lotus.string(), "run",
+                             "--suite",      run.suite,
+                             "--algo",       run.algo,
+                             "--seed",       std::to_string(run.seed),
+                             "--out",        run.dir.string(),
+                             "--threads",    std::to_string(spec.threads),
+                             "--quiet",      "--resume"};
   if (!spec.preset.empty()) {
     c.push_back("--preset");
     c.push_back(spec.preset);
@@ -269,8 +272,8 @@ int run_grid_task(const fs::path& out, int index, const fs::path& lotus) {
   const std::string slurm_task = env_or("SLURM_ARRAY_JOB_ID").empty()
                                      ? std::string()
                                      : env_or("SLURM_ARRAY_JOB_ID") + "_" + env_or("SLURM_ARRAY_TASK_ID");
-  config::Json st = {{"index", index},          {"run", run.label()},       {"state", "running"},
-                     {"pid", ::getpid()},       {"host", host_name()},      {"slurm_task", slurm_task},
+  config::Json st = {{"index", index},          {"run", run.label()},   {"state", "running"},
+                     {"pid", ::getpid()},       {"host", host_name()},  {"slurm_task", slurm_task},
                      {"log", run.log.string()}, {"started", now_text()}};
   write_status(out, index, st);
   const auto cmd = run_command(spec, run, lotus, out);
@@ -299,11 +302,16 @@ int run_grid_task(const fs::path& out, int index, const fs::path& lotus) {
 
 const char* to_string(RunState s) {
   switch (s) {
-    case RunState::done: return "done";
-    case RunState::running: return "running";
-    case RunState::queued: return "queued";
-    case RunState::failed: return "failed";
-    case RunState::not_started: return "not started";
+    case RunState::done:
+      return "done";
+    case RunState::running:
+      return "running";
+    case RunState::queued:
+      return "queued";
+    case RunState::failed:
+      return "failed";
+    case RunState::not_started:
+      return "not started";
   }
   return "?";
 }
@@ -332,8 +340,7 @@ std::vector<RunStatus> grid_status(const fs::path& out) {
       r.detail = "Slurm task " + task + " " + s;
     } else if (state == "failed" || state == "done") {
       r.state = RunState::failed;
-      r.detail = state == "failed" ? "exit " + std::to_string(st.value("exit", -1))
-                                   : "exited 0 without results.json";
+      r.detail = state == "failed" ? "exit " + std::to_string(st.value("exit", -1)) : "exited 0 without results.json";
     } else if (state == "running") {
       const std::string st_task = st.value("slurm_task", "");
       const std::string host = st.value("host", "");
@@ -350,7 +357,8 @@ std::vector<RunStatus> grid_status(const fs::path& out) {
       // Submitted, not in the queue, never started: cancelled before it ran (or the queue forgot it).
       const auto acct = slurm.finished.find(task);
       r.state = RunState::failed;
-      r.detail = "Slurm task " + task + (acct != slurm.finished.end() ? " " + acct->second : " left the queue unstarted");
+      r.detail =
+          "Slurm task " + task + (acct != slurm.finished.end() ? " " + acct->second : " left the queue unstarted");
     }
     if (!task.empty() && !slurm.note.empty() && r.state != RunState::done)
       r.detail += (r.detail.empty() ? "" : "; ") + slurm.note;
@@ -390,8 +398,8 @@ std::vector<GridRun> run_local(const fs::path& out, const std::vector<int>& indi
   auto say = [&](const std::string& s) {
     if (!options.quiet) std::cout << s << std::endl;
   };
-  say(strings::format("grid: %zu runs, %zu done, %zu to go, %d at a time", runs.size(),
-                      runs.size() - pending.size(), pending.size(), parallel));
+  say(strings::format("grid: %zu runs, %zu done, %zu to go, %d at a time", runs.size(), runs.size() - pending.size(),
+                      pending.size(), parallel));
   using Clock = std::chrono::steady_clock;
   std::map<pid_t, std::pair<GridRun, Clock::time_point>> running;
   std::vector<GridRun> failed;
@@ -464,8 +472,8 @@ Submission submit_slurm(const fs::path& out, const std::vector<int>& indices, co
   auto submit = [&](std::vector<std::string> argv, const std::string& what) {
     auto c = process::capture(argv);
     if (c.status != 0)
-      throw Error("sbatch refused " + what + ": " + trim(c.err.empty() ? c.out : c.err) + " (command: " +
-                  process::shell_quote(argv) + ")");
+      throw Error("sbatch refused " + what + ": " + trim(c.err.empty() ? c.out : c.err) +
+                  " (command: " + process::shell_quote(argv) + ")");
     std::string id = trim(c.out);
     id = id.substr(0, id.find(';'));
     if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)

@@ -15,8 +15,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kTinyGrid = {"--preset",  "tiny", "--suites",  "tabletop-goal", "--algos", "er,lotus",
-                                            "--seeds",   "1,2",  "--threads", "1"};
+const std::vector<std::string> kTinyGrid = {"--preset", "tiny",    "--suites", "tabletop-goal", "--algos",
+                                            "er,lotus", "--seeds", "1,2",      "--threads",     "1"};
 
 std::vector<std::string> with(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -109,8 +109,9 @@ TEST(Grid, LocalRunsEveryCellThenSkipsThemAndRefusesAnotherGrid) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("1 run(s) failed: tabletop-goal er seed 1"), std::string::npos) << r.err;
   const std::string st = status_of(g3);
-  EXPECT_NE(st.find("tabletop-goal er seed 1  failed (exit 1)  log: " + (g3 / "logs/tabletop-goal-er-seed1.log").string()),
-            std::string::npos)
+  EXPECT_NE(
+      st.find("tabletop-goal er seed 1  failed (exit 1)  log: " + (g3 / "logs/tabletop-goal-er-seed1.log").string()),
+      std::string::npos)
       << st;
   std::ifstream log(g3 / "logs/tabletop-goal-er-seed1.log");
   const std::string text((std::istreambuf_iterator<char>(log)), {});
@@ -156,7 +157,8 @@ TEST_F(GridSlurm, GivesTheLocalExecutorsResultsAndWritesTheComparison) {
   EXPECT_NE(r.out.find("grid: submitted 4 runs as Slurm job array"), std::string::npos) << r.out;
   std::ifstream script(slurm / "slurm/grid.sbatch");
   const std::string text((std::istreambuf_iterator<char>(script)), {});
-  for (const char* line : {"#SBATCH --array=0,1,2,3", "#SBATCH --requeue", "#SBATCH --time=10", "#SBATCH --cpus-per-task=1"})
+  for (const char* line :
+       {"#SBATCH --array=0,1,2,3", "#SBATCH --requeue", "#SBATCH --time=10", "#SBATCH --cpus-per-task=1"})
     EXPECT_NE(text.find(line), std::string::npos) << line << "\n" << text;
   ASSERT_TRUE(wait_until([&] { return all_done(slurm, 4); }, 240)) << status_of(slurm);
   // The dependent job writes the comparison once the array has ended.
@@ -167,14 +169,15 @@ TEST_F(GridSlurm, GivesTheLocalExecutorsResultsAndWritesTheComparison) {
       EXPECT_EQ(computed(a), computed(b)) << algo << " " << seed;
     }
   std::ifstream c1(local / "compare.txt"), c2(slurm / "compare.txt");
-  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(c1)), {}), std::string((std::istreambuf_iterator<char>(c2)), {}));
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(c1)), {}),
+            std::string((std::istreambuf_iterator<char>(c2)), {}));
   // Submitting again: nothing is left to run.
   r = test::run_lotus(with({"grid", "--executor", "slurm", "--out", slurm.string()}, kTinyGrid));
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("nothing to submit"), std::string::npos) << r.out;
   // A refused submission is an error with Slurm's own message.
-  r = test::run_lotus(with({"grid", "--executor", "slurm", "--out", (dir_ / "g3").string(), "--slurm-partition", "nope"},
-                           kTinyGrid));
+  r = test::run_lotus(
+      with({"grid", "--executor", "slurm", "--out", (dir_ / "g3").string(), "--slurm-partition", "nope"}, kTinyGrid));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("sbatch refused the grid's job array: sbatch: error:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("nope"), std::string::npos) << r.err;
@@ -182,9 +185,9 @@ TEST_F(GridSlurm, GivesTheLocalExecutorsResultsAndWritesTheComparison) {
 
 TEST_F(GridSlurm, AKilledTaskIsReportedAndRequeuedFinishesAsAnUninterruptedRun) {
   // One ER run long enough to be killed in its first stage's training (a checkpoint every epoch).
-  const std::vector<std::string> grid = {"--preset", "tiny",   "--suites", "tabletop-goal", "--algos",
-                                         "er",       "--seeds", "1",       "--threads",     "1",
-                                         "--set",    "train.flat_epochs=150"};
+  const std::vector<std::string> grid = {"--preset",  "tiny", "--suites", "tabletop-goal",
+                                         "--algos",   "er",   "--seeds",  "1",
+                                         "--threads", "1",    "--set",    "train.flat_epochs=150"};
   const fs::path local = dir_ / "local", slurm = dir_ / "slurm-grid";
   auto r = test::run_lotus(with({"grid", "--out", local.string()}, grid));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -216,7 +219,8 @@ TEST_F(GridSlurm, AKilledTaskIsReportedAndRequeuedFinishesAsAnUninterruptedRun) 
   EXPECT_EQ(computed(local / "tabletop-goal/er/seed1"), computed(run));
   // The requeued task, the grid's last, wrote the comparison (the dependent job ran before it).
   std::ifstream c1(local / "compare.txt"), c2(slurm / "compare.txt");
-  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(c1)), {}), std::string((std::istreambuf_iterator<char>(c2)), {}));
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(c1)), {}),
+            std::string((std::istreambuf_iterator<char>(c2)), {}));
 }
 
 }  // namespace

@@ -45,8 +45,8 @@ struct GridRun {
   int index = 0;  // the cell's index in grid.json (Slurm's array index)
   std::string suite, algo;
   uint64_t seed = 0;
-  fs::path dir;  // <out>/<suite>/<algo>/seed<n>
-  fs::path log;  // <out>/logs/<suite>-<algo>-seed<n>.log
+  fs::path dir;               // <out>/<suite>/<algo>/seed<n>
+  fs::path log;               // <out>/logs/<suite>-<algo>-seed<n>.log
   std::string label() const;  // "tabletop-goal er seed 1"
 };
 
