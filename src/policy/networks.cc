@@ -57,9 +57,13 @@ nn::TransformerOptions transformer_options(const NetSpec& s) {
       .dropout(t.dropout);
 }
 
-nn::GmmHeadOptions gmm_options(const NetSpec& s) {
+nn::GmmHeadOptions gmm_options(const NetSpec& s, int64_t action_dim) {
   const auto& g = s.policy.gmm;
-  return nn::GmmHeadOptions(s.policy.embed_dim, 7).modes(g.modes).hidden(g.hidden).layers(g.layers).min_std(g.min_std);
+  return nn::GmmHeadOptions(s.policy.embed_dim, action_dim)
+      .modes(g.modes)
+      .hidden(g.hidden)
+      .layers(g.layers)
+      .min_std(g.min_std);
 }
 
 namespace {
@@ -211,6 +215,9 @@ torch::Tensor SubgoalEncoderImpl::forward(const StepBatch& x) {
 // ---------------------------------------------------------------------------------------------
 
 SkillPolicyImpl::SkillPolicyImpl(NetSpec s) : spec(std::move(s)) {
+  if (spec.policy.action_chunk != 1)
+    throw Error("policy.action_chunk = " + std::to_string(spec.policy.action_chunk) +
+                ": skill policies predict one action (chunks are implemented for the flat policy only); use 1");
   obs = register_module("obs", ObservationEncoder(ObservationEncoderOptions(spec)));
   subgoal_ = register_module("subgoal_encoder", SubgoalEncoder(spec));
   subgoal_token_ = register_module("subgoal_token", torch::nn::Linear(spec.skill.subgoal_dim, spec.policy.embed_dim));
@@ -346,7 +353,7 @@ FlatPolicyImpl::FlatPolicyImpl(NetSpec s) : spec(std::move(s)) {
   language_norm = register_module("language_norm", LanguageNorm(ld, spec.policy.language.normalize));
   language_token_ = register_module("language_token", torch::nn::Linear(ld, e));
   transformer_ = register_module("transformer", nn::TemporalTransformer(transformer_options(spec)));
-  head_ = register_module("head", nn::GmmHead(gmm_options(spec)));
+  head_ = register_module("head", nn::GmmHead(gmm_options(spec, kActionDim * int64_t{spec.policy.action_chunk})));
 }
 
 torch::Tensor FlatPolicyImpl::encode_steps(const StepBatch& steps, const torch::Tensor& raw_language) {

@@ -290,11 +290,13 @@ class FlatRollout : public RolloutBase {
     envs_ = num_envs;
     skills_.assign(size_t(num_envs), -1);
     steps_.assign(size_t(num_envs), 0);
+    chunks_.assign(size_t(num_envs), {});
     hist_ = TokenHistory(num_envs, net_->spec.policy.history, net_->obs->num_tokens() + 1, net_->spec.policy.embed_dim,
                          device_);
   }
   void reset_env(int e) override {
     steps_.at(size_t(e)) = 0;
+    chunks_.at(size_t(e)).clear();
     hist_.clear(e);
   }
   std::vector<Action> act(const std::vector<sim::Observation>& obs, const std::string& instruction) override {
@@ -306,7 +308,23 @@ class FlatRollout : public RolloutBase {
     hist_.push(envs, net_->encode_steps(steps(obs, net_->spec), language(instruction, envs_)));
     torch::Tensor last;
     auto tokens = hist_.gather(envs, &last);
-    emit(net_->decode_at(tokens, last), envs, out);
+    const int k = net_->spec.policy.action_chunk;
+    if (k == 1) {
+      emit(net_->decode_at(tokens, last), envs, out);
+    } else {
+      // Each env's newest chunk joins its last K; the action is their ensemble for this step.
+      const auto p = net_->decode_at(tokens, last);
+      auto a =
+          (cfg_.policy.gmm.eval == "mode" ? p.mode() : p.sample(rng_)).to(torch::kCPU, torch::kFloat64).contiguous();
+      const double* d = a.data_ptr<double>();
+      for (int e : envs) {
+        auto& c = chunks_[size_t(e)];
+        c.emplace_back(d + int64_t(e) * k * kActionDim, d + int64_t(e + 1) * k * kActionDim);
+        if (static_cast<int>(c.size()) > k) c.erase(c.begin());
+        const Action act = ensemble_chunks(c, k);
+        for (int j = 0; j < kActionDim; ++j) out[size_t(e)][size_t(j)] = std::clamp(act[size_t(j)], -1.0, 1.0);
+      }
+    }
     for (auto& s : steps_) ++s;
     return out;
   }
@@ -314,6 +332,7 @@ class FlatRollout : public RolloutBase {
  private:
   FlatPolicy net_{nullptr};
   TokenHistory hist_;
+  std::vector<std::vector<std::vector<double>>> chunks_;  // per env: its last K predicted chunks, oldest first
 };
 
 }  // namespace

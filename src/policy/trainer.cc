@@ -42,11 +42,33 @@ FrameTensors::FrameTensors(const DemoStore& s, torch::Device dev) : device(dev) 
     return dev.is_cpu() ? t : t.to(dev);
   };
   actions = f32(s.actions, 7);
+  std::vector<int64_t> last(static_cast<size_t>(n), 0);
+  for (const auto& d : s.demos)
+    for (int64_t f = d.offset; f < d.offset + d.length; ++f) last[static_cast<size_t>(f)] = d.offset + d.length - 1;
+  demo_last = torch::tensor(last, torch::kInt64).to(dev);
   proprio = f32(s.proprio, s.proprio_dim);
   objects = f32(s.objects, s.object_dim);
   features = f32(s.features, s.feature_dim);
   agentview = u8(s.agentview);
   eye_in_hand = u8(s.eye_in_hand);
+}
+
+torch::Tensor chunk_frames(const torch::Tensor& flat, const torch::Tensor& demo_last, int64_t k) {
+  auto steps = torch::arange(k, flat.options().dtype(torch::kInt64));
+  return torch::minimum(flat.unsqueeze(1) + steps, demo_last.index_select(0, flat).unsqueeze(1));
+}
+
+Action ensemble_chunks(const std::vector<std::vector<double>>& chunks, int k) {
+  Action a{};
+  const int n = std::min(static_cast<int>(chunks.size()), k);
+  if (n == 0) throw Error("ensemble_chunks: no prediction");
+  for (int j = 0; j < n; ++j) {
+    // The (j)-th newest chunk was predicted j steps ago: its j-th action is for this step.
+    const auto& c = chunks[chunks.size() - 1 - static_cast<size_t>(j)];
+    if (static_cast<int>(c.size()) != k * kActionDim) throw Error("ensemble_chunks: a chunk of another size");
+    for (int d = 0; d < kActionDim; ++d) a[size_t(d)] += c[size_t(j * kActionDim + d)] / n;
+  }
+  return a;
 }
 
 StepBatch FrameTensors::gather(const torch::Tensor& idx_in, bool agentview_only) const {

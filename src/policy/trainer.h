@@ -25,6 +25,7 @@ struct FrameTensors {
   FrameTensors(const DemoStore& store, torch::Device device);
   torch::Tensor agentview, eye_in_hand;               // (N, H, W, 3) uint8
   torch::Tensor proprio, objects, features, actions;  // (N, D) float
+  torch::Tensor demo_last;                            // (N,) int64: the global index of each frame's demo's last frame
   torch::Device device;
   // The steps of global frame indices idx (M,) (images converted to float CHW in [0, 1]).
   StepBatch gather(const torch::Tensor& idx, bool agentview_only = false) const;
@@ -39,6 +40,16 @@ torch::Tensor augment_images(const torch::Tensor& images, int shift, double stre
 // sample (its window's frames, its subgoal frame) share one draw.
 void augment_batch(std::vector<torch::Tensor*> images, const std::vector<int64_t>& per_sample, int64_t b,
                    const TrainConfig& cfg, Rng& rng);
+
+// policy.action_chunk: the global frame indices (M, K) of the K actions from each of the frames `flat`
+// (M,) on, each capped at its demo's last frame (`demo_last`, FrameTensors).
+torch::Tensor chunk_frames(const torch::Tensor& flat, const torch::Tensor& demo_last, int64_t k);
+
+// Temporal ensembling of action chunks (ACT): `chunks` are the last predictions of one env, oldest
+// first, each K x 7 (chunk j predicted at step t - (n-1-j) for steps t - (n-1-j) .. + K - 1); the action
+// of step t is the mean of every prediction for t (the newest chunk's first action, the one before's
+// second, ...), at most K of them.
+Action ensemble_chunks(const std::vector<std::vector<double>>& chunks, int k);
 
 // The StepBatch of sim observations (rollout): images (N, 3, H, W) in [0, 1] on the device.
 StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const NetSpec& spec,

@@ -254,7 +254,10 @@ torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaT
   auto language = mt.language.index_select(0, mt.frame_task.index_select(0, flat));
   auto tokens = net->encode_steps(steps, language);
   auto params = net->decode(tokens.view({b, t, tokens.size(1), tokens.size(2)}));
-  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, kActionDim})).mean();
+  const int64_t k = net->spec.policy.action_chunk;
+  if (k == 1) return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, kActionDim})).mean();
+  auto chunk = chunk_frames(flat, frames.demo_last, k).reshape({-1});
+  return -params.log_prob(frames.actions.index_select(0, chunk).view({b, t, k * kActionDim})).mean();
 }
 
 int count_skills(const fs::path& dir) {

@@ -488,5 +488,72 @@ TEST(RunUnit, RolloutSelectionKeepsTheBestScoringEpoch) {
   EXPECT_TRUE(torch::equal(model(c.path()), cand.at(4)));
 }
 
+// policy.action_chunk: the targets of a frame are the next K actions of its demo, the last one
+// repeated past the demo's end.
+TEST(ActionChunk, TargetsAreTheNextKFramesCappedAtTheDemosEnd) {
+  // Two demos: frames 0-3 and 4-8.
+  auto last = torch::tensor(std::vector<int64_t>{3, 3, 3, 3, 8, 8, 8, 8, 8});
+  auto idx = chunk_frames(torch::tensor(std::vector<int64_t>{0, 2, 3, 4, 7}), last, 3);
+  const std::vector<int64_t> want{0, 1, 2, 2, 3, 3, 3, 3, 3, 4, 5, 6, 7, 8, 8};
+  ASSERT_EQ(idx.sizes(), (std::vector<int64_t>{5, 3}));
+  for (int64_t i = 0; i < 15; ++i) EXPECT_EQ(idx.reshape({-1})[i].item<int64_t>(), want[size_t(i)]) << i;
+}
+
+// Temporal ensembling: the action of step t is the mean of the predictions for t by the last K
+// chunks (the newest chunk's first action, the one before's second, ...).
+TEST(ActionChunk, EnsembleAveragesEveryPredictionOfTheCurrentStep) {
+  const int k = 3;
+  auto chunk = [&](double base) {  // action j of the chunk: base + j in every dimension
+    std::vector<double> c;
+    for (int j = 0; j < k; ++j)
+      for (int d = 0; d < kActionDim; ++d) c.push_back(base + j);
+    return c;
+  };
+  std::vector<std::vector<double>> c{chunk(10)};
+  EXPECT_DOUBLE_EQ(ensemble_chunks(c, k)[0], 10);  // one prediction so far: its first action
+  c.push_back(chunk(20));
+  EXPECT_DOUBLE_EQ(ensemble_chunks(c, k)[3], (20 + 11) / 2.0);
+  c.push_back(chunk(30));
+  EXPECT_DOUBLE_EQ(ensemble_chunks(c, k)[6], (30 + 21 + 12) / 3.0);
+  c.push_back(chunk(40));  // the oldest (10) no longer predicts this step
+  EXPECT_DOUBLE_EQ(ensemble_chunks(c, k)[0], (40 + 31 + 22) / 3.0);
+  EXPECT_THROW(ensemble_chunks({}, k), Error);
+}
+
+// A flat policy with chunks trains, saves and acts; skill policies refuse chunks.
+TEST(ActionChunk, FlatPolicyTrainsAndActsWithChunks) {
+  auto cfg = test::tiny_config();
+  cfg.policy.action_chunk = 4;
+  cfg.train.flat_epochs = 6;
+  cfg.train.windows_per_epoch = 256;
+  const DemoStore store = test::synthetic_store(2, 4, 24, 5);
+  lotus::test::TempDir dir;
+  const auto r = train_flat(store, dir.path(), cfg, TrainOptions{});
+  EXPECT_LT(r.train_loss, r.first_loss - 5.0) << "the chunk NLL falls";
+  auto pi = load_flat_policy(dir.path(), cfg, 1);
+  const int envs = 3;
+  pi->reset(envs);
+  std::vector<sim::Observation> obs(envs);
+  for (int step = 0; step < 6; ++step) {
+    for (int e = 0; e < envs; ++e) {
+      const auto& d = store.demos[size_t(e)];
+      const int64_t f = d.offset + step;
+      auto& o = obs[size_t(e)];
+      o.joint_states.assign(store.proprio.begin() + f * 3, store.proprio.begin() + f * 3 + 1);
+      o.gripper_states = {store.proprio[size_t(f * 3 + 1)], store.proprio[size_t(f * 3 + 2)]};
+      o.object_states.assign(store.objects.begin() + f * 4, store.objects.begin() + f * 4 + 4);
+    }
+    const auto a = pi->act(obs, "open the drawer");
+    ASSERT_EQ(a.size(), size_t(envs));
+    for (const auto& act : a)
+      for (double x : act) EXPECT_TRUE(std::isfinite(x) && x >= -1 && x <= 1);
+  }
+  NetSpec spec;
+  spec.policy = cfg.policy;
+  spec.proprio_dim = 3;
+  spec.object_dim = 4;
+  EXPECT_THROW(SkillPolicy{spec}, Error);
+}
+
 }  // namespace
 }  // namespace lotus::policy

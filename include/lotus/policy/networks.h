@@ -14,6 +14,7 @@
 
 #include <string>
 
+#include "lotus/core/action.h"
 #include "lotus/core/config.h"
 #include "lotus/nn/cvae.h"
 #include "lotus/nn/gmm_head.h"
@@ -197,6 +198,7 @@ class FlatPolicyImpl : public torch::nn::Module {
 TORCH_MODULE(FlatPolicy);
 
 nn::TransformerOptions transformer_options(const NetSpec& spec);
-nn::GmmHeadOptions gmm_options(const NetSpec& spec);
+// The action head: a mixture over `action_dim` values (the flat policy's: 7 x policy.action_chunk).
+nn::GmmHeadOptions gmm_options(const NetSpec& spec, int64_t action_dim = kActionDim);
 
 }  // namespace lotus::policy

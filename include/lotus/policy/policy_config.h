@@ -97,6 +97,7 @@ struct PolicyConfig : config::Section {
   double input_clip = 0.0;
   std::vector<std::string> proprio{"joint_states", "gripper_states"};
   int history = 10;
+  int action_chunk = 1;
   TransformerConfig transformer;
   GmmConfig gmm;
   LanguageConfig language;
@@ -139,6 +140,12 @@ struct PolicyConfig : config::Section {
     v("proprio", proprio, "proprioception keys, concatenated into one token",
       config::Choices{"joint_states", "gripper_states", "ee_pos", "ee_ori", "ee_states"});
     v("history", history, "time steps seen by the transformers (T)", 1, 256);
+    v("action_chunk", action_chunk,
+      "flat policy: K > 1 predicts the next K actions at every step (one mixture over the K x 7 chunk; past a "
+      "demo's end the targets repeat its last action) and acts on the mean of the K predictions of the current "
+      "step made by the last K steps (temporal ensembling, as ACT); 1 = the next action only (the paper's). "
+      "Skill policies take 1 only",
+      1, 64);
     v("transformer", transformer, "");
     v("gmm", gmm, "");
     v("language", language, "");
