@@ -202,6 +202,19 @@ struct Expert::Impl {
     return s;
   }
 
+  // The closing move of a subtask: straight up by `up` from where the controller aims, gripper open,
+  // at the yaw `yaw()` gives when the stage starts.
+  Stage retreat_up(double up, std::function<double()> yaw) {
+    return move(
+        Primitive::retreat, "retreat",
+        [this, up, yaw = std::move(yaw)](Stage& st) {
+          Vec3 e = target_ee();
+          st.goal = {e[0], e[1], e[2] + up};
+          st.yaw = yaw();
+        },
+        kGripOpen, style.speed, 0.015, 30);
+  }
+
   // A slow move near contact: little noise.
   Stage fine(Stage s) {
     s.noise = 0.25;
@@ -351,14 +364,7 @@ struct Expert::Impl {
     out.push_back(gripper(Primitive::place, "place " + t.object + " (open)", kGripOpen, style.open_steps));
     // retreat: straight up
     double up = rng.uniform(0.06, 0.1);
-    out.push_back(move(
-        Primitive::retreat, "retreat",
-        [this, up, g](Stage& st) {
-          Vec3 e = target_ee();
-          st.goal = {e[0], e[1], e[2] + up};
-          st.yaw = g->yaw;
-        },
-        kGripOpen, style.speed, 0.015, 30));
+    out.push_back(retreat_up(up, [g] { return g->yaw; }));
     (void)container;
     for (auto& s : out) stages.push_back(std::move(s));
   }
@@ -481,14 +487,7 @@ struct Expert::Impl {
           kGripOpen, style.speed, 0.015, 30));
       --next_subtask;
     }));
-    out.push_back(move(
-        Primitive::retreat, "retreat",
-        [this, up, yaw](Stage& st) {
-          Vec3 e = target_ee();
-          st.goal = {e[0], e[1], e[2] + up};
-          st.yaw = yaw;
-        },
-        kGripOpen, style.speed, 0.015, 30));
+    out.push_back(retreat_up(up, [yaw] { return yaw; }));
     for (auto& s : out) stages.push_back(std::move(s));
   }
 
@@ -535,14 +534,7 @@ struct Expert::Impl {
     p.init = [](Stage&) {};
     out.push_back(std::move(p));
     double up = rng.uniform(0.06, 0.1);
-    out.push_back(move(
-        Primitive::retreat, "retreat",
-        [this, up, yaw](Stage& st) {
-          Vec3 e = target_ee();
-          st.goal = {e[0], e[1], e[2] + up};
-          st.yaw = yaw;
-        },
-        kGripOpen, style.speed, 0.015, 30));
+    out.push_back(retreat_up(up, [yaw] { return yaw; }));
     for (auto& s : out) stages.push_back(std::move(s));
   }
 
@@ -587,14 +579,7 @@ struct Expert::Impl {
     out.push_back(std::move(turn));
     out.push_back(gripper(Primitive::retreat, "release knob", kGripOpen, style.open_steps));
     double up = rng.uniform(0.06, 0.1);
-    out.push_back(move(
-        Primitive::retreat, "retreat",
-        [this, up, yaw, amount](Stage& st) {
-          Vec3 e = target_ee();
-          st.goal = {e[0], e[1], e[2] + up};
-          st.yaw = *yaw + amount;
-        },
-        kGripOpen, style.speed, 0.015, 30));
+    out.push_back(retreat_up(up, [yaw, amount] { return *yaw + amount; }));
     for (auto& s : out) stages.push_back(std::move(s));
   }
 
