@@ -8,6 +8,8 @@
 // obs tokens: rgb [agentview, eye-in-hand, proprio]; features [features, proprio]; state [objects, proprio]
 // (with policy.lowdim_proprio the features / objects token's MLP also reads the proprioception)
 // (the meta-controller sees no eye-in-hand camera, as in the reference).
+// Defined in src/policy/: networks.cc (NetSpec, the encoders, LanguageNorm), skill_policy.cc,
+// meta_controller.cc, flat_policy.cc.
 #pragma once
 
 #include <torch/torch.h>
