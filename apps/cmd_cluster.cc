@@ -40,16 +40,16 @@ void setup(CLI::App& sub) {
       ->check(CLI::IsMember({"spectral", "kmeans"}));
   sub.add_option("--k", o->k, "K or a range K_min..K_max swept by silhouette (default 2..10)");
   sub.add_option("--metric", o->metric, "silhouette distance: cosine or euclidean (default: clustering.metric)")
-      ->check(CLI::IsMember({"cosine", "euclidean"}));
+      ->check(CLI::IsMember(skills::kMetrics.choices().values));
   sub.add_option("--affinity", o->affinity, "spectral affinity: rbf or cosine (default: clustering.affinity)")
-      ->check(CLI::IsMember({"rbf", "cosine"}));
+      ->check(CLI::IsMember(skills::kAffinities.choices().values));
   sub.add_option("--gamma", o->gamma, "rbf gamma; 0 = 1/median squared distance (default: clustering.gamma)");
   sub.callback([=] {
     Context ctx = prepare(*common);
     skills::ClusteringConfig cfg = ctx.cfg.clustering;
     if (!o->method.empty()) skills::kBaseMethods.find(o->method, cfg.method);  // CLI11 checked the name
-    if (!o->metric.empty()) cfg.metric = o->metric;
-    if (!o->affinity.empty()) cfg.affinity = o->affinity;
+    if (!o->metric.empty()) cfg.metric = skills::parse_name(skills::kMetrics, "--metric", o->metric);
+    if (!o->affinity.empty()) cfg.affinity = skills::parse_name(skills::kAffinities, "--affinity", o->affinity);
     if (o->gamma >= 0) cfg.gamma = o->gamma;
     auto [k_min, k_max] = parse_k(o->k);
     if (k_min < 2 || k_max < k_min)
@@ -64,7 +64,7 @@ void setup(CLI::App& sub) {
                       {"rows", x.rows()},
                       {"cols", x.cols()},
                       {"method", skills::kBaseMethods.name(cfg.method)},
-                      {"metric", cfg.metric},
+                      {"metric", skills::kMetrics.name(cfg.metric)},
                       {"seed", ctx.cfg.seed},
                       {"k", r.k},
                       {"silhouette", r.silhouette},
@@ -72,8 +72,8 @@ void setup(CLI::App& sub) {
                       {"labels", r.labels},
                       {"silhouette_samples", r.samples}};
     if (cfg.method == skills::BaseMethod::spectral) {
-      j["affinity"] = cfg.affinity;
-      if (cfg.affinity == "rbf") j["gamma"] = r.gamma;
+      j["affinity"] = skills::kAffinities.name(cfg.affinity);
+      if (cfg.affinity == skills::Affinity::rbf) j["gamma"] = r.gamma;
       j["eigen_solver"] = r.eigen_solver;
     }
     std::cout << j.dump(2) << "\n";

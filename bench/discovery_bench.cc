@@ -142,7 +142,7 @@ int main(int argc, char** argv) {
     for (int r = 0; r < reps + 1; ++r) {  // the first run warms caches and is not counted
       auto t0 = std::chrono::steady_clock::now();
       StageReport rep;
-      SkillLibrary lib = discover_base(base, {"bench", "synthetic", 0, ""}, c.opt, &rep);
+      SkillLibrary lib = discover_base(base, {"bench", "synthetic", 0}, c.opt, &rep);
       discover_lifelong(lib, fresh, 1, c.opt);
       double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (r > 0) t.push_back(s);

@@ -581,8 +581,8 @@ std::string feature_map(Run& r, const skills::SkillLibrary& lib, const std::map<
                     format("PC2 (%.0f%% of variance)", 100 * p.explained(1)));
   std::vector<int> all;
   for (const auto& k : lib.skills()) all.push_back(k.id);
-  s += "<figcaption>2-D PCA of the segment vectors (" + escape(lib.provenance().segment_feature) + " of " +
-       escape(lib.provenance().extractor) + " features), one point per temporal segment, coloured by skill" +
+  s += "<figcaption>2-D PCA of the segment vectors (" + escape(skills::to_string(lib.provenance().segment_feature)) +
+       " of " + escape(lib.provenance().extractor) + " features), one point per temporal segment, coloured by skill" +
        (later ? "; filled points are segments of base-stage tasks, rings of later tasks" : "") + ". " +
        format("%zu of %ld segments drawn.", pts.size(), static_cast<long>(n)) + "<div class=\"legend\">" +
        chips(all, &lib) + "</div></figcaption></figure>\n";

@@ -1,7 +1,6 @@
 // FlatPolicy: the language-conditioned policy of the flat baselines (ER, Sequential).
-#include "lotus/policy/networks.h"
-
 #include "lotus/core/error.h"
+#include "lotus/policy/networks.h"
 
 namespace lotus::policy {
 

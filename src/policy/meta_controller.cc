@@ -1,7 +1,6 @@
 // MetaController: skill index (masked K_max head) and subgoal embedding through a cVAE.
-#include "lotus/policy/networks.h"
-
 #include "lotus/core/error.h"
+#include "lotus/policy/networks.h"
 
 namespace lotus::policy {
 

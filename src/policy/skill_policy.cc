@@ -1,7 +1,6 @@
 // SkillPolicy: a skill's goal-conditioned policy (observation tokens + subgoal token -> GMM).
-#include "lotus/policy/networks.h"
-
 #include "lotus/core/error.h"
+#include "lotus/policy/networks.h"
 
 namespace lotus::policy {
 

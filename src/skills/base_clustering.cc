@@ -62,7 +62,7 @@ ClusteringResult cluster_with_sweep(const RowMatrixF& x, int k_min, int k_max, c
                         "but k_min = %d",
                         n, n - 1, k_min));
 
-  const Metric metric = parse_metric(cfg.metric);
+  const Metric metric = cfg.metric;
   // One Gram matrix gives both the silhouette distances and the affinity.
   const Eigen::MatrixXf gram = x * x.transpose();
   const Eigen::MatrixXd dist = distances_from_gram(gram, metric);
@@ -73,8 +73,8 @@ ClusteringResult cluster_with_sweep(const RowMatrixF& x, int k_min, int k_max, c
   RowMatrixD km;
   if (cfg.method == BaseMethod::spectral) {
     double gamma = 0;
-    Eigen::MatrixXd a = affinity_from_gram(gram, parse_affinity(cfg.affinity), cfg.gamma, &gamma);
-    embedding = std::make_unique<SpectralEmbedding>(a, k_max, parse_eigen_solver(cfg.eigen_solver));
+    Eigen::MatrixXd a = affinity_from_gram(gram, cfg.affinity, cfg.gamma, &gamma);
+    embedding = std::make_unique<SpectralEmbedding>(a, k_max, cfg.eigen_solver);
     best.gamma = gamma;
     best.eigen_solver = embedding->solver_used();
   } else {
@@ -109,9 +109,9 @@ std::vector<int> cluster_fixed_k(const RowMatrixF& x, int k, const ClusteringCon
   if (k < 1 || k > x.rows()) throw Error(strings::format("clustering: K = %d with %lld items", k, (long long)x.rows()));
   Rng rng(derive_seed(seed, static_cast<uint64_t>(k)));
   const KMeansOptions ko = kmeans_options(cfg);
-  if (cfg.method == BaseMethod::kmeans) return kmeans(kmeans_input(x, parse_metric(cfg.metric)), k, ko, rng).labels;
-  Eigen::MatrixXd a = affinity_matrix(x, parse_affinity(cfg.affinity), cfg.gamma);
-  SpectralEmbedding e(a, k, parse_eigen_solver(cfg.eigen_solver));
+  if (cfg.method == BaseMethod::kmeans) return kmeans(kmeans_input(x, cfg.metric), k, ko, rng).labels;
+  Eigen::MatrixXd a = affinity_matrix(x, cfg.affinity, cfg.gamma);
+  SpectralEmbedding e(a, k, cfg.eigen_solver);
   return spectral_labels(e, k, ko, rng);
 }
 

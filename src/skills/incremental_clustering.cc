@@ -32,7 +32,7 @@ void check_old(const RowMatrixF& old_x, const std::vector<int>& old_labels, int 
 IncrementalResult assign_by_silhouette(const RowMatrixF& old_x, const std::vector<int>& old_labels, int num_skills,
                                        const RowMatrixF& new_x, const ClusteringConfig& cfg) {
   check_old(old_x, old_labels, num_skills, new_x);
-  const Metric metric = parse_metric(cfg.metric);
+  const Metric metric = cfg.metric;
   const Eigen::Index m = new_x.rows();
   IncrementalResult r;
   r.num_skills = num_skills;

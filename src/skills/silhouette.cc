@@ -9,14 +9,6 @@
 
 namespace lotus::skills {
 
-Metric parse_metric(const std::string& name) {
-  if (name == "cosine") return Metric::cosine;
-  if (name == "euclidean") return Metric::euclidean;
-  throw Error("unknown metric '" + name + "'; metrics: cosine, euclidean");
-}
-
-const char* metric_name(Metric m) { return m == Metric::cosine ? "cosine" : "euclidean"; }
-
 namespace {
 
 template <class M>

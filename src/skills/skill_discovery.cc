@@ -100,10 +100,8 @@ std::vector<Piece> segment_all(const std::vector<TaskDemos>& tasks, const Summar
 
 // The clustering vector of a piece: the mean of its frames (from the window sums) or its first,
 // middle and last frame; both minus the demo's offset when centring.
-Eigen::VectorXf piece_vector(const DemoSummary& d, int start, int end, const std::string& mode) {
-  if (mode == "global_pooling") return d.mean(start, end).cast<float>();
-  if (mode != "start_mid_end")
-    throw Error("clustering.segment_feature = \"" + mode + "\" is not global_pooling or start_mid_end");
+Eigen::VectorXf piece_vector(const DemoSummary& d, int start, int end, SegmentFeature mode) {
+  if (mode == SegmentFeature::global_pooling) return d.mean(start, end).cast<float>();
   const int last = end - 1, mid = (start + last) / 2;
   const Eigen::Index dim = d.frames.cols();
   Eigen::VectorXf v(3 * dim);
@@ -111,9 +109,10 @@ Eigen::VectorXf piece_vector(const DemoSummary& d, int start, int end, const std
   return v;
 }
 
-RowMatrixF vectors_of(const Summaries& sums, const std::vector<Piece>& pieces, const std::string& mode) {
+RowMatrixF vectors_of(const Summaries& sums, const std::vector<Piece>& pieces, SegmentFeature mode) {
   if (pieces.empty()) return {};
-  const Eigen::Index dim = sums[pieces[0].task][pieces[0].demo].frames.cols() * (mode == "start_mid_end" ? 3 : 1);
+  const Eigen::Index dim =
+      sums[pieces[0].task][pieces[0].demo].frames.cols() * (mode == SegmentFeature::start_mid_end ? 3 : 1);
   RowMatrixF x(static_cast<Eigen::Index>(pieces.size()), dim);
   for (size_t i = 0; i < pieces.size(); ++i) {
     const auto& p = pieces[i];
@@ -156,7 +155,7 @@ std::vector<Piece> dissolve_short_clusters(const Summaries& sums, std::vector<Pi
                     << " would dissolve every cluster; keeping them all";
     return pieces;
   }
-  const Metric metric = parse_metric(cfg.metric);
+  const Metric metric = cfg.metric;
   auto vec = [&](const Piece& p) -> RowMatrixF {
     return piece_vector(sums[p.task][p.demo], p.start, p.end, cfg.segment_feature).transpose();
   };
@@ -224,7 +223,7 @@ TaskRecord task_record(const TaskDemos& t, int stage) {
 
 // Adds one task's pieces (labels = library skill ids) to the library.
 void add_pieces(SkillLibrary& lib, const std::vector<TaskDemos>& tasks, const Summaries& sums, int ti,
-                const std::vector<Piece>& pieces, int stage, const std::string& mode) {
+                const std::vector<Piece>& pieces, int stage, SegmentFeature mode) {
   std::vector<Piece> mine;
   std::vector<Segment> segs;
   for (const auto& p : pieces)
@@ -244,18 +243,16 @@ void check_demo_features(const std::string& task, const DemoFeatures& d, int win
   summarize(task, d, cfg);
 }
 
-Eigen::VectorXf segment_vector(const data::ArrayF32& frames, int start, int end, const std::string& mode) {
+Eigen::VectorXf segment_vector(const data::ArrayF32& frames, int start, int end, SegmentFeature mode) {
   auto m = as_matrix(frames);
   if (start < 0 || end > m.rows() || end <= start)
     throw Error(strings::format("segment [%d, %d) outside a %lld-frame demo", start, end, (long long)m.rows()));
-  if (mode == "start_mid_end") {
+  if (mode == SegmentFeature::start_mid_end) {
     const int last = end - 1, mid = (start + last) / 2;
     Eigen::VectorXf v(3 * m.cols());
     v << m.row(start).transpose(), m.row(mid).transpose(), m.row(last).transpose();
     return v;
   }
-  if (mode != "global_pooling")
-    throw Error("clustering.segment_feature = \"" + mode + "\" is not global_pooling or start_mid_end");
   Eigen::VectorXd s = m.middleRows(start, end - start).cast<double>().colwise().sum().transpose();
   return (s / double(end - start)).cast<float>();
 }
@@ -348,8 +345,8 @@ std::vector<int> discover_lifelong(SkillLibrary& library, const std::vector<Task
   Summaries sums;
   check_tasks(tasks, options.segmentation, library.provenance().frame_dim, sums);
   if (cc.segment_feature != library.provenance().segment_feature) {
-    LOTUS_LOG(warn) << "clustering.segment_feature = " << cc.segment_feature << " but the library uses "
-                    << library.provenance().segment_feature << "; using the library's";
+    LOTUS_LOG(warn) << "clustering.segment_feature = " << to_string(cc.segment_feature) << " but the library uses "
+                    << to_string(library.provenance().segment_feature) << "; using the library's";
     cc.segment_feature = library.provenance().segment_feature;
   }
 

@@ -40,7 +40,7 @@ config::Json to_json(const LibraryProvenance& p) {
   return {{"suite", p.suite},
           {"extractor", p.extractor},
           {"frame_dim", p.frame_dim},
-          {"segment_feature", p.segment_feature}};
+          {"segment_feature", to_string(p.segment_feature)}};
 }
 
 }  // namespace
@@ -321,7 +321,10 @@ SkillLibrary SkillLibrary::load(const fs::path& path) {
     lib.provenance_.suite = meta.at("suite").get<std::string>();
     lib.provenance_.extractor = meta.at("extractor").get<std::string>();
     lib.provenance_.frame_dim = get_int(meta.at("frame_dim"), "frame_dim");
-    lib.provenance_.segment_feature = meta.at("segment_feature").get<std::string>();
+    const std::string feature = meta.at("segment_feature").get<std::string>();
+    if (!kSegmentFeatures.find(feature, lib.provenance_.segment_feature))
+      throw Error(where + ": metadata segment_feature \"" + feature + "\" is none of " +
+                  strings::join(kSegmentFeatures.choices().values, ", "));
     for (const auto& s : meta.at("skills"))
       lib.skills_.push_back({get_int(s.at("id"), "skills[].id"), get_int(s.at("stage"), "skills[].stage"),
                              s.at("first_task").get<std::string>()});

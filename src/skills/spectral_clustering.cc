@@ -12,19 +12,6 @@
 
 namespace lotus::skills {
 
-Affinity parse_affinity(const std::string& name) {
-  if (name == "rbf") return Affinity::rbf;
-  if (name == "cosine") return Affinity::cosine;
-  throw Error("unknown affinity '" + name + "'; affinities: rbf, cosine");
-}
-
-EigenSolverKind parse_eigen_solver(const std::string& name) {
-  if (name == "auto") return EigenSolverKind::automatic;
-  if (name == "dense") return EigenSolverKind::dense;
-  if (name == "lanczos") return EigenSolverKind::lanczos;
-  throw Error("unknown eigen solver '" + name + "'; solvers: auto, dense, lanczos");
-}
-
 Eigen::MatrixXd affinity_matrix(const RowMatrixF& x, Affinity affinity, double gamma, double* used_gamma) {
   return affinity_from_gram(x * x.transpose(), affinity, gamma, used_gamma);
 }

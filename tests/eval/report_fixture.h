@@ -90,7 +90,7 @@ inline void write_dataset(const fs::path& path, int task) {
 
 // The library after `stage` (0 or 1): segment vectors are noisy around one centre per skill.
 inline skills::SkillLibrary make_library(int stage) {
-  skills::SkillLibrary lib({"tabletop-test", "builtin-v1", kFeatureDim, "global_pooling"});
+  skills::SkillLibrary lib({"tabletop-test", "builtin-v1", kFeatureDim, skills::SegmentFeature::global_pooling});
   Rng rng(7);
   auto add = [&](int task) {
     std::vector<skills::Segment> segs;

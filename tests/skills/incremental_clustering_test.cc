@@ -20,7 +20,7 @@ TEST(IncrementalClustering, SilhouetteRuleHandComputed) {
   RowMatrixF old = column({0, 1, 10, 11});
   std::vector<int> labels{0, 0, 1, 1};
   ClusteringConfig cfg;
-  cfg.metric = "euclidean";
+  cfg.metric = Metric::euclidean;
   cfg.silhouette_threshold = 0.5;
   auto r = assign_by_silhouette(old, labels, 2, column({2}), cfg);
   EXPECT_EQ(r.labels, std::vector<int>{0});
@@ -36,7 +36,7 @@ TEST(IncrementalClustering, SilhouetteRuleIsSerial) {
   // x1 = 2 starts skill 2 (s = 0.82 < 0.85); x2 = 2.2 then sees {2}: a = 0.2, b = 1.7, s = 0.88 -> joins it.
   RowMatrixF old = column({0, 1, 10, 11});
   ClusteringConfig cfg;
-  cfg.metric = "euclidean";
+  cfg.metric = Metric::euclidean;
   cfg.silhouette_threshold = 0.85;
   auto r = assign_by_silhouette(old, {0, 0, 1, 1}, 2, column({2, 2.2f}), cfg);
   EXPECT_EQ(r.labels, (std::vector<int>{2, 2}));
@@ -62,12 +62,12 @@ TEST(IncrementalClustering, NewBlobBecomesOneNewSkillOldBlobsAreReused) {
   fresh.topRows(10) = b.x.middleRows(20, 10);
   fresh.bottomRows(10) = b.x.middleRows(60, 10);
   ClusteringConfig cfg;
-  cfg.metric = "euclidean";
+  cfg.metric = Metric::euclidean;
   auto r = assign_by_silhouette(old, old_labels, 3, fresh, cfg);
   EXPECT_EQ(r.num_skills, 4);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(r.labels[i], 1) << "item " << i;
   for (int i = 10; i < 20; ++i) EXPECT_EQ(r.labels[i], 3) << "item " << i;
-  cfg.metric = "cosine";
+  cfg.metric = Metric::cosine;
   EXPECT_EQ(assign_by_silhouette(old, old_labels, 3, fresh, cfg).labels, r.labels);
 }
 

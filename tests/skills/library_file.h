@@ -17,7 +17,7 @@ namespace lotus::skills::test_fixtures {
 // A small valid library: skills 0 and 1 of stage 0 on task t0 (demos 0 and 3), skill 2 of stage 1
 // on task t1 (demo 5, which reuses skill 0).
 inline SkillLibrary small_library() {
-  SkillLibrary lib({"tabletop-goal", "builtin-v1", 4, "global_pooling"});
+  SkillLibrary lib({"tabletop-goal", "builtin-v1", 4, skills::SegmentFeature::global_pooling});
   lib.add_skill(0, "t0");
   lib.add_skill(0, "t0");
   RowMatrixF f(3, 4);

@@ -170,7 +170,7 @@ TEST(Silhouette, MatchesBruteForceDefinition) {
         for (auto& [l, v] : other) b = std::min(b, v.first / v.second);
         expect = (b - a) / std::max(a, b);
       }
-      EXPECT_NEAR(s[i], expect, 1e-9) << metric_name(m) << " item " << i;
+      EXPECT_NEAR(s[i], expect, 1e-9) << kMetrics.name(m) << " item " << i;
     }
   }
 }
@@ -193,7 +193,7 @@ TEST(Silhouette, ScoreNeedsTwoToNMinusOneClusters) {
   EXPECT_THROW(silhouette_score(d, {0, 0, 0}), Error);
   EXPECT_THROW(silhouette_score(d, {0, 1, 2}), Error);
   EXPECT_THROW(silhouette_samples(d, {0, 1}), Error);
-  EXPECT_THROW(parse_metric("manhattan"), Error);
+  EXPECT_THROW(parse_name(kMetrics, "metric", "manhattan"), Error);
 }
 
 }  // namespace

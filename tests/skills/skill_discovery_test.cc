@@ -38,7 +38,7 @@ DiscoveryOptions options() {
   return o;
 }
 
-LibraryProvenance provenance() { return {"synthetic", "synthetic-v1", 0, ""}; }
+LibraryProvenance provenance() { return {"synthetic", "synthetic-v1", 0}; }
 
 TEST(SkillDiscovery, BaseStageFindsThePrimitives) {
   SyntheticSuite suite;
@@ -123,7 +123,7 @@ TEST(SkillDiscovery, ReferenceOptionsRun) {
   DiscoveryOptions ref = options();
   ref.segmentation.cut = "depth";  // reference: the root's two children
   ref.segmentation.footprint = "mean3";
-  ref.clustering.segment_feature = "start_mid_end";
+  ref.clustering.segment_feature = SegmentFeature::start_mid_end;
   ref.clustering.recluster_after_merge = true;
   ref.clustering.min_mean_length = 30;
   ref.clustering.lifelong_rule = LifelongRule::medoid_spread;

@@ -116,6 +116,11 @@ TEST(SkillLibrary, CraftedFilesWithAValidChecksumAreRejectedBeforeAllocating) {
   // segment_features declared (2^40, 4) in a small file: refused before anything is allocated.
   write_library_file(dir / "huge.h5", with_length("30"), RowMatrixF::Zero(0, 4), hsize_t{1} << 40);
   expect_load_error(dir / "huge.h5", "segment_features: declares");
+  // A segment vector kind lotus does not have: named, not taken as a default.
+  std::string other = with_length("30");
+  other.replace(other.find("global_pooling"), 14, "mean3");
+  write_library_file(dir / "feature.h5", other, RowMatrixF::Zero(1, 4));
+  expect_load_error(dir / "feature.h5", "metadata segment_feature \"mean3\" is none of global_pooling, start_mid_end");
   // Metadata nested 100,000 deep (it overflowed the stack).
   write_library_file(dir / "deep.h5", std::string(100000, '[') + std::string(100000, ']'), RowMatrixF::Zero(0, 4));
   expect_load_error(dir / "deep.h5", "nested more than 64 levels deep");

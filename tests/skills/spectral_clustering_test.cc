@@ -68,7 +68,7 @@ TEST(Spectral, SweepPicksTrueKAndIsDeterministic) {
     for (const char* method : {"spectral", "kmeans"}) {
       ClusteringConfig cfg;
       ASSERT_TRUE(kBaseMethods.find(method, cfg.method));
-      cfg.metric = "euclidean";
+      cfg.metric = Metric::euclidean;
       auto r1 = cluster_with_sweep(b.x, 2, 10, cfg, 42);
       auto r2 = cluster_with_sweep(b.x, 2, 10, cfg, 42);
       EXPECT_EQ(r1.k, true_k) << method;

@@ -10,14 +10,11 @@
 #include <vector>
 
 #include "lotus/skills/matrix.h"
+#include "lotus/skills/skills_config.h"
 
 namespace lotus::skills {
 
-enum class Metric { cosine, euclidean };
-
-// "cosine" | "euclidean"; a lotus::Error lists the valid names otherwise.
-Metric parse_metric(const std::string& name);
-const char* metric_name(Metric m);
+// Metric (cosine | euclidean) and its names: skills_config.h.
 
 // Pairwise distances between the rows of x (n x d): cosine = 1 - cos(x_i, x_j) clipped to [0, 2]
 // (a zero row has cosine similarity 0 with everything), euclidean = |x_i - x_j|. The diagonal is 0.

@@ -54,7 +54,7 @@ struct StageReport {
 void check_demo_features(const std::string& task, const DemoFeatures& demo, int window, int frame_dim);
 
 // The vector clustering uses for frames [start, end) of one demo (cfg.segment_feature).
-Eigen::VectorXf segment_vector(const data::ArrayF32& frames, int start, int end, const std::string& segment_feature);
+Eigen::VectorXf segment_vector(const data::ArrayF32& frames, int start, int end, SegmentFeature segment_feature);
 
 // Base stage: segments every demo of every task, clusters all segments with the silhouette sweep,
 // and returns a new library whose skills are numbered by first appearance (task order, demo, time).

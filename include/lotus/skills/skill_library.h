@@ -20,6 +20,7 @@
 #include "lotus/core/config.h"
 #include "lotus/skills/matrix.h"
 #include "lotus/skills/segment.h"
+#include "lotus/skills/skills_config.h"
 
 namespace lotus::skills {
 
@@ -27,10 +28,10 @@ namespace fs = std::filesystem;
 
 // What a library was built from; a library is only extended with data of the same kind.
 struct LibraryProvenance {
-  std::string suite;                               // task suite of the demonstrations
-  std::string extractor;                           // FeatureExtractor::id() of the frame features
-  int frame_dim = 0;                               // width of the per-frame features
-  std::string segment_feature = "global_pooling";  // clustering.segment_feature used for segment vectors
+  std::string suite;                                                // task suite of the demonstrations
+  std::string extractor;                                            // FeatureExtractor::id() of the frame features
+  int frame_dim = 0;                                                // width of the per-frame features
+  SegmentFeature segment_feature = SegmentFeature::global_pooling;  // clustering.segment_feature of the vectors
 };
 
 struct SkillInfo {

@@ -19,6 +19,26 @@ inline const config::Names<BaseMethod> kBaseMethods{{"spectral", BaseMethod::spe
 enum class LifelongRule { silhouette, medoid_spread };
 inline const config::Names<LifelongRule> kLifelongRules{{"silhouette", LifelongRule::silhouette},
                                                         {"medoid_spread", LifelongRule::medoid_spread}};
+// The vector a segment is clustered by: the mean of its frames, or its first, middle and last frame.
+enum class SegmentFeature { global_pooling, start_mid_end };
+inline const config::Names<SegmentFeature> kSegmentFeatures{{"global_pooling", SegmentFeature::global_pooling},
+                                                            {"start_mid_end", SegmentFeature::start_mid_end}};
+inline const std::string& to_string(SegmentFeature f) { return kSegmentFeatures.name(f); }
+// Distances of silhouettes and assignment, the spectral affinity and eigen-solver.
+enum class Metric { cosine, euclidean };
+inline const config::Names<Metric> kMetrics{{"cosine", Metric::cosine}, {"euclidean", Metric::euclidean}};
+enum class Affinity { rbf, cosine };
+inline const config::Names<Affinity> kAffinities{{"rbf", Affinity::rbf}, {"cosine", Affinity::cosine}};
+enum class EigenSolverKind { automatic, dense, lanczos };
+inline const config::Names<EigenSolverKind> kEigenSolvers{
+    {"auto", EigenSolverKind::automatic}, {"dense", EigenSolverKind::dense}, {"lanczos", EigenSolverKind::lanczos}};
+// The value of a name (command-line options that take one); a ConfigError listing the names otherwise.
+template <class E>
+E parse_name(const config::Names<E>& names, const std::string& what, const std::string& name) {
+  E e{};
+  if (!names.find(name, e)) config::detail::fail_choice(what, name, names.choices());
+  return e;
+}
 
 // BUDS-style bottom-up agglomeration of one demonstration into a binary tree of temporally
 // adjacent segments, then a cut of the tree into disjoint segments.
@@ -75,19 +95,19 @@ struct SegmentationConfig : config::Section {
 // Clustering of segments into skills: the base stage (spectral + silhouette sweep) and the
 // lifelong stages (serial silhouette assignment to existing or new partitions).
 struct ClusteringConfig : config::Section {
-  int k_min = 2;                                   // silhouette sweep lower bound for K_1
-  int k_max = 10;                                  // silhouette sweep upper bound for K_1
-  BaseMethod method = BaseMethod::spectral;        // base clustering: spectral (paper) | kmeans
-  std::string segment_feature = "global_pooling";  // segment vector: mean of its frames | start_mid_end
-                                                   // (reference concat_1: first, middle, last frame concatenated)
-  std::string metric = "cosine";                   // distance of silhouettes and lifelong assignment
-  std::string affinity = "rbf";                    // spectral affinity: rbf = exp(-gamma |x-y|^2) (reference) | cosine
-                                                   // = max(0, cosine similarity)
-  double gamma = 0.0;                              // rbf gamma; 0 = 1 / median squared distance (the reference's
-                                                   // gamma 1 on features x0.01 is gamma 1e-4 on DINOv2 features)
-  std::string eigen_solver = "auto";               // auto | dense (Eigen) | lanczos (Spectra)
-  int kmeans_restarts = 10;                        // k-means++ restarts; the lowest inertia wins
-  int kmeans_iterations = 300;                     // Lloyd iterations per restart at most
+  int k_min = 2;                                                    // silhouette sweep lower bound for K_1
+  int k_max = 10;                                                   // silhouette sweep upper bound for K_1
+  BaseMethod method = BaseMethod::spectral;                         // base clustering: spectral (paper) | kmeans
+  SegmentFeature segment_feature = SegmentFeature::global_pooling;  // mean of its frames | start_mid_end
+                                                                    // (reference concat_1: first, middle, last frame)
+  Metric metric = Metric::cosine;                                   // distance of silhouettes and lifelong assignment
+  Affinity affinity = Affinity::rbf;  // spectral affinity: rbf = exp(-gamma |x-y|^2) (reference) | cosine
+                                      // = max(0, cosine similarity)
+  double gamma = 0.0;                 // rbf gamma; 0 = 1 / median squared distance (the reference's
+                                      // gamma 1 on features x0.01 is gamma 1e-4 on DINOv2 features)
+  EigenSolverKind eigen_solver = EigenSolverKind::automatic;  // auto | dense (Eigen) | lanczos (Spectra)
+  int kmeans_restarts = 10;                                   // k-means++ restarts; the lowest inertia wins
+  int kmeans_iterations = 300;                                // Lloyd iterations per restart at most
   bool merge_adjacent = true;          // merge adjacent segments of one demo with the same skill (reference)
   bool recluster_after_merge = false;  // reference: cluster the merged segments again with the same K
   int min_mean_length = 0;             // reference min_len_thresh (README 30): dissolve base clusters whose
@@ -109,13 +129,13 @@ struct ClusteringConfig : config::Section {
     v("segment_feature", segment_feature,
       "segment vector clustered: global_pooling = mean of its frames; "
       "start_mid_end = first/middle/last frame concatenated (reference concat_1)",
-      config::Choices{"global_pooling", "start_mid_end"});
-    v("metric", metric, "distance for silhouettes and lifelong assignment", config::Choices{"cosine", "euclidean"});
+      kSegmentFeatures);
+    v("metric", metric, "distance for silhouettes and lifelong assignment", kMetrics);
     v("affinity", affinity, "spectral affinity: rbf = exp(-gamma*|x-y|^2) (reference); cosine = max(0, cos)",
-      config::Choices{"rbf", "cosine"});
+      kAffinities);
     v("gamma", gamma, "rbf gamma; 0 = 1/median of the squared pairwise distances", 0.0, 1e12);
     v("eigen_solver", eigen_solver, "spectral eigen-solver: dense (Eigen), lanczos (Spectra) or auto by size",
-      config::Choices{"auto", "dense", "lanczos"});
+      kEigenSolvers);
     v("kmeans_restarts", kmeans_restarts, "k-means++ restarts (lowest inertia kept)", 1, 1000);
     v("kmeans_iterations", kmeans_iterations, "Lloyd iterations per k-means restart at most", 1, 100000);
     v("merge_adjacent", merge_adjacent, "merge adjacent segments of a demo that got the same skill");

@@ -10,14 +10,11 @@
 #include "lotus/core/rng.h"
 #include "lotus/skills/kmeans.h"
 #include "lotus/skills/matrix.h"
+#include "lotus/skills/skills_config.h"
 
 namespace lotus::skills {
 
-enum class Affinity { rbf, cosine };
-enum class EigenSolverKind { automatic, dense, lanczos };
-
-Affinity parse_affinity(const std::string& name);             // rbf | cosine
-EigenSolverKind parse_eigen_solver(const std::string& name);  // auto | dense | lanczos
+// Affinity (rbf | cosine), EigenSolverKind (auto | dense | lanczos) and their names: skills_config.h.
 
 // rbf: exp(-gamma |x_i - x_j|^2), with gamma <= 0 meaning 1 / median of the squared distances
 // (i < j); cosine: max(0, cos(x_i, x_j)). The diagonal is 1. `used_gamma` receives the gamma.
