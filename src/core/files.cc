@@ -173,9 +173,9 @@ void unregister_lock(int fd) {
 }  // namespace
 
 FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what)
-    : FolderLock(dir, name, what, false) {}
+    : FolderLock(dir, name, what, 0.0) {}
 
-FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what, bool wait) {
+FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::string& what, double wait_seconds) {
   ensure_dir(dir);
   const fs::path p = dir / name;
   fd_ = ::open(p.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -183,7 +183,11 @@ FolderLock::FolderLock(const fs::path& dir, const std::string& name, const std::
     throw Error("cannot lock " + what + " " + dir.string() + ": cannot open " + p.string() + ": " +
                 std::strerror(errno));
   int rc = ::flock(fd_, LOCK_EX | LOCK_NB);
-  if (rc != 0 && errno == EWOULDBLOCK && wait) {
+  for (int tries = static_cast<int>(wait_seconds * 20); rc != 0 && errno == EWOULDBLOCK && tries > 0; --tries) {
+    ::usleep(50 * 1000);
+    rc = ::flock(fd_, LOCK_EX | LOCK_NB);
+  }
+  if (rc != 0 && errno == EWOULDBLOCK && wait_seconds < 0) {
     std::fprintf(stderr, "lotus: waiting for another lotus process working in %s %s\n", what.c_str(),
                  dir.string().c_str());
     while ((rc = ::flock(fd_, LOCK_EX)) != 0 && errno == EINTR) {

@@ -36,7 +36,7 @@ std::vector<TaskData> ensure_datasets(const LotusConfig& cfg, const sim::Suite& 
   // parallel over its tasks. Files made earlier with the same settings and enough demos are reused.
   // Runs started together (a grid) share the folder: one generates, the others wait and reuse.
   auto t0 = std::chrono::steady_clock::now();
-  files::FolderLock lock(folder, ".datagen.lock", "datasets folder", /*wait=*/true);
+  files::FolderLock lock(folder, ".datagen.lock", "datasets folder", /*wait_seconds=*/-1);
   std::vector<sim::TaskDatagenResult> results;
   for (int base = 1; base >= 0; --base) {
     sim::DatagenOptions o;

@@ -100,7 +100,9 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
                 "\": lotus run records the success matrix only (no per-epoch success curves); use eval.metric=paper");
   // One process per run folder: a second `lotus run` into the same --out stops here, before it
   // reads or writes anything there (the state.json check alone races).
-  files::FolderLock lock(opt.out, ".lock", "run folder");
+  // A resumed run may start the moment its killed predecessor died, while a child that one forked
+  // (the HDF5 readers) still holds a copy of the lock: two seconds' grace.
+  files::FolderLock lock(opt.out, ".lock", "run folder", /*wait_seconds=*/2.0);
   open_run_folder(cfg, opt);
   RunState state(opt.out);
   LOTUS_LOG(info) << "run " << opt.out.string() << ": " << algo->name() << " on " << suite.name << ", "

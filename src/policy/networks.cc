@@ -4,6 +4,10 @@
 
 namespace lotus::policy {
 
+namespace {
+constexpr int64_t sim_pose_dim = 7;  // an object's pos (3) and quat (4), as sim::kObjectPoseDim
+}  // namespace
+
 config::Json NetSpec::to_json() const {
   config::Json j;
   j["policy"] = config::dump(policy);
@@ -13,6 +17,7 @@ config::Json NetSpec::to_json() const {
   j["proprio_dim"] = proprio_dim;
   j["object_dim"] = object_dim;
   j["relative_objects"] = relative_objects;
+  j["object_poses"] = object_poses;
   j["feature_dim"] = feature_dim;
   j["language_dim"] = language_dim;
   j["language_id"] = language_id;
@@ -29,6 +34,7 @@ NetSpec NetSpec::from_json(const config::Json& j) {
   s.proprio_dim = j.at("proprio_dim").get<int>();
   s.object_dim = j.at("object_dim").get<int>();
   s.relative_objects = j.value("relative_objects", 0);  // absent in net.json files written before the option
+  s.object_poses = j.value("object_poses", 0);
   s.feature_dim = j.at("feature_dim").get<int>();
   s.language_dim = j.at("language_dim").get<int>();
   s.language_id = j.at("language_id").get<std::string>();
@@ -115,11 +121,28 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
   } else {
     const int64_t in = m == Modality::state ? s.object_dim : s.feature_dim;
     if (in <= 0) throw Error("ObservationEncoder: modality " + to_string(m) + " needs a positive input width");
-    const int64_t mlp_in = lowdim_mlp_width(s.policy, in, s.proprio_dim);
-    lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(mlp_in, s.policy.lowdim_hidden));
-    lowdim_out_ = register_module("lowdim_out", torch::nn::Linear(s.policy.lowdim_hidden, e));
-    if (cond > 0)
-      lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
+    if (m == Modality::state && s.policy.object_tokens) {
+      const int64_t n = s.object_poses, h = s.policy.lowdim_hidden;
+      const int64_t rest = in - sim_pose_dim * n - 3 * s.relative_objects;
+      if (n <= 0 || rest < 0)
+        throw Error("ObservationEncoder: policy.object_tokens needs the object count of the data (object_poses " +
+                    std::to_string(n) + " for " + std::to_string(in) + " object states)");
+      const int64_t per = sim_pose_dim + (s.relative_objects > 0 ? 3 : 0) + s.proprio_dim;
+      object_in_ = register_module("object_in", torch::nn::Linear(per, h));
+      object_out_ = register_module("object_out", torch::nn::Linear(h, e));
+      object_id_ = register_parameter("object_id", torch::randn({n, h}) * 0.1);
+      if (cond > 0)
+        object_query_ = register_module("object_query", torch::nn::Linear(cond, e));
+      else
+        object_query0_ = register_parameter("object_query0", torch::zeros({e}));
+      if (rest > 0) object_rest_ = register_module("object_rest", torch::nn::Linear(rest, e));
+    } else {
+      const int64_t mlp_in = lowdim_mlp_width(s.policy, in, s.proprio_dim);
+      lowdim_in_ = register_module("lowdim_in", torch::nn::Linear(mlp_in, s.policy.lowdim_hidden));
+      lowdim_out_ = register_module("lowdim_out", torch::nn::Linear(s.policy.lowdim_hidden, e));
+      if (cond > 0)
+        lowdim_film_ = register_module("lowdim_film", nn::Film(nn::FilmOptions(cond, s.policy.lowdim_hidden)));
+    }
     if (m == Modality::state) {
       objects_mean_ = register_buffer("objects_mean", torch::zeros({in}));
       objects_std_ = register_buffer("objects_std", torch::ones({in}));
@@ -131,7 +154,25 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
 }
 
 int64_t ObservationEncoderImpl::num_tokens() const {
-  return (agent_ ? 1 : 0) + (eye_ ? 1 : 0) + (lowdim_in_ ? 1 : 0) + 1;
+  return (agent_ ? 1 : 0) + (eye_ ? 1 : 0) + (lowdim_in_ || object_in_ ? 1 : 0) + 1;
+}
+
+torch::Tensor ObservationEncoderImpl::object_token(const torch::Tensor& x, const torch::Tensor& proprio,
+                                                   const torch::Tensor& cond) {
+  const NetSpec& s = options.spec();
+  const int64_t n = s.object_poses, r = s.relative_objects, b = x.size(0), e = s.policy.embed_dim;
+  const int64_t rest = x.size(1) - sim_pose_dim * n - 3 * r;
+  // (B, n, per): each object's pose, its gripper offset, the proprioception.
+  std::vector<torch::Tensor> parts{x.narrow(1, 0, sim_pose_dim * n).view({b, n, sim_pose_dim})};
+  if (r > 0) parts.push_back(x.narrow(1, sim_pose_dim * n + rest, 3 * r).view({b, n, 3}));
+  parts.push_back(proprio.unsqueeze(1).expand({b, n, proprio.size(1)}));
+  auto h = torch::relu(object_in_->forward(torch::cat(parts, 2)) + object_id_);
+  auto v = object_out_->forward(h);                                                             // (B, n, E)
+  auto q = object_query_ ? object_query_->forward(cond) : object_query0_.expand({b, e});        // (B, E)
+  auto w = torch::softmax(torch::bmm(v, q.unsqueeze(2)).squeeze(2) / std::sqrt(double(e)), 1);  // (B, n)
+  auto token = torch::bmm(w.unsqueeze(1), v).squeeze(1);
+  if (object_rest_) token = token + object_rest_->forward(x.narrow(1, sim_pose_dim * n, rest));
+  return token;
 }
 
 StepBatch ObservationEncoderImpl::normalize(const StepBatch& x) const {
@@ -184,6 +225,7 @@ torch::Tensor ObservationEncoderImpl::forward(const StepBatch& raw, const torch:
     require(x.eye_in_hand, "eye-in-hand images", Modality::rgb);
     tokens.push_back(eye_->forward(x.eye_in_hand, cond));
   }
+  if (object_in_) tokens.push_back(object_token(x.objects, x.proprio, cond));
   if (lowdim_in_) {
     auto in = lowdim_mlp_input(options.spec().policy, x.objects.defined() ? x.objects : x.features, x.proprio);
     auto h = torch::relu(lowdim_in_->forward(in));

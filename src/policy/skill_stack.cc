@@ -28,6 +28,10 @@ torch::Tensor per_slot(const torch::Tensor& v, int64_t dims) {
 SkillStack::SkillStack(const std::vector<SkillPolicy>& nets, torch::Device device)
     : spec_(nets.empty() ? NetSpec{} : nets.front()->spec), device_(device) {
   if (nets.empty()) throw Error("SkillStack: no skills");
+  if (spec_.policy.object_tokens)
+    throw Error(
+        "policy.object_tokens: skills with object tokens are not batched; use train.skill_training=sequential "
+        "and eval.batch_skills=false");
   slots_ = static_cast<int64_t>(nets.size());
   for (const auto& p : nets.front()->named_parameters()) {
     Entry e;

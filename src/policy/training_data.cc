@@ -46,9 +46,9 @@ int listed_objects(const data::DatasetInfo& info, const std::string& file) {
   if (!m.is_object() || !m.contains("object_states") || !m["object_states"].is_object() ||
       !m["object_states"].contains("objects") || !m["object_states"]["objects"].is_array())
     throw Error(file +
-                ": policy.object_relative needs the dataset's object list (attribute lotus_meta, key "
+                ": policy.object_relative / object_tokens needs the dataset's object list (attribute lotus_meta, key "
                 "object_states.objects), which only datasets of the built-in suites have; set "
-                "policy.object_relative=false for this data");
+                "policy.object_relative and object_tokens to false for this data");
   return static_cast<int>(m["object_states"]["objects"].size());
 }
 
@@ -76,17 +76,21 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
     s.feature_id = extractor->id();
     s.feature_dim = extractor->dim();
   }
-  if (cfg.policy.object_relative && !state)
-    throw Error("policy.object_relative = true needs policy.modality = state (it is " + to_string(s.modality) + ")");
+  if ((cfg.policy.object_relative || cfg.policy.object_tokens) && !state)
+    throw Error("policy.object_relative / object_tokens = true needs policy.modality = state (it is " +
+                to_string(s.modality) + ")");
   for (const auto& src : sources) {
     data::DatasetReader reader(src.dataset);
     const std::string file = src.dataset.string();
     int relative = 0;
-    if (state && cfg.policy.object_relative) {
-      relative = listed_objects(reader.info(), file);
-      if (!s.demos.empty() && relative != s.relative_objects)
-        throw Error(strings::format("%s: lists %d objects, earlier datasets %d (policy.object_relative)", file.c_str(),
-                                    relative, s.relative_objects));
+    if (state && (cfg.policy.object_relative || cfg.policy.object_tokens)) {
+      const int listed = listed_objects(reader.info(), file);
+      if (!s.demos.empty() && listed != s.object_poses)
+        throw Error(
+            strings::format("%s: lists %d objects, earlier datasets %d (policy.object_relative / object_tokens)",
+                            file.c_str(), listed, s.object_poses));
+      s.object_poses = listed;
+      relative = cfg.policy.object_relative ? listed : 0;
       s.relative_objects = relative;
     }
     std::map<int, int> by_index;  // data/demo_i -> k
@@ -190,6 +194,7 @@ DemoStore DemoStore::empty(Modality modality, int relative_objects) {
   DemoStore s;
   s.modality = modality;
   s.relative_objects = modality == Modality::state ? relative_objects : 0;
+  s.object_poses = s.relative_objects;
   return s;
 }
 

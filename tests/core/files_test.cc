@@ -90,33 +90,37 @@ TEST(Files, FolderLockIsExclusiveAcrossProcesses) {
   EXPECT_NO_THROW(FolderLock(d / "run", ".lock", "run folder"));
 }
 
-// wait = true (the datasets folder: runs started together): the second process waits for the first
-// to let go instead of failing.
+// wait_seconds < 0 (the datasets folder: runs started together) waits for the holder to let go;
+// > 0 (a run folder resumed the moment its killed predecessor died) tries again for that long.
 TEST(Files, AWaitingFolderLockTakesOverWhenTheHolderLetsGo) {
-  test::TempDir d;
-  int ready[2];
-  ASSERT_EQ(::pipe(ready), 0);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
+  for (double wait : {2.0, -1.0}) {
+    test::TempDir d;
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::close(ready[0]);
+      FolderLock held(d / "data", ".datagen.lock", "datasets folder");
+      char c = 1;
+      if (::write(ready[1], &c, 1) != 1) _exit(5);
+      ::usleep(400 * 1000);
+      write_text_atomic(d / "data/made.txt", "by the first");
+      _exit(0);
+    }
+    ::close(ready[1]);
+    char c = 0;
+    ASSERT_EQ(::read(ready[0], &c, 1), 1);
     ::close(ready[0]);
-    FolderLock held(d / "data", ".datagen.lock", "datasets folder");
-    char c = 1;
-    if (::write(ready[1], &c, 1) != 1) _exit(5);
-    ::usleep(400 * 1000);
-    write_text_atomic(d / "data/made.txt", "by the first");
-    _exit(0);
+    EXPECT_THROW(FolderLock(d / "data", ".datagen.lock", "datasets folder"), Error);
+    {
+      FolderLock waited(d / "data", ".datagen.lock", "datasets folder", wait);
+      EXPECT_TRUE(fs::exists(d / "data/made.txt"))
+          << "the lock was taken before the holder let go (wait " << wait << ")";
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   }
-  ::close(ready[1]);
-  char c = 0;
-  ASSERT_EQ(::read(ready[0], &c, 1), 1);
-  EXPECT_THROW(FolderLock(d / "data", ".datagen.lock", "datasets folder"), Error);
-  {
-    FolderLock waited(d / "data", ".datagen.lock", "datasets folder", /*wait=*/true);
-    EXPECT_TRUE(fs::exists(d / "data/made.txt")) << "the lock was taken before the holder let go";
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
 }
 
 }  // namespace

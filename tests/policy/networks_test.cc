@@ -340,5 +340,57 @@ TEST(Checkpoint, MetaMaskFollowsTheLibrarySizeAfterReload) {
   EXPECT_THROW(MetaController(s, 7), lotus::Error);  // beyond K_max
 }
 
+// policy.object_tokens: one MLP shared by every object (plus a learned identity), pooled by
+// attention with a query from the instruction: the token is the same when two objects trade places
+// together with their identities, and when an object's identity and pose are swapped with another's;
+// the token count is the single-MLP encoder's.
+TEST(ObjectTokens, SharedWeightsAndAttentionPooling) {
+  torch::manual_seed(3);
+  for (bool relative : {false, true}) {
+    NetSpec s = spec_for("state");
+    s.policy.object_tokens = true;
+    s.object_poses = 3;
+    s.relative_objects = relative ? 3 : 0;
+    s.object_dim = 7 * 3 + 2 + (relative ? 9 : 0);  // 3 poses, 2 fixture joints, the offsets
+    ObservationEncoder enc(ObservationEncoderOptions(s).cond_dim(12));
+    enc->eval();
+    StepBatch x = random_steps(s, 5);
+    auto cond = torch::randn({5, 12});
+    torch::NoGradGuard ng;
+    auto before = enc->forward(x, cond);
+    ASSERT_EQ(before.sizes(), (std::vector<int64_t>{5, 2, s.policy.embed_dim}));
+    EXPECT_EQ(enc->num_tokens(), 2);
+    // Objects 0 and 2 trade places, with their poses, offsets and identities.
+    StepBatch y = x;
+    y.objects = x.objects.clone();
+    y.objects.narrow(1, 0, 7).copy_(x.objects.narrow(1, 14, 7));
+    y.objects.narrow(1, 14, 7).copy_(x.objects.narrow(1, 0, 7));
+    if (relative) {
+      y.objects.narrow(1, 23, 3).copy_(x.objects.narrow(1, 29, 3));
+      y.objects.narrow(1, 29, 3).copy_(x.objects.narrow(1, 23, 3));
+    }
+    auto id = enc->named_parameters()["object_id"];
+    auto saved = id.clone();
+    id.select(0, 0).copy_(saved.select(0, 2));
+    id.select(0, 2).copy_(saved.select(0, 0));
+    // The statistics are per input: swap them too.
+    for (const char* b : {"objects_mean", "objects_std"}) {
+      auto t = enc->named_buffers()[b];
+      auto c = t.clone();
+      t.narrow(0, 0, 7).copy_(c.narrow(0, 14, 7));
+      t.narrow(0, 14, 7).copy_(c.narrow(0, 0, 7));
+    }
+    auto after = enc->forward(y, cond);
+    EXPECT_LT((after - before).abs().max().item<double>(), 1e-5) << "relative " << relative;
+    // A changed fixture joint (outside the pooled objects) changes the token.
+    y.objects.select(1, 21).add_(1.0);
+    EXPECT_GT((enc->forward(y, cond) - before).abs().max().item<double>(), 1e-4);
+  }
+  // Without the object count the encoder cannot split the vector.
+  NetSpec s = spec_for("state");
+  s.policy.object_tokens = true;
+  EXPECT_THROW(ObservationEncoder(ObservationEncoderOptions(s)), Error);
+}
+
 }  // namespace
 }  // namespace lotus::policy

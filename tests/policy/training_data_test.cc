@@ -103,10 +103,19 @@ TEST(DemoStore, ObjectRelativePositionsFromFilesObservationsAndRollouts) {
     DemoStore::load({{plain, {}}}, cfg);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find(plain.string() + ": policy.object_relative needs the dataset's object list"),
+    EXPECT_NE(std::string(e.what()).find(plain.string() +
+                                         ": policy.object_relative / object_tokens needs the dataset's object list"),
               std::string::npos)
         << e.what();
   }
+  // policy.object_tokens alone: the object count without the offsets; net.json keeps it.
+  cfg.policy.object_relative = false;
+  cfg.policy.object_tokens = true;
+  const DemoStore t = DemoStore::load({{path, {}}}, cfg);
+  EXPECT_EQ(t.object_poses, 2);
+  EXPECT_EQ(t.relative_objects, 0);
+  EXPECT_EQ(t.object_dim, 14);
+  EXPECT_EQ(NetSpec::from_json(make_spec(cfg, t, nullptr).to_json()).object_poses, 2);
   cfg.policy.modality = policy::Modality::rgb;
   EXPECT_THROW(DemoStore::load({{path, {}}}, cfg), Error);
 }

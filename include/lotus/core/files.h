@@ -62,8 +62,10 @@ int remove_stale_temporaries(const fs::path& dir);
 class FolderLock {
  public:
   explicit FolderLock(const fs::path& dir, const std::string& name = ".lock", const std::string& what = "folder");
-  // wait = true: blocks until the other process lets go (saying so once on stderr) instead of throwing.
-  FolderLock(const fs::path& dir, const std::string& name, const std::string& what, bool wait);
+  // wait_seconds < 0: blocks until the other process lets go (saying so once on stderr); > 0: tries
+  // again for that long before throwing (a killed process's lock outlives it for the moment a child
+  // it forked needs to close its copy); 0: throws at once.
+  FolderLock(const fs::path& dir, const std::string& name, const std::string& what, double wait_seconds);
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;

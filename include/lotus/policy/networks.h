@@ -37,6 +37,7 @@ struct NetSpec {
   int proprio_dim = 0;
   int object_dim = 0;        // state: the object states plus 3 per relative position
   int relative_objects = 0;  // state: objects whose gripper-relative positions close the object vector
+  int object_poses = 0;      // state: objects whose pose (pos 3, quat 4) opens the object vector (0 = unknown)
   int feature_dim = 0;       // features
   int language_dim = 0;
   std::string language_id;
@@ -87,6 +88,10 @@ class ObservationEncoderImpl : public torch::nn::Module {
   torch::nn::Linear proprio_{nullptr};
   torch::nn::Linear lowdim_in_{nullptr}, lowdim_out_{nullptr};
   nn::Film lowdim_film_{nullptr};
+  // policy.object_tokens: the per-object MLP, identities, attention query and the rest of the vector.
+  torch::nn::Linear object_in_{nullptr}, object_out_{nullptr}, object_query_{nullptr}, object_rest_{nullptr};
+  torch::Tensor object_id_, object_query0_;
+  torch::Tensor object_token(const torch::Tensor& objects, const torch::Tensor& proprio, const torch::Tensor& cond);
   torch::Tensor proprio_mean_, proprio_std_, objects_mean_, objects_std_, features_mean_, features_std_;
   double input_noise_ = 0;
 };

@@ -93,6 +93,7 @@ struct PolicyConfig : config::Section {
   bool lowdim_proprio = false;
   int lowdim_fourier = 0;
   bool object_relative = false;
+  bool object_tokens = false;
   double std_floor = 0.01;
   double input_clip = 0.0;
   std::vector<std::string> proprio{"joint_states", "gripper_states"};
@@ -128,6 +129,13 @@ struct PolicyConfig : config::Section {
       "state: append every object's position relative to the gripper (object minus ee_pos, robosuite's "
       "obj_to_eef_pos) to the object states, so a grasp's alignment is one input rather than the difference of "
       "two; needs datasets that list their objects (lotus_meta object_states.objects: the built-in suites')");
+    v("object_tokens", object_tokens,
+      "state: the object token is built per object with weights shared across objects (each object's pose, "
+      "its gripper offset with object_relative, the proprioception and a learned identity), then pooled by "
+      "attention with a query from the instruction (VIOLA-like object-centric input), so what is learned of one "
+      "object does not have to be learned again for the others; false: one MLP over the whole object vector. "
+      "Needs datasets that list their objects, as object_relative; skills train with train.skill_training="
+      "sequential");
     v("std_floor", std_floor,
       "smallest standard deviation of a low-dim input's statistics (m, rad or unitless as the input): an input "
       "that barely varied in the first stage's demos (an object at rest) would otherwise turn a small deviation "

@@ -44,6 +44,7 @@ class DemoStore {
   int proprio_dim = 0;       // concatenation of cfg.policy.proprio keys
   int object_dim = 0;        // state: object_states, then relative_objects x 3 gripper-relative positions
   int relative_objects = 0;  // state, policy.object_relative: how many objects' relative positions
+  int object_poses = 0;      // state: objects the data list (policy.object_relative / object_tokens)
   int feature_dim = 0;       // features
   std::string feature_id;    // extractor id of the features (features)
   int64_t frames = 0;
