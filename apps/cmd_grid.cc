@@ -74,29 +74,26 @@ void setup(CLI::App& sub) {
     if (modes > 1) throw Error("lotus grid: --status, --compare and --task are each a command of their own");
     if (common->seed) throw Error("lotus grid: the seeds are --seeds 1,2,3 (--seed is not used)");
     const fs::path out = absolute_out(common->out);
+    CommonOptions c = *common;
+    if (*task >= 0) c.quiet = true;  // the run's own output goes to its log
+    prepare(c);
     if (*status) {
-      prepare(*common);
       std::cout << lifelong::format_status(lifelong::grid_status(out));
       return;
     }
     if (*compare) {
-      prepare(*common);
       const std::string table = lifelong::write_grid_comparison(out);
       if (table.empty()) throw Error(out.string() + ": no run of the grid has finished yet");
       std::cout << table;
       return;
     }
     if (*task >= 0) {
-      CommonOptions c = *common;
-      c.quiet = true;
-      prepare(c);
       const int rc = lifelong::run_grid_task(out, *task, self_path());
       if (rc != 0) throw Error(strings::format("grid task %d: lotus run exited with %d", *task, rc));
       return;
     }
     if (!common->configs.empty())
       throw Error("lotus grid: --config is not passed on to the runs; use --preset FILE and --set");
-    prepare(*common);
     lifelong::GridSpec spec;
     spec.cells = lifelong::grid_cells(*suites, *algos, *seeds);
     spec.preset = common->preset;

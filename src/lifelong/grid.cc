@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <iostream>
 #include <map>
 #include <set>
@@ -16,6 +15,7 @@
 #include "lotus/core/files.h"
 #include "lotus/core/json_text.h"
 #include "lotus/core/process.h"
+#include "lotus/core/run_info.h"
 #include "lotus/core/strings.h"
 #include "lotus/eval/compare.h"
 #include "lotus/lifelong/algorithm_info.h"
@@ -46,23 +46,9 @@ std::string host_name() {
   return buf;
 }
 
-std::string now_text() {
-  std::time_t t = std::time(nullptr);
-  char buf[64];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
 std::string env_or(const char* name, const std::string& fallback = "") {
   const char* v = std::getenv(name);
   return v ? v : fallback;
-}
-
-std::string trim(std::string s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-  size_t i = 0;
-  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  return s.substr(i);
 }
 
 // What Slurm says of the grid's array tasks: "<job>_<index>" -> state (squeue, then sacct for
@@ -80,7 +66,7 @@ std::map<std::string, std::string> id_state_lines(const std::string& text) {
   std::string line;
   while (std::getline(in, line)) {
     const auto bar = line.find('|');
-    if (bar != std::string::npos) m[trim(line.substr(0, bar))] = trim(line.substr(bar + 1));
+    if (bar != std::string::npos) m[strings::trim(line.substr(0, bar))] = strings::trim(line.substr(bar + 1));
   }
   return m;
 }
@@ -96,7 +82,7 @@ SlurmView ask_slurm(const std::set<std::string>& array_jobs) {
   auto q = process::capture({"squeue", "-h", "-r", "-j", ids, "-o", "%i|%T"});
   // squeue exits non-zero once every listed job has left the controller's memory: nothing queued.
   if (q.status != 0 && q.err.find("Invalid job id") == std::string::npos) {
-    v.note = "squeue failed: " + trim(q.err);
+    v.note = "squeue failed: " + strings::trim(q.err);
     return v;
   }
   if (q.status == 0) v.queued = id_state_lines(q.out);
@@ -120,6 +106,9 @@ std::map<int, std::string> submitted_tasks(const fs::path& out) {
     }
   return m;
 }
+
+// A run is done once its folder holds results.json (what lotus compare reads).
+bool finished(const GridRun& run) { return fs::exists(run.dir / "results.json"); }
 
 void write_status(const fs::path& out, int index, const config::Json& j) {
   files::write_text_atomic(status_file(out, index), j.dump(2) + "\n");
@@ -272,29 +261,29 @@ int run_grid_task(const fs::path& out, int index, const fs::path& lotus) {
   const std::string slurm_task = env_or("SLURM_ARRAY_JOB_ID").empty()
                                      ? std::string()
                                      : env_or("SLURM_ARRAY_JOB_ID") + "_" + env_or("SLURM_ARRAY_TASK_ID");
-  config::Json st = {{"index", index},          {"run", run.label()},   {"state", "running"},
-                     {"pid", ::getpid()},       {"host", host_name()},  {"slurm_task", slurm_task},
-                     {"log", run.log.string()}, {"started", now_text()}};
+  config::Json st = {{"index", index},          {"run", run.label()},        {"state", "running"},
+                     {"pid", ::getpid()},       {"host", host_name()},       {"slurm_task", slurm_task},
+                     {"log", run.log.string()}, {"started", utc_timestamp()}};
   write_status(out, index, st);
   const auto cmd = run_command(spec, run, lotus, out);
   {
     files::ensure_dir(run.log.parent_path());
     std::FILE* f = std::fopen(run.log.c_str(), "a");
     if (!f) throw Error("cannot open log " + run.log.string());
-    std::fprintf(f, "# %s %s%s\n$ %s\n", now_text().c_str(), host_name().c_str(),
+    std::fprintf(f, "# %s %s%s\n$ %s\n", utc_timestamp().c_str(), host_name().c_str(),
                  slurm_task.empty() ? "" : (" Slurm task " + slurm_task).c_str(), process::shell_quote(cmd).c_str());
     std::fclose(f);
   }
   const int rc = process::wait_for(process::start_logged(cmd, run.log));
   st["state"] = rc == 0 ? "done" : "failed";
   st["exit"] = rc;
-  st["ended"] = now_text();
+  st["ended"] = utc_timestamp();
   write_status(out, index, st);
   // The last run to finish writes the comparison (a requeued or resubmitted task may end after the
   // comparison job has run).
   if (rc == 0) {
     bool all = true;
-    for (const auto& r : runs) all = all && fs::exists(r.dir / "results.json");
+    for (const auto& r : runs) all = all && finished(r);
     if (all) write_grid_comparison(out);
   }
   return rc;
@@ -332,7 +321,7 @@ std::vector<RunStatus> grid_status(const fs::path& out) {
     auto task_it = tasks.find(run.index);
     const std::string task = task_it == tasks.end() ? "" : task_it->second;
     const std::string state = st.is_object() ? st.value("state", "") : "";
-    if (fs::exists(run.dir / "results.json")) {
+    if (finished(run)) {
       r.state = RunState::done;
     } else if (!task.empty() && slurm.queued.count(task)) {
       const std::string s = slurm.queued.at(task);
@@ -353,7 +342,7 @@ std::vector<RunStatus> grid_status(const fs::path& out) {
         r.detail = acct != slurm.finished.end() ? "Slurm task " + st_task + " " + acct->second
                                                 : "ended without an exit status (killed?)";
       }
-    } else if (!task.empty() && slurm.note.empty() && jobs.size()) {
+    } else if (!task.empty() && slurm.note.empty()) {
       // Submitted, not in the queue, never started: cancelled before it ran (or the queue forgot it).
       const auto acct = slurm.finished.find(task);
       r.state = RunState::failed;
@@ -393,7 +382,7 @@ std::vector<GridRun> run_local(const fs::path& out, const std::vector<int>& indi
   std::vector<GridRun> runs, pending;
   for (int i : indices) runs.push_back(all.at(static_cast<size_t>(i)));
   for (const auto& r : runs)
-    if (!fs::exists(r.dir / "results.json")) pending.push_back(r);
+    if (!finished(r)) pending.push_back(r);
   const int parallel = std::max(1, options.parallel);
   auto say = [&](const std::string& s) {
     if (!options.quiet) std::cout << s << std::endl;
@@ -472,18 +461,18 @@ Submission submit_slurm(const fs::path& out, const std::vector<int>& indices, co
   auto submit = [&](std::vector<std::string> argv, const std::string& what) {
     auto c = process::capture(argv);
     if (c.status != 0)
-      throw Error("sbatch refused " + what + ": " + trim(c.err.empty() ? c.out : c.err) +
+      throw Error("sbatch refused " + what + ": " + strings::trim(c.err.empty() ? c.out : c.err) +
                   " (command: " + process::shell_quote(argv) + ")");
-    std::string id = trim(c.out);
+    std::string id = strings::trim(c.out);
     id = id.substr(0, id.find(';'));
     if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
-      throw Error("sbatch answered '" + trim(c.out) + "' for " + what + ", not a job id");
+      throw Error("sbatch answered '" + strings::trim(c.out) + "' for " + what + ", not a job id");
     return id;
   };
   sub.array_job = submit({"sbatch", "--parsable", sub.script.string()}, "the grid's job array");
   config::Json subs = read_json_or_null(submissions_file(out));
   if (!subs.is_array()) subs = config::Json::array();
-  subs.push_back({{"array_job", sub.array_job}, {"indices", sub.indices}, {"submitted", now_text()}});
+  subs.push_back({{"array_job", sub.array_job}, {"indices", sub.indices}, {"submitted", utc_timestamp()}});
   files::write_text_atomic(submissions_file(out), subs.dump(2) + "\n");
 
   std::vector<std::string> cmp{"sbatch",
@@ -506,7 +495,7 @@ std::string write_grid_comparison(const fs::path& out) {
   const GridSpec spec = read_grid(out);
   std::vector<fs::path> done;
   for (const auto& r : grid_runs(spec, out))
-    if (fs::exists(r.dir / "results.json")) done.push_back(r.dir);
+    if (finished(r)) done.push_back(r.dir);
   if (done.empty()) return "";
   return eval::write_comparison(eval::read_runs(done), out);
 }
