@@ -217,7 +217,9 @@ TEST_F(GridSlurm, AKilledTaskIsReportedAndRequeuedFinishesAsAnUninterruptedRun) 
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   ASSERT_TRUE(wait_until([&] { return all_done(slurm, 1); }, 180)) << status_of(slurm);
   EXPECT_EQ(computed(local / "tabletop-goal/er/seed1"), computed(run));
-  // The requeued task, the grid's last, wrote the comparison (the dependent job ran before it).
+  // The requeued task, the grid's last, writes the comparison (the dependent job ran before it) once
+  // its lotus run has ended, a moment after results.json appears.
+  ASSERT_TRUE(wait_until([&] { return fs::exists(slurm / "compare.txt"); }, 60));
   std::ifstream c1(local / "compare.txt"), c2(slurm / "compare.txt");
   EXPECT_EQ(std::string((std::istreambuf_iterator<char>(c1)), {}),
             std::string((std::istreambuf_iterator<char>(c2)), {}));
