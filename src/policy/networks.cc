@@ -1,11 +1,12 @@
 #include "lotus/policy/networks.h"
 
 #include "lotus/core/error.h"
+#include "lotus/sim/task.h"
 
 namespace lotus::policy {
 
 namespace {
-constexpr int64_t sim_pose_dim = 7;  // an object's pos (3) and quat (4), as sim::kObjectPoseDim
+constexpr int64_t kPose = sim::kObjectPoseDim;  // an object's pos (3) and quat (4) in the object states
 }  // namespace
 
 config::Json NetSpec::to_json() const {
@@ -16,7 +17,6 @@ config::Json NetSpec::to_json() const {
   j["image_size"] = image_size;
   j["proprio_dim"] = proprio_dim;
   j["object_dim"] = object_dim;
-  j["relative_objects"] = relative_objects;
   j["object_poses"] = object_poses;
   j["feature_dim"] = feature_dim;
   j["language_dim"] = language_dim;
@@ -33,8 +33,8 @@ NetSpec NetSpec::from_json(const config::Json& j) {
   s.image_size = j.at("image_size").get<int>();
   s.proprio_dim = j.at("proprio_dim").get<int>();
   s.object_dim = j.at("object_dim").get<int>();
-  s.relative_objects = j.value("relative_objects", 0);  // absent in net.json files written before the option
-  s.object_poses = j.value("object_poses", 0);
+  // Absent in net.json files written before the options (relative_objects: before object_tokens).
+  s.object_poses = j.value("object_poses", j.value("relative_objects", 0));
   s.feature_dim = j.at("feature_dim").get<int>();
   s.language_dim = j.at("language_dim").get<int>();
   s.language_id = j.at("language_id").get<std::string>();
@@ -123,11 +123,11 @@ ObservationEncoderImpl::ObservationEncoderImpl(ObservationEncoderOptions o) : op
     if (in <= 0) throw Error("ObservationEncoder: modality " + to_string(m) + " needs a positive input width");
     if (m == Modality::state && s.policy.object_tokens) {
       const int64_t n = s.object_poses, h = s.policy.lowdim_hidden;
-      const int64_t rest = in - sim_pose_dim * n - 3 * s.relative_objects;
+      const int64_t rest = in - kPose * n - 3 * s.relative_objects();
       if (n <= 0 || rest < 0)
         throw Error("ObservationEncoder: policy.object_tokens needs the object count of the data (object_poses " +
                     std::to_string(n) + " for " + std::to_string(in) + " object states)");
-      const int64_t per = sim_pose_dim + (s.relative_objects > 0 ? 3 : 0) + s.proprio_dim;
+      const int64_t per = kPose + (s.relative_objects() > 0 ? 3 : 0) + s.proprio_dim;
       object_in_ = register_module("object_in", torch::nn::Linear(per, h));
       object_out_ = register_module("object_out", torch::nn::Linear(h, e));
       object_id_ = register_parameter("object_id", torch::randn({n, h}) * 0.1);
@@ -160,18 +160,18 @@ int64_t ObservationEncoderImpl::num_tokens() const {
 torch::Tensor ObservationEncoderImpl::object_token(const torch::Tensor& x, const torch::Tensor& proprio,
                                                    const torch::Tensor& cond) {
   const NetSpec& s = options.spec();
-  const int64_t n = s.object_poses, r = s.relative_objects, b = x.size(0), e = s.policy.embed_dim;
-  const int64_t rest = x.size(1) - sim_pose_dim * n - 3 * r;
+  const int64_t n = s.object_poses, r = s.relative_objects(), b = x.size(0), e = s.policy.embed_dim;
+  const int64_t rest = x.size(1) - kPose * n - 3 * r;
   // (B, n, per): each object's pose, its gripper offset, the proprioception.
-  std::vector<torch::Tensor> parts{x.narrow(1, 0, sim_pose_dim * n).view({b, n, sim_pose_dim})};
-  if (r > 0) parts.push_back(x.narrow(1, sim_pose_dim * n + rest, 3 * r).view({b, n, 3}));
+  std::vector<torch::Tensor> parts{x.narrow(1, 0, kPose * n).view({b, n, kPose})};
+  if (r > 0) parts.push_back(x.narrow(1, kPose * n + rest, 3 * r).view({b, n, 3}));
   parts.push_back(proprio.unsqueeze(1).expand({b, n, proprio.size(1)}));
   auto h = torch::relu(object_in_->forward(torch::cat(parts, 2)) + object_id_);
   auto v = object_out_->forward(h);                                                             // (B, n, E)
   auto q = object_query_ ? object_query_->forward(cond) : object_query0_.expand({b, e});        // (B, E)
   auto w = torch::softmax(torch::bmm(v, q.unsqueeze(2)).squeeze(2) / std::sqrt(double(e)), 1);  // (B, n)
   auto token = torch::bmm(w.unsqueeze(1), v).squeeze(1);
-  if (object_rest_) token = token + object_rest_->forward(x.narrow(1, sim_pose_dim * n, rest));
+  if (object_rest_) token = token + object_rest_->forward(x.narrow(1, kPose * n, rest));
   return token;
 }
 

@@ -110,9 +110,14 @@ class RolloutBase : public RolloutPolicy {
     }
     return cached_language_.expand({rows, cached_language_.size(1)});
   }
+  // The actions of a mixture (policy.gmm.eval: its most likely mode's mean, or a sample), (B, D) on
+  // the CPU in double.
+  torch::Tensor readout(const nn::GmmParams& p) {
+    return (cfg_.policy.gmm.eval == "mode" ? p.mode() : p.sample(rng_)).to(torch::kCPU, torch::kFloat64).contiguous();
+  }
   // Actions from one mixture per env (sample or most likely mode), clipped to [-1, 1].
   void emit(const nn::GmmParams& p, const std::vector<int>& envs, std::vector<Action>& out) {
-    auto a = (cfg_.policy.gmm.eval == "mode" ? p.mode() : p.sample(rng_)).to(torch::kCPU, torch::kFloat64).contiguous();
+    auto a = readout(p);
     const double* d = a.data_ptr<double>();
     for (size_t i = 0; i < envs.size(); ++i)
       for (int j = 0; j < kActionDim; ++j)
@@ -313,9 +318,7 @@ class FlatRollout : public RolloutBase {
       emit(net_->decode_at(tokens, last), envs, out);
     } else {
       // Each env's newest chunk joins its last K; the action is their ensemble for this step.
-      const auto p = net_->decode_at(tokens, last);
-      auto a =
-          (cfg_.policy.gmm.eval == "mode" ? p.mode() : p.sample(rng_)).to(torch::kCPU, torch::kFloat64).contiguous();
+      auto a = readout(net_->decode_at(tokens, last));
       const double* d = a.data_ptr<double>();
       for (int e : envs) {
         auto& c = chunks_[size_t(e)];

@@ -185,12 +185,12 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
     std::vector<float> ob;
     for (int i : ids) {
       const auto& o = obs[static_cast<size_t>(i)];
-      const int od = object_vector_width(static_cast<int>(o.object_states.size()), spec.relative_objects);
+      const int od = object_vector_width(static_cast<int>(o.object_states.size()), spec.relative_objects());
       if (od != spec.object_dim)
         throw Error(strings::format("observation %d: %zu object states, the policy was trained on %d", i,
-                                    o.object_states.size(), spec.object_dim - 3 * spec.relative_objects));
+                                    o.object_states.size(), spec.object_dim - 3 * spec.relative_objects()));
       append_object_vector(o.object_states.data(), static_cast<int64_t>(o.object_states.size()), o.ee_pos.data(),
-                           spec.relative_objects, ob);
+                           spec.relative_objects(), ob);
     }
     b.objects = torch::from_blob(ob.data(), {n, spec.object_dim}, torch::kFloat32).to(device).clone();
   }

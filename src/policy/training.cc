@@ -24,7 +24,6 @@ NetSpec make_spec(const LotusConfig& cfg, const DemoStore& s, const LanguageEmbe
   spec.image_size = s.image_size;
   spec.proprio_dim = s.proprio_dim;
   spec.object_dim = s.object_dim;
-  spec.relative_objects = s.relative_objects;
   spec.object_poses = s.object_poses;
   spec.feature_dim = s.feature_dim;
   spec.feature_id = s.feature_id;
@@ -58,9 +57,9 @@ void check_compatible(const NetSpec& prev, const DemoStore& s, const fs::path& w
   if (s.modality == Modality::state && prev.object_dim != s.object_dim) fail("object-state width differs");
   if (s.modality == Modality::state && prev.object_poses != 0 && prev.object_poses != s.object_poses)
     fail(strings::format("the data list %d objects, the policy was trained on %d", s.object_poses, prev.object_poses));
-  if (s.modality == Modality::state && prev.relative_objects != s.relative_objects)
+  if (s.modality == Modality::state && prev.relative_objects() != s.relative_objects)
     fail(strings::format("gripper-relative object positions differ (policy.object_relative: %d objects before, %d now)",
-                         prev.relative_objects, s.relative_objects));
+                         prev.relative_objects(), s.relative_objects));
   if (s.modality == Modality::features && (prev.feature_dim != s.feature_dim || prev.feature_id != s.feature_id))
     fail("feature extractor differs");
 }

@@ -32,11 +32,16 @@ void check_finite(const data::ArrayF64& a, const std::string& what) {
                         what.c_str(), (long long)bad, (long long)first));
 }
 
-void append_rows(std::vector<float>& out, const data::ArrayF64& a, int64_t rows, const std::string& what) {
+// One row per frame of the demo, every value finite.
+void check_rows(const data::ArrayF64& a, int64_t rows, const std::string& what) {
   if (a.rows() != rows)
     throw Error(
         strings::format("%s has %lld rows, the demo %lld frames", what.c_str(), (long long)a.rows(), (long long)rows));
   check_finite(a, what);
+}
+
+void append_rows(std::vector<float>& out, const data::ArrayF64& a, int64_t rows, const std::string& what) {
+  check_rows(a, rows, what);
   for (double x : a.data) out.push_back(static_cast<float>(x));
 }
 
@@ -83,7 +88,7 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
     data::DatasetReader reader(src.dataset);
     const std::string file = src.dataset.string();
     int relative = 0;
-    if (state && (cfg.policy.object_relative || cfg.policy.object_tokens)) {
+    if (cfg.policy.object_relative || cfg.policy.object_tokens) {  // state only (checked above)
       const int listed = listed_objects(reader.info(), file);
       if (!s.demos.empty() && listed != s.object_poses)
         throw Error(
@@ -143,22 +148,20 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
         if (od != s.object_dim)
           throw Error(strings::format("%s: %s has %d values per frame, earlier demos %d", where.c_str(),
                                       data::kObjectStates, od, s.object_dim));
-        if (relative == 0) {
-          append_rows(s.objects, a, t, where + "/obs/" + data::kObjectStates);
-        } else {
-          const std::string what = where + "/obs/" + data::kObjectStates;
-          if (a.rows() != t) throw Error(what + " has a different frame count");
-          check_finite(a, what);
-          auto ee = reader.read_lowdim(k, data::kEePos);
-          if (ee.rows() != t || ee.row_size() != 3)
+        const std::string what = where + "/obs/" + data::kObjectStates;
+        check_rows(a, t, what);
+        data::ArrayF64 ee;  // policy.object_relative: the gripper position of every frame
+        if (relative > 0) {
+          ee = reader.read_lowdim(k, data::kEePos);
+          check_rows(ee, t, where + "/obs/" + data::kEePos);
+          if (ee.row_size() != 3)
             throw Error(where + "/obs/" + data::kEePos + " is not (frames, 3) (policy.object_relative needs it)");
-          check_finite(ee, where + "/obs/" + data::kEePos);
-          try {
-            for (int64_t f = 0; f < t; ++f)
-              append_object_vector(a.row(f), a.row_size(), ee.row(f), relative, s.objects);
-          } catch (const Error& e) {
-            throw Error(what + ": " + e.what());
-          }
+        }
+        try {
+          for (int64_t f = 0; f < t; ++f)
+            append_object_vector(a.row(f), a.row_size(), relative > 0 ? ee.row(f) : nullptr, relative, s.objects);
+        } catch (const Error& e) {
+          throw Error(what + ": " + e.what());
         }
       }
       if (rgb) {

@@ -350,7 +350,7 @@ TEST(ObjectTokens, SharedWeightsAndAttentionPooling) {
     NetSpec s = spec_for("state");
     s.policy.object_tokens = true;
     s.object_poses = 3;
-    s.relative_objects = relative ? 3 : 0;
+    s.policy.object_relative = relative;
     s.object_dim = 7 * 3 + 2 + (relative ? 9 : 0);  // 3 poses, 2 fixture joints, the offsets
     ObservationEncoder enc(ObservationEncoderOptions(s).cond_dim(12));
     enc->eval();

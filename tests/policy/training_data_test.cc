@@ -88,8 +88,8 @@ TEST(DemoStore, ObjectRelativePositionsFromFilesObservationsAndRollouts) {
   ASSERT_EQ(m.object_dim, s.object_dim);
   for (size_t i = 0; i < s.objects.size(); ++i) EXPECT_FLOAT_EQ(m.objects[i], s.objects[i]) << i;
   const NetSpec spec = make_spec(cfg, s, nullptr);
-  EXPECT_EQ(spec.relative_objects, 2);
-  EXPECT_EQ(NetSpec::from_json(spec.to_json()).relative_objects, 2);
+  EXPECT_EQ(spec.relative_objects(), 2);
+  EXPECT_EQ(NetSpec::from_json(spec.to_json()).relative_objects(), 2);
   const auto steps = observations_to_steps(obs, spec, cfg.policy.proprio, torch::kCPU, nullptr);
   ASSERT_EQ(steps.objects.size(1), s.object_dim);
   auto flat = steps.objects.contiguous();

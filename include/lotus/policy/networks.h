@@ -35,13 +35,15 @@ struct NetSpec {
   MetaConfig meta;
   int image_size = 0;  // rgb
   int proprio_dim = 0;
-  int object_dim = 0;        // state: the object states plus 3 per relative position
-  int relative_objects = 0;  // state: objects whose gripper-relative positions close the object vector
-  int object_poses = 0;      // state: objects whose pose (pos 3, quat 4) opens the object vector (0 = unknown)
-  int feature_dim = 0;       // features
+  int object_dim = 0;    // state: the object states plus 3 per relative position
+  int object_poses = 0;  // state: objects whose pose (pos 3, quat 4) opens the object vector (0 = unknown)
+  int feature_dim = 0;   // features
   int language_dim = 0;
   std::string language_id;
   std::string feature_id;
+
+  // state, policy.object_relative: objects whose gripper-relative positions close the object vector.
+  int relative_objects() const { return policy.object_relative ? object_poses : 0; }
 
   config::Json to_json() const;
   static NetSpec from_json(const config::Json& j);
