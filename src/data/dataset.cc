@@ -288,6 +288,14 @@ DatasetReader::DatasetReader(const fs::path& path) : impl_(std::make_unique<Impl
       info.lotus_meta = config::parse_text_or_discarded(meta);
       if (info.lotus_meta.is_discarded()) info.lotus_meta = nullptr;
     }
+    if (info.lotus_meta.is_object() && info.lotus_meta.contains("task") && info.lotus_meta["task"].is_string())
+      info.task = info.lotus_meta["task"].get<std::string>();
+    else
+      info.task = task_name_from_file(path);
+    if (info.language_instruction.empty()) {
+      info.language_instruction = info.task;
+      std::replace(info.language_instruction.begin(), info.language_instruction.end(), '_', ' ');
+    }
     int64_t total = 0;
     for (int k = 0; k < num_demos(); ++k) total += demo_length(k);
     info.total = total;
@@ -306,6 +314,14 @@ DatasetReader& DatasetReader::operator=(DatasetReader&& o) noexcept {
   h5::Guard guard;
   impl_ = std::move(o.impl_);
   return *this;
+}
+
+std::string task_name_from_file(const fs::path& path) {
+  std::string stem = path.stem().string();
+  const std::string suffix = "_demo";
+  if (stem.size() > suffix.size() && stem.compare(stem.size() - suffix.size(), suffix.size(), suffix) == 0)
+    stem.resize(stem.size() - suffix.size());
+  return stem;
 }
 
 const fs::path& DatasetReader::path() const { return impl_->path; }

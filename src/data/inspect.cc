@@ -29,7 +29,8 @@ config::Json summarize(const std::filesystem::path& path) {
   try {
     DatasetReader r(path);
     const DatasetInfo& info = r.info();
-    s["task"] = info.problem_name;
+    s["task"] = info.task;
+    s["problem_name"] = info.problem_name;
     s["language_instruction"] = info.language_instruction;
     s["num_demos"] = r.num_demos();
     std::vector<int64_t> lengths;

@@ -114,7 +114,7 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
     if (feats) feature_arrays = features::dataset_features(src.dataset, *extractor, cfg.features);
     for (int k : ks) {
       StoredDemo d;
-      d.task = reader.info().problem_name;
+      d.task = reader.info().task;
       d.language = reader.info().language_instruction;
       d.demo = reader.demo_index(k);
       const int64_t t = reader.demo_length(k);

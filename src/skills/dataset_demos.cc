@@ -14,7 +14,7 @@ DatasetTask load_dataset_task(const std::filesystem::path& dataset, features::Fe
   DatasetTask out;
   out.path = dataset;
   const auto& info = reader.info();
-  out.demos.task = info.problem_name.empty() ? dataset.stem().string() : info.problem_name;
+  out.demos.task = info.task;
   if (info.lotus_meta.is_object() && info.lotus_meta.contains("suite") && info.lotus_meta["suite"].is_string())
     out.suite = info.lotus_meta["suite"].get<std::string>();
   else

@@ -47,7 +47,7 @@ inline DatasetInfo make_info() {
   i.domain_name = "tabletop";
   i.language_instruction = "open the middle drawer of the cabinet";
   i.bddl_file_name = "open_the_middle_drawer_of_the_cabinet";
-  i.lotus_meta = {{"suite", "tabletop-goal"}, {"task_index", 0}};
+  i.lotus_meta = {{"suite", "tabletop-goal"}, {"task", i.problem_name}, {"task_index", 0}};
   return i;
 }
 

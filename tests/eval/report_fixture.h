@@ -67,7 +67,7 @@ inline void write_dataset(const fs::path& path, int task) {
   info.domain_name = "tabletop";
   info.language_instruction = kLanguage[task];
   info.bddl_file_name = kTasks[task];
-  info.lotus_meta = {{"suite", "tabletop-test"}, {"task_index", task}};
+  info.lotus_meta = {{"suite", "tabletop-test"}, {"task", kTasks[task]}, {"task_index", task}};
   data::DatasetWriter w(path, info);
   for (int d = 0; d < kDemos; ++d) {
     data::Demo demo;

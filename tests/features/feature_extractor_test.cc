@@ -130,7 +130,7 @@ TEST(Features, BuiltinProprioceptionBlock) {
 void write_dataset(const std::filesystem::path& p, int demos, int frames, int size) {
   data::DatasetInfo info;
   info.problem_name = "tiny_task";
-  info.lotus_meta = {{"suite", "unit-suite"}};
+  info.lotus_meta = {{"suite", "unit-suite"}, {"task", "tiny_task"}};
   data::DatasetWriter w(p, info);
   for (int d = 0; d < demos; ++d) {
     data::Demo demo;

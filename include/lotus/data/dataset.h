@@ -60,16 +60,24 @@ struct Demo {
 struct DatasetInfo {
   std::string env_name;
   config::Json env_args = config::Json::object();
-  std::string problem_name;          // problem_info.problem_name (our task name)
+  std::string problem_name;          // problem_info.problem_name (LIBERO: the problem class, shared by a suite)
   std::string domain_name;           // problem_info.domain_name
-  std::string language_instruction;  // problem_info.language_instruction
+  std::string language_instruction;  // problem_info.language_instruction (read: the task name with spaces if none)
   std::string bddl_file_name;
   std::string image_convention = "opengl";
   std::string tag = "libero-v1";
   int64_t num_demos = 0;    // filled by the writer / read from the file
   int64_t total = 0;        // sum of demo lengths
   config::Json lotus_meta;  // our own attribute; null when absent
+  // Filled by the reader, never written: the task's identity, lotus_meta.task when the file has it,
+  // else the file name without ".hdf5" and a trailing "_demo" (LIBERO names each task's file after
+  // its BDDL file; problem_name is the problem class, the same for every task of a suite).
+  std::string task;
 };
+
+// The task name a dataset file's name gives: "put_the_bowl_on_the_plate_demo.hdf5" ->
+// "put_the_bowl_on_the_plate".
+std::string task_name_from_file(const fs::path& path);
 
 enum class ImageOrder { stored, upright };
 

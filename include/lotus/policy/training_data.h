@@ -26,7 +26,7 @@ struct DemoSource {
 };
 
 struct StoredDemo {
-  std::string task;      // problem_info.problem_name (the name segments use)
+  std::string task;      // data::DatasetInfo::task (the name segments use)
   std::string language;  // problem_info.language_instruction
   int demo = 0;          // index i of data/demo_i
   int length = 0;        // frames

@@ -12,7 +12,7 @@
 namespace lotus::skills {
 
 struct DatasetTask {
-  TaskDemos demos;    // task = the dataset's problem name (file stem when it has none)
+  TaskDemos demos;    // task = the dataset's task (data::DatasetInfo::task)
   std::string suite;  // lotus_meta.suite, else the dataset's folder name
   std::filesystem::path path;
 };

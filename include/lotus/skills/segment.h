@@ -8,7 +8,7 @@
 namespace lotus::skills {
 
 struct Segment {
-  std::string task;  // task name (the dataset's problem_info.problem_name / registered task name)
+  std::string task;  // task name (the dataset's data::DatasetInfo::task = the registered task name)
   int demo = 0;      // demo index i of data/demo_i in the task's dataset
   int start = 0;     // first frame
   int end = 0;       // one past the last frame: frames [start, end). A demo's segments are disjoint
