@@ -69,11 +69,32 @@ class RolloutBase : public RolloutPolicy {
       : cfg_(cfg), device_(device_of(cfg.policy)), rng_(derive_seed(seed, "rollout")) {}
   int num_envs() const override { return envs_; }
   std::vector<int> current_skills() const override { return skills_; }
+  std::vector<ObservationKey> observation_keys() const override { return keys_; }
 
  protected:
-  void check(const std::vector<sim::Observation>& obs) const {
-    if (static_cast<int>(obs.size()) != envs_)
-      throw Error(strings::format("act: %zu observations for %d environments (call reset first)", obs.size(), envs_));
+  // The rows of act_some's arguments by env (-1: not stepped); a lotus::Error for a bad env list.
+  std::vector<int> check(const std::vector<int>& envs, const std::vector<sim::Observation>& obs,
+                         const std::vector<std::string>& instructions) const {
+    if (obs.size() != envs.size() || instructions.size() != envs.size())
+      throw Error(strings::format("act: %zu observations and %zu instructions for %zu environments", obs.size(),
+                                  instructions.size(), envs.size()));
+    std::vector<int> row(size_t(envs_), -1);
+    for (size_t i = 0; i < envs.size(); ++i) {
+      const int e = envs[i];
+      if (e < 0 || e >= envs_) throw Error(strings::format("act: environment %d of %d (call reset first)", e, envs_));
+      if (row[size_t(e)] >= 0) throw Error(strings::format("act: environment %d is given twice", e));
+      row[size_t(e)] = static_cast<int>(i);
+    }
+    return row;
+  }
+  // Row indices of some envs in act_some's arguments.
+  torch::Tensor rows_of(const std::vector<int>& envs, const std::vector<int>& row) const {
+    std::vector<int64_t> r;
+    for (int e : envs) r.push_back(row[size_t(e)]);
+    return torch::tensor(r, torch::kLong).to(device_);
+  }
+  static torch::Tensor index_tensor(const std::vector<int>& v, torch::Device dev) {
+    return torch::tensor(std::vector<int64_t>(v.begin(), v.end()), torch::kLong).to(dev);
   }
   StepBatch steps(const std::vector<sim::Observation>& obs, const NetSpec& spec) {
     StepBatch b = observations_to_steps(obs, spec, spec.policy.proprio, device_);
@@ -103,17 +124,36 @@ class RolloutBase : public RolloutPolicy {
     return torch::from_blob(out.data(), {n, extractor_->dim()}, torch::kFloat32).to(device_).clone();
   }
   torch::Tensor language(const std::string& instruction, int64_t rows) {
-    if (instruction != cached_instruction_ || !cached_language_.defined()) {
-      auto e = lang_->embed(instruction);
-      cached_language_ = torch::tensor(e).view({1, -1}).to(device_);
-      cached_instruction_ = instruction;
-    }
-    return cached_language_.expand({rows, cached_language_.size(1)});
+    auto it = cached_language_.find(instruction);
+    if (it == cached_language_.end())
+      it = cached_language_.emplace(instruction, torch::tensor(lang_->embed(instruction)).view({1, -1}).to(device_))
+               .first;
+    return it->second.expand({rows, it->second.size(1)});
+  }
+  // One row per instruction (one expanded row when they are all the same).
+  torch::Tensor language(const std::vector<std::string>& instructions) {
+    const auto n = static_cast<int64_t>(instructions.size());
+    if (std::all_of(instructions.begin(), instructions.end(), [&](const auto& s) { return s == instructions[0]; }))
+      return language(instructions.front(), n);
+    std::vector<torch::Tensor> rows;
+    for (const auto& s : instructions) rows.push_back(language(s, 1));
+    return torch::cat(rows, 0);
+  }
+  static std::vector<std::string> pick(const std::vector<std::string>& v, const std::vector<int>& envs,
+                                       const std::vector<int>& row) {
+    std::vector<std::string> out;
+    for (int e : envs) out.push_back(v[size_t(row[size_t(e)])]);
+    return out;
   }
   // The actions of a mixture (policy.gmm.eval: its most likely mode's mean, or a sample), (B, D) on
   // the CPU in double.
   torch::Tensor readout(const nn::GmmParams& p) {
     return (cfg_.policy.gmm.eval == "mode" ? p.mode() : p.sample(rng_)).to(torch::kCPU, torch::kFloat64).contiguous();
+  }
+  static std::vector<Action> subset(const std::vector<Action>& by_env, const std::vector<int>& envs) {
+    std::vector<Action> out;
+    for (int e : envs) out.push_back(by_env[size_t(e)]);
+    return out;
   }
   // Actions from one mixture per env (sample or most likely mode), clipped to [-1, 1].
   void emit(const nn::GmmParams& p, const std::vector<int>& envs, std::vector<Action>& out) {
@@ -124,14 +164,43 @@ class RolloutBase : public RolloutPolicy {
         out[size_t(envs[i])][size_t(j)] = std::clamp(d[i * kActionDim + j], -1.0, 1.0);
   }
 
+  // The keys a network of this spec reads (observations_to_steps): the cameras for rgb and
+  // features, the proprioception keys (fixed widths, joint_states the rest of proprio_dim), the
+  // object states for state, and ee_pos when object offsets need it.
+  static std::vector<ObservationKey> keys_of(const NetSpec& spec) {
+    using O = sim::Observation;
+    std::vector<ObservationKey> out;
+    const Modality m = spec.policy.modality;
+    if (m == Modality::rgb || m == Modality::features) {
+      const int64_t hw = m == Modality::rgb ? spec.image_size : -1;
+      out.push_back({"agentview_rgb", {hw, hw, 3}, "uint8"});
+      out.push_back({"eye_in_hand_rgb", {hw, hw, 3}, "uint8"});
+    }
+    const std::map<std::string, int64_t> fixed = {{"gripper_states", std::tuple_size<decltype(O::gripper_states)>{}},
+                                                  {"ee_pos", std::tuple_size<decltype(O::ee_pos)>{}},
+                                                  {"ee_ori", std::tuple_size<decltype(O::ee_ori)>{}},
+                                                  {"ee_states", std::tuple_size<decltype(O::ee_states)>{}}};
+    int64_t rest = spec.proprio_dim;
+    for (const auto& k : spec.policy.proprio)
+      if (fixed.count(k)) rest -= fixed.at(k);
+    for (const auto& k : spec.policy.proprio) out.push_back({k, {fixed.count(k) ? fixed.at(k) : rest}, "float64"});
+    if (m == Modality::state) {
+      out.push_back({"lotus_object_states", {spec.object_dim - 3 * spec.relative_objects()}, "float64"});
+      const auto& p = spec.policy.proprio;
+      if (spec.relative_objects() > 0 && std::find(p.begin(), p.end(), "ee_pos") == p.end())
+        out.push_back({"ee_pos", {fixed.at("ee_pos")}, "float64"});
+    }
+    return out;
+  }
+
   LotusConfig cfg_;
   torch::Device device_;
   Rng rng_;
+  std::vector<ObservationKey> keys_;
   int envs_ = 0;
   std::vector<int> skills_, steps_;
   std::unique_ptr<LanguageEmbedding> lang_;
-  std::string cached_instruction_;
-  torch::Tensor cached_language_;
+  std::map<std::string, torch::Tensor> cached_language_;  // instruction -> (1, D)
   std::unique_ptr<features::FeatureExtractor> extractor_;
 };
 
@@ -151,6 +220,7 @@ class HierarchicalRollout : public RolloutBase {
     if (cfg.eval.batch_skills && same_architecture(skills_nets_))
       stack_ = std::make_unique<SkillStack>(skills_nets_, device_);
     meta_ = load_trained<MetaController>(dir / "meta", device_, num_skills);
+    keys_ = keys_of(skills_nets_.front()->spec);
     lang_ = make_language_embedding(cfg.policy.language);
     if (lang_->id() != meta_->spec.language_id)
       throw Error("the meta-controller was trained with language embedding " + meta_->spec.language_id +
@@ -176,18 +246,21 @@ class HierarchicalRollout : public RolloutBase {
     skill_hist_.clear(e);
   }
 
-  std::vector<Action> act(const std::vector<sim::Observation>& obs, const std::string& instruction) override {
-    check(obs);
+  std::vector<Action> act_some(const std::vector<int>& envs, const std::vector<sim::Observation>& obs,
+                               const std::vector<std::string>& instructions) override {
+    const std::vector<int> row = check(envs, obs, instructions);
     torch::NoGradGuard ng;
-    std::vector<Action> out(obs.size());
+    std::vector<Action> out(static_cast<size_t>(envs_));
     const StepBatch all = steps(obs, skills_nets_.front()->spec);
     std::vector<int> query;
     for (int e = 0; e < envs_; ++e)
-      if (steps_[size_t(e)] % cfg_.meta.query_every == 0 || skills_[size_t(e)] < 0) query.push_back(e);
+      if (row[size_t(e)] >= 0 && (steps_[size_t(e)] % cfg_.meta.query_every == 0 || skills_[size_t(e)] < 0))
+        query.push_back(e);
     if (!query.empty()) {
-      const auto q = torch::tensor(std::vector<int64_t>(query.begin(), query.end()), torch::kLong).to(device_);
+      const auto q = index_tensor(query, device_);
       const auto g = static_cast<int64_t>(query.size());
-      meta_hist_.push(query, meta_->encode_steps(all.index(q), language(instruction, g)));
+      meta_hist_.push(query,
+                      meta_->encode_steps(all.index(rows_of(query, row)), language(pick(instructions, query, row))));
       torch::Tensor last;
       auto tokens = meta_hist_.gather(query, &last);
       auto st = meta_->state_at(tokens, last);  // (G, E)
@@ -208,21 +281,22 @@ class HierarchicalRollout : public RolloutBase {
       }
     }
     std::map<int, std::vector<int>> groups;
-    for (int e = 0; e < envs_; ++e) groups[skills_[size_t(e)]].push_back(e);
+    for (int e = 0; e < envs_; ++e)
+      if (row[size_t(e)] >= 0) groups[skills_[size_t(e)]].push_back(e);
     if (stack_) {
-      act_batched(all, groups, out);
+      act_batched(all, row, groups, out);
     } else {
-      for (const auto& [k, envs] : groups) {
+      for (const auto& [k, ge] : groups) {
         auto& net = skills_nets_[size_t(k)];
-        const auto idx = torch::tensor(std::vector<int64_t>(envs.begin(), envs.end()), torch::kLong).to(device_);
-        skill_hist_.push(envs, net->encode_steps(all.index(idx)));
+        const auto idx = index_tensor(ge, device_);
+        skill_hist_.push(ge, net->encode_steps(all.index(rows_of(ge, row))));
         torch::Tensor last;
-        auto tokens = skill_hist_.gather(envs, &last);
-        emit(net->decode_at(tokens, omega_.index_select(0, idx), last), envs, out);
+        auto tokens = skill_hist_.gather(ge, &last);
+        emit(net->decode_at(tokens, omega_.index_select(0, idx), last), ge, out);
       }
     }
-    for (auto& s : steps_) ++s;
-    return out;
+    for (int e : envs) ++steps_[size_t(e)];
+    return subset(out, envs);
   }
 
  private:
@@ -243,7 +317,8 @@ class HierarchicalRollout : public RolloutBase {
   // rows, padded to the largest group with repeats of the group's first env (computed, not used).
   // On a CPU this is slower than one call per skill when the groups are uneven (the padding costs
   // more than the calls it saves; docs/results.md); it is there for devices where calls dominate.
-  void act_batched(const StepBatch& all, const std::map<int, std::vector<int>>& groups, std::vector<Action>& out) {
+  void act_batched(const StepBatch& all, const std::vector<int>& row, const std::map<int, std::vector<int>>& groups,
+                   std::vector<Action>& out) {
     std::vector<int64_t> skills;
     size_t r = 0;
     for (const auto& [k, envs] : groups) {
@@ -264,7 +339,7 @@ class HierarchicalRollout : public RolloutBase {
     stack_->select(skills);
     const auto pidx = torch::tensor(std::vector<int64_t>(padded.begin(), padded.end()), torch::kLong).to(device_);
     const auto ridx = torch::tensor(real_rows, torch::kLong).to(device_);
-    auto tokens = stack_->encode(all.index(pidx), static_cast<int64_t>(r));
+    auto tokens = stack_->encode(all.index(rows_of(padded, row)), static_cast<int64_t>(r));
     skill_hist_.push(real, tokens.index_select(0, ridx));
     torch::Tensor last;
     auto hist = skill_hist_.gather(padded, &last);
@@ -286,6 +361,7 @@ class FlatRollout : public RolloutBase {
  public:
   FlatRollout(const fs::path& dir, const LotusConfig& cfg, uint64_t seed) : RolloutBase(cfg, seed) {
     net_ = load_trained<FlatPolicy>(dir / "flat", device_);
+    keys_ = keys_of(net_->spec);
     lang_ = make_language_embedding(cfg.policy.language);
     if (lang_->id() != net_->spec.language_id)
       throw Error("the flat policy was trained with language embedding " + net_->spec.language_id +
@@ -304,13 +380,12 @@ class FlatRollout : public RolloutBase {
     chunks_.at(size_t(e)).clear();
     hist_.clear(e);
   }
-  std::vector<Action> act(const std::vector<sim::Observation>& obs, const std::string& instruction) override {
-    check(obs);
+  std::vector<Action> act_some(const std::vector<int>& envs, const std::vector<sim::Observation>& obs,
+                               const std::vector<std::string>& instructions) override {
+    check(envs, obs, instructions);
     torch::NoGradGuard ng;
-    std::vector<Action> out(obs.size());
-    std::vector<int> envs;
-    for (int e = 0; e < envs_; ++e) envs.push_back(e);
-    hist_.push(envs, net_->encode_steps(steps(obs, net_->spec), language(instruction, envs_)));
+    std::vector<Action> out(static_cast<size_t>(envs_));
+    hist_.push(envs, net_->encode_steps(steps(obs, net_->spec), language(instructions)));
     torch::Tensor last;
     auto tokens = hist_.gather(envs, &last);
     const int k = net_->spec.policy.action_chunk;
@@ -320,16 +395,17 @@ class FlatRollout : public RolloutBase {
       // Each env's newest chunk joins its last K; the action is their ensemble for this step.
       auto a = readout(net_->decode_at(tokens, last));
       const double* d = a.data_ptr<double>();
-      for (int e : envs) {
+      for (size_t i = 0; i < envs.size(); ++i) {
+        const int e = envs[i];
         auto& c = chunks_[size_t(e)];
-        c.emplace_back(d + int64_t(e) * k * kActionDim, d + int64_t(e + 1) * k * kActionDim);
+        c.emplace_back(d + int64_t(i) * k * kActionDim, d + int64_t(i + 1) * k * kActionDim);
         if (static_cast<int>(c.size()) > k) c.erase(c.begin());
         const Action act = ensemble_chunks(c, k);
         for (int j = 0; j < kActionDim; ++j) out[size_t(e)][size_t(j)] = std::clamp(act[size_t(j)], -1.0, 1.0);
       }
     }
-    for (auto& s : steps_) ++s;
-    return out;
+    for (int e : envs) ++steps_[size_t(e)];
+    return subset(out, envs);
   }
 
  private:
@@ -339,6 +415,15 @@ class FlatRollout : public RolloutBase {
 };
 
 }  // namespace
+
+std::vector<Action> RolloutPolicy::act(const std::vector<sim::Observation>& obs, const std::string& instruction) {
+  if (static_cast<int>(obs.size()) != num_envs())
+    throw Error(
+        strings::format("act: %zu observations for %d environments (call reset first)", obs.size(), num_envs()));
+  std::vector<int> envs;
+  for (int e = 0; e < num_envs(); ++e) envs.push_back(e);
+  return act_some(envs, obs, std::vector<std::string>(obs.size(), instruction));
+}
 
 std::unique_ptr<RolloutPolicy> load_hierarchical_policy(const fs::path& dir, const LotusConfig& cfg, int num_skills,
                                                         uint64_t seed) {

@@ -33,6 +33,14 @@ namespace lotus::policy {
 
 using Action = lotus::Action;
 
+// One observation key a policy reads, as one frame of a dataset holds it: LIBERO's obs key, the
+// shape of one frame (-1: any size) and its dtype ("uint8" images, "float64" vectors).
+struct ObservationKey {
+  std::string name;
+  std::vector<int64_t> shape;
+  std::string dtype;
+};
+
 class RolloutPolicy {
  public:
   virtual ~RolloutPolicy() = default;
@@ -41,10 +49,18 @@ class RolloutPolicy {
   // Starts a new episode in one environment only.
   virtual void reset_env(int env) = 0;
   // One action per environment (obs.size() == num_envs), every entry clipped to [-1, 1].
-  virtual std::vector<Action> act(const std::vector<sim::Observation>& obs, const std::string& instruction) = 0;
+  std::vector<Action> act(const std::vector<sim::Observation>& obs, const std::string& instruction);
+  // Steps only the environments `envs` (distinct, each below num_envs()), each with its own
+  // instruction: obs[i] and instructions[i] belong to envs[i], and out[i] is its action. The other
+  // environments keep their histories, step counts and skills (a policy server's sessions step
+  // when their clients send). act() is act_some() over every env with one instruction.
+  virtual std::vector<Action> act_some(const std::vector<int>& envs, const std::vector<sim::Observation>& obs,
+                                       const std::vector<std::string>& instructions) = 0;
   // The skill each env executed at the last act() (-1 before the first step, and always for the flat policy).
   virtual std::vector<int> current_skills() const = 0;
   virtual int num_envs() const = 0;
+  // What an observation must hold for this policy (the keys sim::Observation carries it in).
+  virtual std::vector<ObservationKey> observation_keys() const = 0;
 };
 
 // The hierarchical policy of a policy folder (skill_<k>/ and meta/, see training.h) with a
