@@ -49,6 +49,8 @@ RunResult read_run(const std::filesystem::path& dir) {
   } catch (const config::Json::exception&) {
     throw Error((dir / "config.json").string() + ": lacks lifelong.suite, lifelong.algo or seed");
   }
+  // A run on one's own files (data.files) names its suite in results.json, not in lifelong.suite.
+  if (res.contains("suite") && res["suite"].is_string()) r.suite = res["suite"].get<std::string>();
   try {
     r.fwt = res.at("fwt").get<double>();
     r.nbt = res.at("nbt").get<double>();

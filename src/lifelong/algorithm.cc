@@ -184,12 +184,12 @@ class HierarchicalAlgorithm : public Algorithm {
       if (discovery_ == Discovery::from_scratch)
         for (const auto& e : in.replay.entries()) all.push_back(task_features(e.task, e.dataset, e.demos, *ex));
       all.insert(all.end(), tasks.begin(), tasks.end());
-      skills::LibraryProvenance prov{cfg_.lifelong.suite, ex->id(), ex->dim(), cfg_.clustering.segment_feature};
+      skills::LibraryProvenance prov{in.suite, ex->id(), ex->dim(), cfg_.clustering.segment_feature};
       lib = skills::discover_base(all, prov, opt, &report, in.stage);
       scored = all;
     } else {
       lib = skills::SkillLibrary::load(in.previous / "library.h5");
-      lib.check_compatible(cfg_.lifelong.suite, ex->id(), (in.previous / "library.h5").string());
+      lib.check_compatible(in.suite, ex->id(), (in.previous / "library.h5").string());
       skills::discover_lifelong(lib, tasks, in.stage, opt, &report);
     }
     skills::DiscoveryQuality q = skills::discovery_quality(lib, scored, cfg_.segmentation.window);

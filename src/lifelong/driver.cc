@@ -92,12 +92,34 @@ void open_run_folder(const LotusConfig& cfg, const RunOptions& opt) {
 
 RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
   auto t_run = Clock::now();
-  const sim::Suite& suite = sim::get_suite(cfg.lifelong.suite);
+  const bool external = cfg.eval.mode == "external";
+  // The tasks: a built-in suite's, or one per file of data.files.
+  FileSuite files;
+  if (!cfg.data.files.empty()) files = file_suite(cfg.data.files);
+  const sim::Suite& suite = cfg.data.files.empty() ? sim::get_suite(cfg.lifelong.suite) : files.suite;
   const StagePlan plan = make_plan(cfg.lifelong, suite);
   auto algo = make_algorithm(cfg.lifelong.algo, cfg);
   if (cfg.eval.metric != "paper")
     throw Error("eval.metric = \"" + cfg.eval.metric +
                 "\": lotus run records the success matrix only (no per-epoch success curves); use eval.metric=paper");
+  if (external && cfg.train.selection == "rollout")
+    throw Error(
+        "train.selection = \"rollout\" rolls the policy out in the built-in simulator, which eval.mode = "
+        "\"external\" does not use; choose train.selection=loss or last");
+  if (!external && !cfg.data.files.empty()) {
+    // Built-in evaluation of one's own files: their tasks must be tasks of the built-in suite.
+    const sim::Suite& builtin = sim::get_suite(cfg.lifelong.suite);
+    for (int k : plan.suite_index) {
+      const sim::Task& t = suite.tasks[static_cast<size_t>(k)];
+      try {
+        builtin.task(t.name);
+      } catch (const Error& e) {
+        throw Error(files.files.at(t.name).string() + ": task '" + t.name + "' cannot be evaluated in the built-in " +
+                    "simulator (" + e.what() + "); evaluate it elsewhere with --eval external (eval.mode)");
+      }
+    }
+  }
+  const sim::Suite& eval_suite = external || cfg.data.files.empty() ? suite : sim::get_suite(cfg.lifelong.suite);
   // One process per run folder: a second `lotus run` into the same --out stops here, before it
   // reads or writes anything there (the state.json check alone races).
   // A resumed run may start the moment its killed predecessor died, while a child that one forked
@@ -109,13 +131,17 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
                   << plan.num_tasks << " tasks in " << plan.num_stages() << " stages, seed " << cfg.seed
                   << (opt.resume ? " (resuming)" : "");
 
-  // Datasets: generated once per suite and image size, shared by every run that uses them.
-  std::vector<TaskData> tasks = ensure_datasets(cfg, suite, plan, state);
+  // Datasets: generated once per suite and image size, shared by every run that uses them; or the
+  // user's files.
+  std::vector<TaskData> tasks =
+      cfg.data.files.empty() ? ensure_datasets(cfg, suite, plan, state) : file_datasets(cfg, files, plan);
 
   config::Json plan_json;
   plan_json["suite"] = suite.name;
   plan_json["algo"] = algo->name();
   plan_json["hierarchical"] = algo->hierarchical();
+  if (external) plan_json["eval_mode"] = cfg.eval.mode;
+  if (!cfg.data.files.empty()) plan_json["data_files"] = cfg.data.files;
   plan_json["stages"] = plan.stages;
   config::Json tj = config::Json::array();
   for (const auto& t : tasks)
@@ -135,6 +161,7 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
 
   for (int c = 0; c < plan.num_stages(); ++c) {
     StageInput in;
+    in.suite = suite.name;
     in.stage = c;
     for (int j : plan.stages[static_cast<size_t>(c)]) in.tasks.push_back(tasks[static_cast<size_t>(j)]);
     in.dir = stage_dir(opt.out, c);
@@ -147,6 +174,30 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
                     << " task(s), replay " << in.replay.total_demos() << " demos";
     algo->learn(in, state);
 
+    if (external) {
+      // Rates measured elsewhere: the run goes on once every task seen so far has one.
+      std::vector<std::string> missing;
+      for (int j : plan.seen_after(c)) {
+        const TaskData& t = tasks[static_cast<size_t>(j)];
+        const fs::path file = in.dir / "eval" / (t.name + ".json");
+        if (!state.done(unit_name(c, "eval/" + t.name)) || !fs::exists(file)) {
+          missing.push_back(t.name);
+          continue;
+        }
+        matrix.rates[static_cast<size_t>(c)][static_cast<size_t>(j)] =
+            eval::evaluation_from_json(config::read_json_file(file), file.string()).success_rate;
+      }
+      if (!missing.empty()) {
+        RunOutcome waiting;
+        waiting.matrix = matrix;
+        waiting.waiting_stage = c;
+        waiting.waiting_tasks = missing;
+        LOTUS_LOG(info) << "stage " << c << " trained; waiting for the success rates of " << missing.size()
+                        << " task(s) (lotus eval-import)";
+        return waiting;
+      }
+      continue;
+    }
     // Evaluate every task seen so far.
     const bool record = cfg.eval.record > 0 && (cfg.eval.record_all_stages || c == plan.num_stages() - 1);
     for (int j : plan.seen_after(c)) {
@@ -176,7 +227,7 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
         eo.record_dir = in.dir / "eval";
         eo.record_prefix = t.name;
         eo.stage = c;
-        eval::TaskEvaluation e = eval::evaluate_task(*pi, suite.task(t.name), cfg, eo);
+        eval::TaskEvaluation e = eval::evaluate_task(*pi, eval_suite.task(t.name), cfg, eo);
         files::write_text_atomic(file, eval::to_json(e).dump(1) + "\n");
         state.mark_done(
             unit, since(t0), "evaluation",
@@ -189,23 +240,30 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
     }
   }
 
+  RunOutcome outcome = write_results(opt.out, cfg, suite.name, algo->name(), matrix, state, opt.report);
+  LOTUS_LOG(info) << "run finished in " << strings::human_duration(since(t_run)) << " (this sitting)";
+  return outcome;
+}
+
+RunOutcome write_results(const fs::path& out, const LotusConfig& cfg, const std::string& suite, const std::string& algo,
+                         const eval::SuccessMatrix& matrix, const RunState& state, bool report) {
   RunOutcome outcome;
   outcome.matrix = matrix;
   outcome.metrics = eval::compute_metrics(matrix, eval::parse_metric_variant(cfg.eval.metric));
   outcome.seconds_per_phase = state.seconds_per_phase();
   config::Json results = eval::results_json(matrix, outcome.metrics);
-  results["suite"] = suite.name;
-  results["algo"] = algo->name();
+  results["suite"] = suite;
+  results["algo"] = algo;
   results["seed"] = cfg.seed;
+  if (cfg.eval.mode != "builtin") results["eval_mode"] = cfg.eval.mode;
   results["seconds_per_phase"] = outcome.seconds_per_phase;
-  files::write_text_atomic(opt.out / "results.json", results.dump(2) + "\n");
-  files::write_text_atomic(opt.out / "results.csv", eval::results_csv(matrix, outcome.metrics));
-  if (opt.report) {
-    eval::ReportResult rep = eval::write_report(opt.out, cfg.report);
+  files::write_text_atomic(out / "results.json", results.dump(2) + "\n");
+  files::write_text_atomic(out / "results.csv", eval::results_csv(matrix, outcome.metrics));
+  if (report) {
+    eval::ReportResult rep = eval::write_report(out, cfg.report);
     for (const auto& n : rep.notes) LOTUS_LOG(warn) << "report: " << n;
     LOTUS_LOG(info) << "report: " << rep.path.string();
   }
-  LOTUS_LOG(info) << "run finished in " << strings::human_duration(since(t_run)) << " (this sitting)";
   return outcome;
 }
 

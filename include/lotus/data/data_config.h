@@ -8,9 +8,10 @@
 namespace lotus::data {
 
 struct DataConfig : config::Section {
-  int gzip_level = 4;    // deflate level for image datasets (0 = no compression)
-  std::string dir = "";  // where generated datasets are kept; empty = datasets/ under the working folder
-  uint64_t seed = 1;     // seed of generated demonstrations (apart from the run seed: a grid shares data)
+  int gzip_level = 4;      // deflate level for image datasets (0 = no compression)
+  std::string dir = "";    // where generated datasets are kept; empty = datasets/ under the working folder
+  uint64_t seed = 1;       // seed of generated demonstrations (apart from the run seed: a grid shares data)
+  std::string files = "";  // lotus run --data: a folder of the user's LIBERO/robomimic files instead of a suite's
 
   template <class V>
   void visit(V& v) {
@@ -19,6 +20,10 @@ struct DataConfig : config::Section {
     v("seed", seed,
       "seed of generated demonstrations; kept apart from the run seed so all runs of a grid "
       "learn from the same data");
+    v("files", files,
+      "a folder of LIBERO/robomimic demonstration files (*.hdf5, one task per file) that lotus run learns from "
+      "instead of generating a built-in suite's datasets; the task order is lifelong.tasks, else the files' sorted "
+      "names (lotus run --data)");
   }
 };
 

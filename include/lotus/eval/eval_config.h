@@ -15,6 +15,7 @@ struct EvalConfig : config::Section {
   bool record_all_stages = false;  // record after every stage (default: after the last stage only)
   std::string metric = "paper";    // FWT/NBT/AUC formulas
   bool batch_skills = false;       // hierarchical rollouts: every active skill in one batched call
+  std::string mode = "builtin";    // builtin: rollouts in the built-in simulator; external: imported rates
 
   template <class V>
   void visit(V& v) {
@@ -31,6 +32,11 @@ struct EvalConfig : config::Section {
       "hierarchical rollouts compute the skills the environments are executing as one batched network per "
       "step, every skill's envs padded to the largest group (false: one call per skill, faster on a CPU: see "
       "docs/results.md; the same actions to float rounding)");
+    v("mode", mode,
+      "where success rates come from: builtin (rollouts in the built-in simulator after every stage) or external "
+      "(lotus run stops after each stage's training, the policy is served with lotus serve and evaluated elsewhere, "
+      "e.g. in LIBERO, and the rates come in with lotus eval-import)",
+      config::Choices{"builtin", "external"});
   }
 };
 

@@ -24,6 +24,7 @@ struct TaskData {
 };
 
 struct StageInput {
+  std::string suite;  // the run's suite: lifelong.suite, or the data.files folder's (file_suite)
   int stage = 0;
   std::vector<TaskData> tasks;     // the stage's new tasks
   ReplayBuffer replay;             // demos kept by earlier stages (B_c)
