@@ -35,7 +35,7 @@ include(LotusHelpers)
 
 # The rooms of the library (folders under src/, each one static library lotus_<room>), in dependency
 # order: a room links only rooms before it (eval reads lifelong's header-only algorithm_info.h, no more).
-set(LOTUS_ROOMS core data sim features skills nn policy eval lifelong)
+set(LOTUS_ROOMS core data sim features skills nn policy eval lifelong serve)
 
 add_subdirectory(src)
 add_subdirectory(apps)

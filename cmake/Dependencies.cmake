@@ -31,6 +31,20 @@ find_path(OSMESA_INCLUDE_DIR GL/osmesa.h)
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL COMPONENTS EGL)
 
+# lotus serve (src/serve): websocketpp over standalone asio, and msgpack-cxx; all three header-only.
+# Debian's msgpack-cxx 4 installs its config as `msgpack` with the target msgpackc-cxx; we use it
+# without Boost (MSGPACK_NO_BOOST).
+find_package(websocketpp REQUIRED)
+find_path(ASIO_INCLUDE_DIR asio.hpp REQUIRED)
+find_package(msgpack 4 CONFIG REQUIRED)
+add_library(lotus_websocketpp INTERFACE)
+target_include_directories(lotus_websocketpp SYSTEM INTERFACE "${ASIO_INCLUDE_DIR}")
+target_compile_definitions(lotus_websocketpp INTERFACE ASIO_STANDALONE)
+target_link_libraries(lotus_websocketpp INTERFACE websocketpp::websocketpp Threads::Threads)
+add_library(lotus_msgpack INTERFACE)
+target_compile_definitions(lotus_msgpack INTERFACE MSGPACK_NO_BOOST)
+target_link_libraries(lotus_msgpack INTERFACE msgpackc-cxx)
+
 find_package(GTest)
 find_package(benchmark)
 
