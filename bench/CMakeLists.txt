@@ -30,3 +30,9 @@ target_include_directories(skills_bench PRIVATE "${PROJECT_SOURCE_DIR}/src")
 target_compile_definitions(skills_bench PRIVATE LOTUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(skills_bench PRIVATE lotus_policy lotus_core)
 add_dependencies(lotus_bench skills_bench)
+
+# Serve room: a served policy's round trip and steps/s (1 and 20 sessions) against calling it in
+# process (bench/serve_bench.py drives both).
+add_executable(serve_bench serve_bench.cc)
+target_link_libraries(serve_bench PRIVATE lotus_serve lotus_sim lotus_core)
+add_dependencies(lotus_bench serve_bench)
