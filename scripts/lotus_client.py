@@ -137,21 +137,29 @@ class LotusClient:
         Raises LotusServerError for the first refused step, after every reply has come."""
         if self.closed:
             raise LotusConnectionClosed("the client is closed")
-        ids = []
-        try:
-            for session, obs in steps:
-                ids.append(next(self._ids))
-                obs = {k: np.asarray(v) for k, v in obs.items()}
-                sid = session.id if isinstance(session, Session) else session
-                self._run(self._ws.send(packb({"type": "step", "id": ids[-1], "session": sid, "obs": obs})))
+        messages = []
+        for session, obs in steps:
+            obs = {k: np.asarray(v) for k, v in obs.items()}
+            sid = session.id if isinstance(session, Session) else session
+            messages.append({"type": "step", "id": next(self._ids), "session": sid, "obs": obs})
+        ids = [m["id"] for m in messages]
+
+        async def exchange():
+            # One trip through the event loop for the whole batch (entering the loop costs more than a step).
+            for m in messages:
+                await self._ws.send(packb(m))
             replies = {}
             while len(replies) < len(ids):
-                reply = self._run(self._ws.recv())
+                reply = await self._ws.recv()
                 if isinstance(reply, str):
                     raise LotusServerError("the server sent a text frame")
                 reply = unpackb(reply)
                 if isinstance(reply, dict) and reply.get("id") in ids:
                     replies[reply["id"]] = reply
+            return replies
+
+        try:
+            replies = self._run(exchange())
         except websockets.exceptions.ConnectionClosed as e:
             raise LotusConnectionClosed(f"connection to {self.url} closed: code {e.code} {e.reason}".rstrip()) from e
         except asyncio.TimeoutError as e:
@@ -186,15 +194,19 @@ class LotusClient:
         if self.closed:
             raise LotusConnectionClosed("the client is closed")
         request = dict(request, id=next(self._ids))
-        try:
-            self._run(self._ws.send(packb(request)))
+
+        async def exchange():
+            await self._ws.send(packb(request))
             while True:
-                reply = self._run(self._ws.recv())
+                reply = await self._ws.recv()
                 if isinstance(reply, str):
                     raise LotusServerError("the server sent a text frame")
                 reply = unpackb(reply)
                 if isinstance(reply, dict) and reply.get("id") == request["id"]:
-                    break
+                    return reply
+
+        try:
+            reply = self._run(exchange())
         except websockets.exceptions.ConnectionClosed as e:
             raise LotusConnectionClosed(f"connection to {self.url} closed: code {e.code} {e.reason}".rstrip()) from e
         except asyncio.TimeoutError as e:

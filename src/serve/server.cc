@@ -370,6 +370,14 @@ void Server::start() {
     m.endpoint.set_reuse_addr(true);
     m.endpoint.set_max_message_size(m.options.max_message_bytes);
     m.endpoint.set_close_handshake_timeout(1000);
+    // Replies are small and come in bursts (a batch's steps): without TCP_NODELAY, Nagle's algorithm
+    // holds each reply after the first until the client's delayed ACK, about 40 ms per batch.
+    m.endpoint.set_tcp_post_init_handler([&m](Hdl h) {
+      websocketpp::lib::error_code ec;
+      auto con = m.endpoint.get_con_from_hdl(h, ec);
+      asio::error_code e;
+      if (!ec) con->get_raw_socket().set_option(asio::ip::tcp::no_delay(true), e);
+    });
     m.endpoint.set_open_handler([&m](Hdl h) { m.on_open(h); });
     m.endpoint.set_close_handler([&m](Hdl h) { m.on_gone(h); });
     m.endpoint.set_fail_handler([&m](Hdl h) { m.on_gone(h); });
