@@ -165,16 +165,8 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
     const auto& o = obs[static_cast<size_t>(i)];
     const size_t before = prop.size();
     for (const auto& k : keys) {
-      if (k == "joint_states")
-        prop.insert(prop.end(), o.joint_states.begin(), o.joint_states.end());
-      else if (k == "gripper_states")
-        prop.insert(prop.end(), o.gripper_states.begin(), o.gripper_states.end());
-      else if (k == "ee_pos")
-        prop.insert(prop.end(), o.ee_pos.begin(), o.ee_pos.end());
-      else if (k == "ee_ori")
-        prop.insert(prop.end(), o.ee_ori.begin(), o.ee_ori.end());
-      else if (k == "ee_states")
-        prop.insert(prop.end(), o.ee_states.begin(), o.ee_states.end());
+      size_t count = 0;
+      if (const double* v = sim::lowdim_values(o, k, &count)) prop.insert(prop.end(), v, v + count);
     }
     if (static_cast<int>(prop.size() - before) != spec.proprio_dim)
       throw Error(strings::format("observation %d: proprioception has %zu values, the policy was trained on %d", i,

@@ -185,7 +185,7 @@ std::string PolicyBackend::decode(const ArrayMap& obs, sim::Observation& o) cons
     const std::vector<double> v = doubles(a);
     for (double x : v)
       if (!std::isfinite(x)) return "observation " + k.name + " holds a NaN or infinity";
-    if (!set_lowdim(o, k.name, v)) return "observation key " + k.name + " is not supported by the server";
+    if (!sim::set_lowdim(o, k.name, v)) return "observation key " + k.name + " is not supported by the server";
   }
   return "";
 }
@@ -202,49 +202,17 @@ ArrayMap encode_observation(const sim::Observation& o, const std::vector<policy:
   ArrayMap out;
   for (const auto& k : keys) {
     const std::string& n = k.name;
+    size_t count = 0;
     if (n == data::kAgentview)
       out[n] = image(o.agentview);
     else if (n == data::kEyeInHand)
       out[n] = image(o.eye_in_hand);
-    else if (n == data::kJointStates)
-      out[n] = vec(o.joint_states.data(), o.joint_states.size());
-    else if (n == data::kGripperStates)
-      out[n] = vec(o.gripper_states.data(), o.gripper_states.size());
-    else if (n == data::kEePos)
-      out[n] = vec(o.ee_pos.data(), o.ee_pos.size());
-    else if (n == data::kEeOri)
-      out[n] = vec(o.ee_ori.data(), o.ee_ori.size());
-    else if (n == data::kEeStates)
-      out[n] = vec(o.ee_states.data(), o.ee_states.size());
-    else if (n == data::kObjectStates)
-      out[n] = vec(o.object_states.data(), o.object_states.size());
+    else if (const double* v = sim::lowdim_values(o, n, &count))
+      out[n] = vec(v, count);
     else
       throw Error("encode_observation: sim::Observation has no key " + n);
   }
   return out;
-}
-
-bool set_lowdim(sim::Observation& o, const std::string& key, const std::vector<double>& v) {
-  auto fill = [&](auto& arr) {
-    if (v.size() != arr.size())
-      throw Error(strings::format("%s: %zu values, expected %zu", key.c_str(), v.size(), arr.size()));
-    std::copy(v.begin(), v.end(), arr.begin());
-  };
-  if (key == data::kJointStates)
-    o.joint_states = v;
-  else if (key == data::kGripperStates)
-    fill(o.gripper_states);
-  else if (key == data::kEePos)
-    fill(o.ee_pos);
-  else if (key == data::kEeOri)
-    fill(o.ee_ori);
-  else if (key == data::kEeStates)
-    fill(o.ee_states);
-  else if (key == data::kObjectStates)
-    o.object_states = v;
-  else
-    return false;
-  return true;
 }
 
 config::Json replay_demo(PolicyBackend& backend, const fs::path& dataset, int demo, const std::string& task) {
@@ -276,7 +244,8 @@ config::Json replay_demo(PolicyBackend& backend, const fs::path& dataset, int de
             .assign(a.data.begin() + static_cast<int64_t>(frame) * t,
                     a.data.begin() + static_cast<int64_t>(frame) * (t + 1));
       }
-      for (const auto& [key, a] : lowdim) set_lowdim(o, key, std::vector<double>(a.row(t), a.row(t) + a.row_size()));
+      for (const auto& [key, a] : lowdim)
+        sim::set_lowdim(o, key, std::vector<double>(a.row(t), a.row(t) + a.row_size()));
       StepOutput r = backend.step_observation(session, std::move(o));
       actions.push_back(r.action);
       skills.push_back(r.skill);

@@ -85,10 +85,6 @@ class PolicyBackend : public Backend {
 // sim::Observation does not carry.
 ArrayMap encode_observation(const sim::Observation& o, const std::vector<policy::ObservationKey>& keys);
 
-// Puts one float key of a frame (joint_states, gripper_states, ee_pos, ee_ori, ee_states,
-// lotus_object_states) into an observation; false for another key, a lotus::Error for a wrong width.
-bool set_lowdim(sim::Observation& o, const std::string& key, const std::vector<double>& values);
-
 // The actions (and skills) the served policy gives, in process, for every frame of one demo of a
 // dataset file (its task, unless `task` names another), as {"actions": [[7 values]...],
 // "skills": [...]}: what a client replaying the same frames through the server must get back.
