@@ -135,38 +135,12 @@ class LotusClient:
         in the same order. Every request is sent before any reply is read, so the server answers them in
         one batched forward pass (the environments of a vectorised env, e.g. LIBERO's 20 evaluation envs).
         Raises LotusServerError for the first refused step, after every reply has come."""
-        if self.closed:
-            raise LotusConnectionClosed("the client is closed")
-        messages = []
+        requests = []
         for session, obs in steps:
-            obs = {k: np.asarray(v) for k, v in obs.items()}
             sid = session.id if isinstance(session, Session) else session
-            messages.append({"type": "step", "id": next(self._ids), "session": sid, "obs": obs})
-        ids = [m["id"] for m in messages]
-
-        async def exchange():
-            # One trip through the event loop for the whole batch (entering the loop costs more than a step).
-            for m in messages:
-                await self._ws.send(packb(m))
-            replies = {}
-            while len(replies) < len(ids):
-                reply = await self._ws.recv()
-                if isinstance(reply, str):
-                    raise LotusServerError("the server sent a text frame")
-                reply = unpackb(reply)
-                if isinstance(reply, dict) and reply.get("id") in ids:
-                    replies[reply["id"]] = reply
-            return replies
-
-        try:
-            replies = self._run(exchange())
-        except websockets.exceptions.ConnectionClosed as e:
-            raise LotusConnectionClosed(f"connection to {self.url} closed: code {e.code} {e.reason}".rstrip()) from e
-        except asyncio.TimeoutError as e:
-            raise LotusServerError(f"no reply from {self.url} within {self.timeout} s") from e
+            requests.append({"type": "step", "session": sid, "obs": {k: np.asarray(v) for k, v in obs.items()}})
         out = []
-        for i in ids:
-            r = replies[i]
+        for r in self._exchange(requests):
             if not r.get("ok"):
                 raise LotusServerError(r.get("error", "error reply without a message"))
             out.append({"action": r["action"], "skill": r["skill"], "skill_changed": r["skill_changed"]})
@@ -191,29 +165,38 @@ class LotusClient:
         return self._loop.run_until_complete(asyncio.wait_for(coroutine, self.timeout))
 
     def _call(self, request):
+        reply = self._exchange([request])[0]
+        if not reply.get("ok"):
+            raise LotusServerError(reply.get("error", "error reply without a message"))
+        return reply
+
+    def _exchange(self, requests):
+        """Sends the requests (numbered here), then reads until each has its reply; the replies in request
+        order. One trip through the event loop for all of them (entering the loop costs more than a step)."""
         if self.closed:
             raise LotusConnectionClosed("the client is closed")
-        request = dict(request, id=next(self._ids))
+        requests = [dict(r, id=next(self._ids)) for r in requests]
+        ids = [r["id"] for r in requests]
 
         async def exchange():
-            await self._ws.send(packb(request))
-            while True:
+            for r in requests:
+                await self._ws.send(packb(r))
+            replies = {}
+            while len(replies) < len(ids):
                 reply = await self._ws.recv()
                 if isinstance(reply, str):
                     raise LotusServerError("the server sent a text frame")
                 reply = unpackb(reply)
-                if isinstance(reply, dict) and reply.get("id") == request["id"]:
-                    return reply
+                if isinstance(reply, dict) and reply.get("id") in ids:
+                    replies[reply["id"]] = reply
+            return [replies[i] for i in ids]
 
         try:
-            reply = self._run(exchange())
+            return self._run(exchange())
         except websockets.exceptions.ConnectionClosed as e:
             raise LotusConnectionClosed(f"connection to {self.url} closed: code {e.code} {e.reason}".rstrip()) from e
         except asyncio.TimeoutError as e:
             raise LotusServerError(f"no reply from {self.url} within {self.timeout} s") from e
-        if not reply.get("ok"):
-            raise LotusServerError(reply.get("error", "error reply without a message"))
-        return reply
 
 
 def main(argv=None):
