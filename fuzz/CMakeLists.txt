@@ -43,3 +43,11 @@ target_include_directories(fuzz_report PRIVATE "${PROJECT_SOURCE_DIR}/tests" "${
 target_link_libraries(fuzz_report PRIVATE lotus_data Eigen3::Eigen hdf5::hdf5_cpp hdf5::hdf5 PNG::PNG GIF::GIF)
 target_link_options(fuzz_report PRIVATE ${LOTUS_FUZZ_FLAGS})
 target_compile_options(fuzz_report PRIVATE ${LOTUS_FUZZ_FLAGS})
+
+# lotus serve's wire format (decode, request parsing, replies), compiled from its source so that the
+# target needs neither LibTorch nor the server.
+add_executable(fuzz_serve_protocol fuzz_serve_protocol.cc "${PROJECT_SOURCE_DIR}/src/serve/protocol.cc")
+target_include_directories(fuzz_serve_protocol PRIVATE "${PROJECT_SOURCE_DIR}/include")
+target_link_libraries(fuzz_serve_protocol PRIVATE lotus_core lotus_msgpack)
+target_link_options(fuzz_serve_protocol PRIVATE ${LOTUS_FUZZ_FLAGS})
+target_compile_options(fuzz_serve_protocol PRIVATE ${LOTUS_FUZZ_FLAGS})
