@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
   std::vector<Case> cases(2);
   cases[0].name = "default";
   cases[1].name = "count8";
-  cases[1].opt.segmentation.cut = "count";
+  cases[1].opt.segmentation.cut = skills::SegmentCut::count;
   cases[1].opt.segmentation.segments = 8;
   for (auto& c : cases) c.opt.seed = 1;
 
@@ -160,7 +160,8 @@ int main(int argc, char** argv) {
         "OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1 /usr/bin/python3 '%s' --features '%s' --base %d "
         "--reps %d --cut %s --segments %d > '%s'",
         script.c_str(), (dir / "features.npy").c_str(), kBaseDemos, std::max(3, reps / 3),
-        c.opt.segmentation.cut.c_str(), c.opt.segmentation.segments, (dir / ("peer-" + c.name + ".json")).c_str());
+        skills::to_string(c.opt.segmentation.cut).c_str(), c.opt.segmentation.segments,
+        (dir / ("peer-" + c.name + ".json")).c_str());
     if (std::system(cmd.c_str()) != 0) {
       std::printf("%-8s %-10s (peer failed: needs /usr/bin/python3 with numpy and scikit-learn)\n", c.name.c_str(),
                   "numpy+sklearn");

@@ -90,8 +90,8 @@ SegmentationTree build_segmentation_tree(const Eigen::Ref<const RowMatrixF>& fra
 }
 
 SegmentationTree build_segmentation_tree(const DemoSummary& demo, const SegmentationConfig& cfg) {
-  const bool global = cfg.footprint == "global_pooling";
-  const bool cosine = cfg.distance == "cosine";
+  const bool global = cfg.footprint == Footprint::global_pooling;
+  const bool cosine = cfg.distance == SegmentDistance::cosine;
 
   SegmentationTree tree;
   for (int j = 0; j < demo.windows(); ++j) {
@@ -238,21 +238,24 @@ std::vector<std::pair<int, int>> segment_demo(const Eigen::Ref<const RowMatrixF>
 std::vector<std::pair<int, int>> segment_demo(const DemoSummary& demo, const SegmentationConfig& cfg) {
   SegmentationTree tree = build_segmentation_tree(demo, cfg);
   std::vector<int> cut;
-  if (cfg.cut == "depth")
-    cut = tree.cut_depth(cfg.segment_scale);
-  else if (cfg.cut == "count")
-    cut = tree.cut_count(cfg.segments);
-  else if (cfg.cut == "distance")
-    cut = tree.cut_distance(cfg.merge_distance);
-  else
-    throw Error("segmentation.cut = \"" + cfg.cut + "\" is not one of depth, count, distance");
+  switch (cfg.cut) {
+    case SegmentCut::depth:
+      cut = tree.cut_depth(cfg.segment_scale);
+      break;
+    case SegmentCut::count:
+      cut = tree.cut_count(cfg.segments);
+      break;
+    case SegmentCut::distance:
+      cut = tree.cut_distance(cfg.merge_distance);
+      break;
+  }
 
   std::vector<std::pair<int, int>> seg;
   for (int i : cut) seg.emplace_back(tree.nodes()[i].start, tree.nodes()[i].end);
 
   // Segments shorter than min_length merge into the neighbour with the closer footprint.
-  const bool global = cfg.footprint == "global_pooling";
-  const bool cosine = cfg.distance == "cosine";
+  const bool global = cfg.footprint == Footprint::global_pooling;
+  const bool cosine = cfg.distance == SegmentDistance::cosine;
   auto fp = [&](size_t i) { return demo.footprint(seg[i].first, seg[i].second, global); };
   while (cfg.min_length > 0 && seg.size() > 1) {
     size_t shortest = 0;

@@ -30,7 +30,7 @@ class SyntheticSuite {
 
 DiscoveryOptions options() {
   DiscoveryOptions o;
-  o.segmentation.cut = "distance";
+  o.segmentation.cut = SegmentCut::distance;
   o.segmentation.merge_distance = 0.2;
   o.segmentation.min_length = 20;
   o.segmentation.length_penalty = 0.01;
@@ -121,8 +121,8 @@ TEST(SkillDiscovery, ReferenceOptionsRun) {
   SyntheticSuite suite;
   std::vector<TaskDemos> base{suite.task("a", {0, 1, 2}), suite.task("b", {0, 1, 3}), suite.task("c", {3, 2})};
   DiscoveryOptions ref = options();
-  ref.segmentation.cut = "depth";  // reference: the root's two children
-  ref.segmentation.footprint = "mean3";
+  ref.segmentation.cut = SegmentCut::depth;  // reference: the root's two children
+  ref.segmentation.footprint = Footprint::mean3;
   ref.clustering.segment_feature = SegmentFeature::start_mid_end;
   ref.clustering.recluster_after_merge = true;
   ref.clustering.min_mean_length = 30;

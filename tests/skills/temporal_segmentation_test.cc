@@ -104,7 +104,7 @@ TEST(TemporalSegmentation, RecoversKnownChangePoints) {
     std::vector<int> truth;
     for (size_t t = 1; t < d.ground_truth.size(); ++t)
       if (d.ground_truth[t] != d.ground_truth[t - 1]) truth.push_back(int(t));
-    for (const char* cut : {"count", "distance"}) {
+    for (SegmentCut cut : {SegmentCut::count, SegmentCut::distance}) {
       SegmentationConfig cfg;
       cfg.cut = cut;
       cfg.segments = 4;
@@ -112,11 +112,12 @@ TEST(TemporalSegmentation, RecoversKnownChangePoints) {
       cfg.min_length = 20;
       cfg.length_penalty = 0.01;
       auto seg = segment_demo(as_matrix(d.features), cfg);
-      ASSERT_EQ(seg.size(), 4u) << cut << " demo " << demo;
+      ASSERT_EQ(seg.size(), 4u) << to_string(cut) << " demo " << demo;
       for (size_t i = 1; i < seg.size(); ++i) {
         ++total;
         if (std::abs(seg[i].first - truth[i - 1]) <= cfg.window) ++recovered;
-        EXPECT_LE(std::abs(seg[i].first - truth[i - 1]), cfg.window) << cut << " demo " << demo << " boundary " << i;
+        EXPECT_LE(std::abs(seg[i].first - truth[i - 1]), cfg.window)
+            << to_string(cut) << " demo " << demo << " boundary " << i;
       }
     }
   }
@@ -128,7 +129,7 @@ TEST(TemporalSegmentation, MinLengthMergesShortSegmentsIntoTheSimilarNeighbour) 
   // middle one joins B.
   RowMatrixF x = constant_blocks({{30, {1, 0}}, {10, {0.2f, 1}}, {40, {0, 1}}});
   SegmentationConfig cfg;
-  cfg.cut = "count";
+  cfg.cut = SegmentCut::count;
   cfg.segments = 3;
   cfg.length_penalty = 0;
   EXPECT_EQ(segment_demo(x, cfg).size(), 3u);

@@ -32,6 +32,18 @@ inline const config::Names<Affinity> kAffinities{{"rbf", Affinity::rbf}, {"cosin
 enum class EigenSolverKind { automatic, dense, lanczos };
 inline const config::Names<EigenSolverKind> kEigenSolvers{
     {"auto", EigenSolverKind::automatic}, {"dense", EigenSolverKind::dense}, {"lanczos", EigenSolverKind::lanczos}};
+// Temporal segmentation: a segment's footprint (the mean of all its frames, or of its first,
+// middle and last frame), the distance between adjacent footprints, and how the tree is cut.
+enum class Footprint { global_pooling, mean3 };
+inline const config::Names<Footprint> kFootprints{{"global_pooling", Footprint::global_pooling},
+                                                  {"mean3", Footprint::mean3}};
+enum class SegmentDistance { cosine, l2 };
+inline const config::Names<SegmentDistance> kSegmentDistances{{"cosine", SegmentDistance::cosine},
+                                                              {"l2", SegmentDistance::l2}};
+enum class SegmentCut { depth, count, distance };
+inline const config::Names<SegmentCut> kSegmentCuts{
+    {"depth", SegmentCut::depth}, {"count", SegmentCut::count}, {"distance", SegmentCut::distance}};
+inline const std::string& to_string(SegmentCut c) { return kSegmentCuts.name(c); }
 // The value of a name (command-line options that take one); a ConfigError listing the names otherwise.
 template <class E>
 E parse_name(const config::Names<E>& names, const std::string& what, const std::string& name) {
@@ -43,21 +55,21 @@ E parse_name(const config::Names<E>& names, const std::string& what, const std::
 // BUDS-style bottom-up agglomeration of one demonstration into a binary tree of temporally
 // adjacent segments, then a cut of the tree into disjoint segments.
 struct SegmentationConfig : config::Section {
-  int window = 10;                           // frames per initial leaf (reference 10); the last leaf takes the rest
-  std::string footprint = "global_pooling";  // segment summary: mean of all its frames (paper) | "mean3" (reference
-                                             // default: mean of first, middle and last frame)
-  std::string distance = "cosine";           // between adjacent footprints: cosine (paper) | l2 (reference default)
-  double length_penalty = 0.2;   // score += length_penalty * (len_a + len_b) / nodes (reference: 1/5); 0 = off
-  std::string cut = "depth";     // how the tree becomes segments: depth | count | distance (see docs below)
-  int segment_scale = 1;         // cut=depth: shallowest tree depth with >= segment_scale nodes
-                                 // (reference: 1 -> the root's two children)
-  int segments = 4;              // cut=count: the nodes left when agglomeration reached this many
-  double merge_distance = 0.05;  // cut=distance: the largest subtrees whose merges all joined
-                                 // footprints at most this far apart (the dendrogram cut at this height)
-  int min_length = 0;            // after the cut, segments shorter than this many frames are merged into
-                                 // their more similar neighbour (reference passes 0)
-  bool center_demos = false;     // subtract each demo's mean frame feature before segmenting and
-                                 // clustering (removes what is static in a demo, e.g. the scene)
+  int window = 10;  // frames per initial leaf (reference 10); the last leaf takes the rest
+  Footprint footprint = Footprint::global_pooling;     // segment summary: mean of all its frames (paper) | mean3
+                                                       // (reference default: mean of first, middle and last frame)
+  SegmentDistance distance = SegmentDistance::cosine;  // between adjacent footprints: cosine (paper) | l2 (reference)
+  double length_penalty = 0.2;         // score += length_penalty * (len_a + len_b) / nodes (reference: 1/5); 0 = off
+  SegmentCut cut = SegmentCut::depth;  // how the tree becomes segments: depth | count | distance (see docs below)
+  int segment_scale = 1;               // cut=depth: shallowest tree depth with >= segment_scale nodes
+                                       // (reference: 1 -> the root's two children)
+  int segments = 4;                    // cut=count: the nodes left when agglomeration reached this many
+  double merge_distance = 0.05;        // cut=distance: the largest subtrees whose merges all joined
+                                       // footprints at most this far apart (the dendrogram cut at this height)
+  int min_length = 0;                  // after the cut, segments shorter than this many frames are merged into
+                                       // their more similar neighbour (reference passes 0)
+  bool center_demos = false;           // subtract each demo's mean frame feature before segmenting and
+                                       // clustering (removes what is static in a demo, e.g. the scene)
 
   template <class V>
   void visit(V& v) {
@@ -65,9 +77,9 @@ struct SegmentationConfig : config::Section {
     v("footprint", footprint,
       "segment footprint for merging: global_pooling = mean of all frames (paper); "
       "mean3 = mean of first/middle/last frame (reference default)",
-      config::Choices{"global_pooling", "mean3"});
+      kFootprints);
     v("distance", distance, "distance between adjacent footprints: cosine (paper) or l2 (reference default)",
-      config::Choices{"cosine", "l2"});
+      kSegmentDistances);
     v("length_penalty", length_penalty,
       "merge score += length_penalty*(len_a+len_b)/number_of_nodes "
       "(reference 1/5; 0 disables)",
@@ -76,7 +88,7 @@ struct SegmentationConfig : config::Section {
       "tree cut: depth = shallowest depth with >= segment_scale nodes (reference); count = the "
       "`segments` nodes left when merging reached that many; distance = largest subtrees with no merge above "
       "merge_distance",
-      config::Choices{"depth", "count", "distance"});
+      kSegmentCuts);
     v("segment_scale", segment_scale, "cut=depth: minimum node count of the cut (reference 1 = root's children)", 1,
       100000);
     v("segments", segments, "cut=count: segments per demonstration", 1, 100000);
