@@ -36,7 +36,7 @@
 #include "lotus/core/runtime.h"
 #include "lotus/core/strings.h"
 #include "lotus/policy/rollout.h"
-#include "policy/trainer.h"
+#include "policy/losses.h"
 
 using namespace lotus;
 using namespace lotus::policy;

@@ -30,7 +30,7 @@
 #include "lotus/lotus_config.h"
 #include "lotus/policy/networks.h"
 #include "lotus/policy/training.h"
-#include "policy/trainer.h"
+#include "policy/training_loop.h"
 
 using namespace lotus;
 using namespace lotus::policy;

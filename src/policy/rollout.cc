@@ -10,7 +10,7 @@
 #include "lotus/policy/language.h"
 #include "lotus/policy/training.h"
 #include "skill_stack.h"
-#include "trainer.h"
+#include "training_loop.h"
 
 namespace lotus::policy {
 

@@ -9,7 +9,7 @@
 // s of another, so the optimiser (BatchedAdamW) is a handful of element-wise operators over all
 // skills and a shrinking set of active skills is a prefix of the rows (no copy). Each parameter
 // starts on a 64-byte boundary of its row (P includes the zero padding between them).
-// Internal to the policy room (trainer and benchmark), like trainer.h.
+// Internal to the policy room (trainer and benchmark), like training_loop.h.
 #pragma once
 
 #include <torch/torch.h>
@@ -21,7 +21,7 @@
 #include "lotus/core/rng.h"
 #include "lotus/nn/gmm_head.h"
 #include "lotus/policy/networks.h"
-#include "trainer.h"
+#include "training_loop.h"
 
 namespace lotus::policy {
 

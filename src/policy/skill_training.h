@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "lotus/policy/networks.h"
-#include "trainer.h"
+#include "training_loop.h"
 
 namespace lotus::policy {
 

@@ -4,13 +4,14 @@
 #include <map>
 #include <set>
 
+#include "losses.h"
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/core/log.h"
 #include "lotus/core/strings.h"
 #include "lotus/policy/language.h"
 #include "skill_training.h"
-#include "trainer.h"
+#include "training_loop.h"
 
 namespace lotus::policy {
 
@@ -189,78 +190,6 @@ std::vector<bool> invert(const std::vector<bool>& v) {
 }
 
 }  // namespace
-
-void augment_batch(std::vector<torch::Tensor*> images, const std::vector<int64_t>& per_sample, int64_t b,
-                   const TrainConfig& cfg, Rng& rng) {
-  std::vector<torch::Tensor> parts;
-  for (size_t i = 0; i < images.size(); ++i) {
-    const auto& t = *images[i];
-    parts.push_back(t.view({b, per_sample[i], 3, t.size(2), t.size(3)}));
-  }
-  auto all = augment_images(torch::cat(parts, 1), cfg.shift, cfg.jitter, cfg.jitter_prob, rng);
-  int64_t off = 0;
-  for (size_t i = 0; i < images.size(); ++i) {
-    auto& t = *images[i];
-    t = all.narrow(1, off, per_sample[i]).reshape({b * per_sample[i], 3, t.size(2), t.size(3)});
-    off += per_sample[i];
-  }
-}
-
-torch::Tensor skill_loss(SkillPolicy& net, const FrameTensors& frames, const torch::Tensor& windows,
-                         const torch::Tensor& subgoals, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
-                         Rng& rng) {
-  auto ids = ids_in.to(frames.device);
-  const int64_t b = ids.size(0), t = windows.size(1);
-  auto flat = windows.index_select(0, ids).reshape({-1});
-  StepBatch steps = frames.gather(flat);
-  StepBatch sub = frames.gather(subgoals.index_select(0, ids), /*agentview_only=*/true);
-  if (train && steps.agentview.defined() && cfg.augment)
-    augment_batch({&steps.agentview, &steps.eye_in_hand, &sub.agentview}, {t, t, 1}, b, cfg, rng);
-  auto params = net->forward(steps, sub, t);
-  return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, kActionDim})).mean();
-}
-
-torch::Tensor meta_state(MetaController& net, const FrameTensors& frames, const MetaTargets& mt,
-                         const torch::Tensor& flat, int64_t b, bool train, const TrainConfig& cfg, Rng& rng) {
-  const int64_t t = flat.size(0) / b;
-  StepBatch steps = frames.gather(flat, /*agentview_only=*/true);
-  if (train && steps.agentview.defined() && cfg.augment) augment_batch({&steps.agentview}, {t}, b, cfg, rng);
-  auto language = mt.language.index_select(0, mt.frame_task.index_select(0, flat));
-  auto tokens = net->encode_steps(steps, language);
-  return net->state(tokens.view({b, t, tokens.size(1), tokens.size(2)}));
-}
-
-torch::Tensor meta_loss(MetaController& net, const FrameTensors& frames, const MetaTargets& mt,
-                        const torch::Tensor& windows, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
-                        Rng& rng) {
-  auto ids = ids_in.to(frames.device);
-  const int64_t b = ids.size(0), t = windows.size(1);
-  auto flat = windows.index_select(0, ids).reshape({-1});
-  auto st = meta_state(net, frames, mt, flat, b, train, cfg, rng);
-  auto target = mt.omega.index_select(0, flat).view({b, t, -1});
-  auto o = net->forward_train(st, target);
-  auto ce = nn::masked_cross_entropy(o.logits, mt.skill.index_select(0, flat).view({b, t}), net->num_skills());
-  return ce + net->spec.meta.subgoal_weight * torch::mse_loss(o.subgoal, target) +
-         net->spec.meta.kl_weight * o.posterior.kl().mean();
-}
-
-torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaTargets& mt,
-                        const torch::Tensor& windows, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
-                        Rng& rng) {
-  auto ids = ids_in.to(frames.device);
-  const int64_t b = ids.size(0), t = windows.size(1);
-  auto flat = windows.index_select(0, ids).reshape({-1});
-  StepBatch steps = frames.gather(flat);
-  if (train && steps.agentview.defined() && cfg.augment)
-    augment_batch({&steps.agentview, &steps.eye_in_hand}, {t, t}, b, cfg, rng);
-  auto language = mt.language.index_select(0, mt.frame_task.index_select(0, flat));
-  auto tokens = net->encode_steps(steps, language);
-  auto params = net->decode(tokens.view({b, t, tokens.size(1), tokens.size(2)}));
-  const int64_t k = net->spec.policy.action_chunk;
-  if (k == 1) return -params.log_prob(frames.actions.index_select(0, flat).view({b, t, kActionDim})).mean();
-  auto chunk = chunk_frames(flat, frames.demo_last, k).reshape({-1});
-  return -params.log_prob(frames.actions.index_select(0, chunk).view({b, t, k * kActionDim})).mean();
-}
 
 int count_skills(const fs::path& dir) {
   int k = 0;

@@ -1,5 +1,5 @@
 lotus_add_gtest(lotus_policy_tests
-  SOURCES policy_test_main.cc language_test.cc networks_test.cc skill_stack_test.cc training_data_test.cc training_test.cc
+  SOURCES policy_test_main.cc language_test.cc networks_test.cc skill_stack_test.cc demo_store_test.cc training_test.cc
   DEPS lotus_policy lotus_core
   LABELS unit)
 lotus_add_gtest(lotus_policy_closed_loop_tests

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "policy/trainer.h"
+#include "policy/training_loop.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
 

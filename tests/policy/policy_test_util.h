@@ -5,7 +5,7 @@
 
 #include "lotus/core/rng.h"
 #include "lotus/lotus_config.h"
-#include "lotus/policy/training_data.h"
+#include "lotus/policy/demo_store.h"
 
 namespace lotus::policy::test {
 

@@ -12,7 +12,7 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/policy/training.h"
-#include "policy/trainer.h"
+#include "policy/training_loop.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
 

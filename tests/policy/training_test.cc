@@ -13,7 +13,7 @@
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
 #include "lotus/policy/rollout.h"
-#include "policy/trainer.h"
+#include "policy/training_loop.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
 

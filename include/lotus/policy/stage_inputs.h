@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "lotus/lotus_config.h"
+#include "lotus/policy/demo_store.h"
 #include "lotus/policy/training.h"
-#include "lotus/policy/training_data.h"
 #include "lotus/skills/segment.h"
 
 namespace lotus::policy {

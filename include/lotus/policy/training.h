@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "lotus/lotus_config.h"
-#include "lotus/policy/training_data.h"
+#include "lotus/policy/demo_store.h"
 #include "lotus/skills/segment.h"
 
 namespace lotus::policy {

@@ -1,4 +1,4 @@
-#include "lotus/policy/training_data.h"
+#include "lotus/policy/demo_store.h"
 
 #include <algorithm>
 #include <cmath>

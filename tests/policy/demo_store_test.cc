@@ -1,5 +1,5 @@
 // Windows, subgoal indices, validation split and frame labels.
-#include "lotus/policy/training_data.h"
+#include "lotus/policy/demo_store.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "data/dataset_fixtures.h"
 #include "lotus/core/error.h"
-#include "policy/trainer.h"
+#include "policy/training_loop.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
 

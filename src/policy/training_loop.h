@@ -1,6 +1,6 @@
 // Internal pieces of the policy room shared by training, rollout and the benchmark: the frames
-// of a DemoStore as (device) tensors, batched augmentation, checkpoint files and the generic
-// training loop.
+// of a DemoStore as (device) tensors, batched augmentation and the generic training loop (its
+// checkpoint files: checkpoint.h; the losses it minimises: losses.h).
 #pragma once
 
 #include <torch/torch.h>
@@ -10,10 +10,11 @@
 #include <functional>
 #include <string>
 
+#include "checkpoint.h"
 #include "lotus/core/rng.h"
+#include "lotus/policy/demo_store.h"
 #include "lotus/policy/networks.h"
 #include "lotus/policy/training.h"
-#include "lotus/policy/training_data.h"
 #include "lotus/sim/observation.h"
 
 namespace lotus::policy {
@@ -56,44 +57,6 @@ StepBatch observations_to_steps(const std::vector<sim::Observation>& obs, const 
                                 const std::vector<std::string>& proprio_keys, torch::Device device,
                                 const std::vector<int>* subset = nullptr);
 
-// The per-batch training losses, shared by the training loops and the benchmark. `windows` is
-// (num_windows, T) global frame indices, `ids` (B,) rows of it.
-torch::Tensor skill_loss(SkillPolicy& net, const FrameTensors& frames, const torch::Tensor& windows,
-                         const torch::Tensor& subgoals, const torch::Tensor& ids, bool train, const TrainConfig& cfg,
-                         Rng& rng);
-// Targets of the meta-controller per global frame: skill id (N,), subgoal embedding (N, d), and the
-// language embedding through a task index (N,) into a (tasks, dim) table.
-struct MetaTargets {
-  torch::Tensor skill, omega, frame_task, language;
-};
-torch::Tensor meta_state(MetaController& net, const FrameTensors& frames, const MetaTargets& targets,
-                         const torch::Tensor& flat, int64_t batch, bool train, const TrainConfig& cfg, Rng& rng);
-torch::Tensor meta_loss(MetaController& net, const FrameTensors& frames, const MetaTargets& targets,
-                        const torch::Tensor& windows, const torch::Tensor& ids, bool train, const TrainConfig& cfg,
-                        Rng& rng);
-torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaTargets& targets,
-                        const torch::Tensor& windows, const torch::Tensor& ids, bool train, const TrainConfig& cfg,
-                        Rng& rng);
-
-// Checkpoint files: weights only (model.pt) with atomic writes.
-// Serialises in memory, then writes the bytes atomically (a full disk is one error naming the file).
-void write_archive(torch::serialize::OutputArchive& a, const std::filesystem::path& path);
-void save_weights(torch::nn::Module& module, const std::filesystem::path& path);
-void load_weights(torch::nn::Module& module, const std::filesystem::path& path, torch::Device device);
-void write_net_json(const NetSpec& spec, const std::filesystem::path& dir, const config::Json& extra = {});
-NetSpec read_net_json(const std::filesystem::path& dir, config::Json* extra = nullptr);
-
-// A trained unit's network (its folder's net.json and model.pt) on `device`, in eval mode; `args`
-// are the constructor's arguments after the spec (the meta-controller's number of skills).
-template <class Net, class... Args>
-Net load_trained(const std::filesystem::path& dir, torch::Device device, Args&&... args) {
-  Net net(read_net_json(dir), std::forward<Args>(args)...);
-  net->to(device);
-  load_weights(*net, dir / "model.pt", device);
-  net->eval();
-  return net;
-}
-
 // One training unit for the generic loop.
 struct TrainUnit {
   std::string name;
@@ -114,9 +77,6 @@ struct TrainUnit {
 // The learning rate of epoch `epoch` of `epochs`: cosine from lr (finetune_lr for a fine-tuned unit,
 // when set) down to lr_min (scaled by the same factor).
 double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs);
-
-// A scalar tensor of a checkpoint archive.
-double read_scalar(torch::serialize::InputArchive& a, const char* key);
 
 // The validation windows a unit is scored on: at most 4096 evenly spaced of its n_windows.
 std::vector<int64_t> validation_windows(int64_t n_windows);
