@@ -4,12 +4,29 @@
 
 namespace lotus::policy {
 
+namespace {
+
+// The rows `ids` of a window set on the frames' device: B windows of T frames, their (B*T,) global
+// frame indices.
+struct WindowBatch {
+  torch::Tensor ids, flat;
+  int64_t b = 0, t = 0;
+};
+WindowBatch window_batch(const FrameTensors& frames, const torch::Tensor& windows, const torch::Tensor& ids_in) {
+  WindowBatch w;
+  w.ids = ids_in.to(frames.device);
+  w.b = w.ids.size(0);
+  w.t = windows.size(1);
+  w.flat = windows.index_select(0, w.ids).reshape({-1});
+  return w;
+}
+
+}  // namespace
+
 torch::Tensor skill_loss(SkillPolicy& net, const FrameTensors& frames, const torch::Tensor& windows,
                          const torch::Tensor& subgoals, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
                          Rng& rng) {
-  auto ids = ids_in.to(frames.device);
-  const int64_t b = ids.size(0), t = windows.size(1);
-  auto flat = windows.index_select(0, ids).reshape({-1});
+  const auto [ids, flat, b, t] = window_batch(frames, windows, ids_in);
   StepBatch steps = frames.gather(flat);
   StepBatch sub = frames.gather(subgoals.index_select(0, ids), /*agentview_only=*/true);
   if (train && steps.agentview.defined() && cfg.augment)
@@ -31,9 +48,7 @@ torch::Tensor meta_state(MetaController& net, const FrameTensors& frames, const 
 torch::Tensor meta_loss(MetaController& net, const FrameTensors& frames, const MetaTargets& mt,
                         const torch::Tensor& windows, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
                         Rng& rng) {
-  auto ids = ids_in.to(frames.device);
-  const int64_t b = ids.size(0), t = windows.size(1);
-  auto flat = windows.index_select(0, ids).reshape({-1});
+  const auto [ids, flat, b, t] = window_batch(frames, windows, ids_in);
   auto st = meta_state(net, frames, mt, flat, b, train, cfg, rng);
   auto target = mt.omega.index_select(0, flat).view({b, t, -1});
   auto o = net->forward_train(st, target);
@@ -45,9 +60,7 @@ torch::Tensor meta_loss(MetaController& net, const FrameTensors& frames, const M
 torch::Tensor flat_loss(FlatPolicy& net, const FrameTensors& frames, const MetaTargets& mt,
                         const torch::Tensor& windows, const torch::Tensor& ids_in, bool train, const TrainConfig& cfg,
                         Rng& rng) {
-  auto ids = ids_in.to(frames.device);
-  const int64_t b = ids.size(0), t = windows.size(1);
-  auto flat = windows.index_select(0, ids).reshape({-1});
+  const auto [ids, flat, b, t] = window_batch(frames, windows, ids_in);
   StepBatch steps = frames.gather(flat);
   if (train && steps.agentview.defined() && cfg.augment)
     augment_batch({&steps.agentview, &steps.eye_in_hand}, {t, t}, b, cfg, rng);
