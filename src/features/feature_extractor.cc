@@ -76,21 +76,11 @@ std::vector<float> extract_observations(FeatureExtractor& extractor, const std::
     eh.insert(eh.end(), o.eye_in_hand.begin(), o.eye_in_hand.end());
     size_t before = pr.size();
     for (const auto& k : keys) {
-      auto add = [&](const double* v, size_t n) {
-        for (size_t i = 0; i < n; ++i) pr.push_back(float(v[i]));
-      };
-      if (k == "gripper_states")
-        add(o.gripper_states.data(), 2);
-      else if (k == "ee_pos")
-        add(o.ee_pos.data(), 3);
-      else if (k == "ee_ori")
-        add(o.ee_ori.data(), 3);
-      else if (k == "ee_states")
-        add(o.ee_states.data(), 6);
-      else if (k == "joint_states")
-        add(o.joint_states.data(), o.joint_states.size());
-      else
+      size_t n = 0;
+      const double* v = sim::lowdim_values(o, k, &n);
+      if (!v && n == 0 && k != data::kJointStates)
         throw Error("extract_observations: unknown proprioception key '" + k + "'");
+      for (size_t i = 0; i < n; ++i) pr.push_back(float(v[i]));
     }
     pdim = static_cast<int>(pr.size() - before);
   }

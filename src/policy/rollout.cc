@@ -101,27 +101,24 @@ class RolloutBase : public RolloutPolicy {
     if (spec.policy.modality == Modality::features) b.features = features(obs, spec);
     return b;
   }
-  torch::Tensor features(const std::vector<sim::Observation>& obs, const NetSpec& spec) {
+  // The feature extractor of a features-modality policy (made once; its id must be the one trained on).
+  features::FeatureExtractor& extractor(const NetSpec& spec) {
     if (!extractor_) {
       extractor_ = features::make_extractor(cfg_.features);
       if (extractor_->id() != spec.feature_id)
         throw Error("the policy was trained on features " + spec.feature_id + ", features.extractor gives " +
                     extractor_->id());
     }
-    const int n = static_cast<int>(obs.size()), hw = obs.front().image_size;
-    std::vector<uint8_t> ag, eh;
-    for (const auto& o : obs) {
-      ag.insert(ag.end(), o.agentview.begin(), o.agentview.end());
-      eh.insert(eh.end(), o.eye_in_hand.begin(), o.eye_in_hand.end());
-    }
-    features::FrameBatch fb;
-    fb.n = n;
-    fb.image_size = hw;
-    fb.agentview = ag.data();
-    fb.eye_in_hand = eh.data();
-    std::vector<float> out;
-    extractor_->extract(fb, out);
-    return torch::from_blob(out.data(), {n, extractor_->dim()}, torch::kFloat32).to(device_).clone();
+    return *extractor_;
+  }
+  // Per-frame features of live observations, with the proprioception the extractor appends (as the
+  // dataset features the policy was trained on).
+  torch::Tensor features(const std::vector<sim::Observation>& obs, const NetSpec& spec) {
+    features::FeatureExtractor& ex = extractor(spec);
+    std::vector<float> out = features::extract_observations(ex, obs);
+    return torch::from_blob(out.data(), {static_cast<int64_t>(obs.size()), ex.dim()}, torch::kFloat32)
+        .to(device_)
+        .clone();
   }
   torch::Tensor language(const std::string& instruction, int64_t rows) {
     auto it = cached_language_.find(instruction);
@@ -167,28 +164,38 @@ class RolloutBase : public RolloutPolicy {
   // The keys a network of this spec reads (observations_to_steps): the cameras for rgb and
   // features, the proprioception keys (fixed widths, joint_states the rest of proprio_dim), the
   // object states for state, and ee_pos when object offsets need it.
-  static std::vector<ObservationKey> keys_of(const NetSpec& spec) {
-    using O = sim::Observation;
+  // The keys a network of this spec reads (observations_to_steps): the cameras for rgb and
+  // features, the proprioception keys (fixed widths, joint_states the rest of proprio_dim), the
+  // feature extractor's proprioception (features), the object states for state, and ee_pos when
+  // object offsets need it.
+  std::vector<ObservationKey> keys_of(const NetSpec& spec) {
     std::vector<ObservationKey> out;
+    auto has = [&](const std::string& k) {
+      return std::any_of(out.begin(), out.end(), [&](const ObservationKey& o) { return o.name == k; });
+    };
+    // A fixed-width key's width (an observation's array), -1 for the vectors.
+    auto width = [](const std::string& k) -> int64_t {
+      size_t n = 0;
+      sim::lowdim_values(sim::Observation{}, k, &n);
+      return n > 0 ? static_cast<int64_t>(n) : -1;
+    };
     const Modality m = spec.policy.modality;
     if (m == Modality::rgb || m == Modality::features) {
       const int64_t hw = m == Modality::rgb ? spec.image_size : -1;
-      out.push_back({"agentview_rgb", {hw, hw, 3}, "uint8"});
-      out.push_back({"eye_in_hand_rgb", {hw, hw, 3}, "uint8"});
+      out.push_back({data::kAgentview, {hw, hw, 3}, "uint8"});
+      out.push_back({data::kEyeInHand, {hw, hw, 3}, "uint8"});
     }
-    const std::map<std::string, int64_t> fixed = {{"gripper_states", std::tuple_size<decltype(O::gripper_states)>{}},
-                                                  {"ee_pos", std::tuple_size<decltype(O::ee_pos)>{}},
-                                                  {"ee_ori", std::tuple_size<decltype(O::ee_ori)>{}},
-                                                  {"ee_states", std::tuple_size<decltype(O::ee_states)>{}}};
     int64_t rest = spec.proprio_dim;
     for (const auto& k : spec.policy.proprio)
-      if (fixed.count(k)) rest -= fixed.at(k);
-    for (const auto& k : spec.policy.proprio) out.push_back({k, {fixed.count(k) ? fixed.at(k) : rest}, "float64"});
+      if (width(k) > 0) rest -= width(k);
+    for (const auto& k : spec.policy.proprio) out.push_back({k, {width(k) > 0 ? width(k) : rest}, "float64"});
+    if (m == Modality::features)
+      for (const auto& k : extractor(spec).proprio_keys())
+        if (!has(k)) out.push_back({k, {width(k)}, "float64"});
     if (m == Modality::state) {
-      out.push_back({"lotus_object_states", {spec.object_dim - 3 * spec.relative_objects()}, "float64"});
-      const auto& p = spec.policy.proprio;
-      if (spec.relative_objects() > 0 && std::find(p.begin(), p.end(), "ee_pos") == p.end())
-        out.push_back({"ee_pos", {fixed.at("ee_pos")}, "float64"});
+      out.push_back({data::kObjectStates, {spec.object_dim - 3 * spec.relative_objects()}, "float64"});
+      if (spec.relative_objects() > 0 && !has(data::kEePos))
+        out.push_back({data::kEePos, {width(data::kEePos)}, "float64"});
     }
     return out;
   }

@@ -120,6 +120,17 @@ config::Json fingerprint(const fs::path& out) {
 // covers it), and a 1e-7 difference in a skill can flip a rollout of the success matrix: the likely
 // reason this test (then batched) failed now and then under load, where more kills land in the skill
 // phase (not reproduced in 5 tries; the failing log was lost).
+// A policy on frame features (policy.modality = features) is evaluated with the proprioception its
+// extractor appends, as its training features were made (it stopped at the first evaluation before).
+TEST(Run, FeaturesModalityRunsEndToEnd) {
+  test::TempDir d;
+  std::vector<std::string> args = tiny_args("er", d / "run");
+  args.insert(args.end(), {"--set", "policy.modality=\"features\"", "--no-report"});
+  auto r = test::run_lotus(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "run" / "results.json"));
+}
+
 TEST(Resume, KilledRunsResumeToTheSameResults) {
   test::TempDir d;
   auto tiny_sequential = [](const fs::path& out) {
