@@ -135,6 +135,18 @@ TEST_F(OwnData, ExternalEvaluationEndToEnd) {
   EXPECT_TRUE(fs::exists(run / "stage_0" / "library.h5"));
   EXPECT_FALSE(fs::exists(run / "stage_1"));
 
+  // The stage's policy is ready to serve: in process on a demo of one of the files (LIBERO's keys,
+  // the features modality through the run's extractor), one action per frame.
+  auto served = test::run_lotus({"serve", run.string(), "--stage", "0", "--replay",
+                                 (data / "put_the_bowl_on_the_plate_demo.hdf5").string(), "--demo", "1", "--quiet"});
+  ASSERT_EQ(served.exit_code, 0) << served.err;
+  config::Json replay = config::Json::parse(served.out);
+  EXPECT_EQ(replay["task"], "put_the_bowl_on_the_plate");
+  EXPECT_EQ(replay["actions"].size(), 32u);  // demo_1 has 32 frames
+  auto later = test::run_lotus({"serve", run.string(), "--stage", "1", "--quiet"});
+  EXPECT_NE(later.exit_code, 0);
+  EXPECT_NE(later.err.find("stage 1"), std::string::npos) << later.err;
+
   // Importing before a stage is trained, unknown tasks, bad rates, and tasks of later stages fail.
   auto bad = [&](const std::string& text, const std::string& what) {
     auto e = test::run_lotus({"eval-import", run.string(), rates("bad.json", text).string(), "--quiet"});
