@@ -32,13 +32,6 @@ struct RolloutArgs {
   std::vector<std::string> objects;
 };
 
-int last_trained_stage(const lifelong::RunState& state, const fs::path& run) {
-  int last = -1;
-  for (int c = 0; fs::exists(lifelong::stage_dir(run, c)); ++c)
-    if (state.done(lifelong::unit_name(c, "train"))) last = c;
-  return last;
-}
-
 struct Trace {
   std::string task;  // the task's name
   std::string csv;
@@ -57,7 +50,7 @@ Trace trace(const RolloutArgs& a, const CommonOptions& common) {
   const lifelong::RunState state(run);
   int stage = a.stage;
   if (stage < 0) {
-    stage = last_trained_stage(state, run);
+    stage = lifelong::last_trained_stage(state);
     if (stage < 0) throw Error(run.string() + ": no stage has finished training yet");
   } else if (!state.done(lifelong::unit_name(stage, "train"))) {
     throw Error(strings::format("%s: stage %d has not finished training (state.json)", run.string().c_str(), stage));

@@ -14,6 +14,7 @@
 #include "lotus/eval/report.h"
 #include "lotus/lifelong/algorithm.h"
 #include "lotus/lifelong/datasets.h"
+#include "lotus/lifelong/external_eval.h"
 #include "lotus/lifelong/plan.h"
 #include "lotus/lifelong/run_state.h"
 #include "lotus/sim/task.h"
@@ -106,20 +107,20 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
     throw Error(
         "train.selection = \"rollout\" rolls the policy out in the built-in simulator, which eval.mode = "
         "\"external\" does not use; choose train.selection=loss or last");
+  // Rollouts run on a built-in suite's tasks: the run's own, or with data.files those of lifelong.suite.
+  const sim::Suite& eval_suite = external || cfg.data.files.empty() ? suite : sim::get_suite(cfg.lifelong.suite);
   if (!external && !cfg.data.files.empty()) {
     // Built-in evaluation of one's own files: their tasks must be tasks of the built-in suite.
-    const sim::Suite& builtin = sim::get_suite(cfg.lifelong.suite);
     for (int k : plan.suite_index) {
       const sim::Task& t = suite.tasks[static_cast<size_t>(k)];
       try {
-        builtin.task(t.name);
+        eval_suite.task(t.name);
       } catch (const Error& e) {
         throw Error(files.files.at(t.name).string() + ": task '" + t.name + "' cannot be evaluated in the built-in " +
                     "simulator (" + e.what() + "); evaluate it elsewhere with --eval external (eval.mode)");
       }
     }
   }
-  const sim::Suite& eval_suite = external || cfg.data.files.empty() ? suite : sim::get_suite(cfg.lifelong.suite);
   // One process per run folder: a second `lotus run` into the same --out stops here, before it
   // reads or writes anything there (the state.json check alone races).
   // A resumed run may start the moment its killed predecessor died, while a child that one forked
@@ -136,24 +137,17 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
   std::vector<TaskData> tasks =
       cfg.data.files.empty() ? ensure_datasets(cfg, suite, plan, state) : file_datasets(cfg, files, plan);
 
-  config::Json plan_json;
-  plan_json["suite"] = suite.name;
-  plan_json["algo"] = algo->name();
-  plan_json["hierarchical"] = algo->hierarchical();
-  if (external) plan_json["eval_mode"] = cfg.eval.mode;
-  if (!cfg.data.files.empty()) plan_json["data_files"] = cfg.data.files;
-  plan_json["stages"] = plan.stages;
-  config::Json tj = config::Json::array();
+  PlanFile plan_file;
+  plan_file.suite = suite.name;
+  plan_file.algo = algo->name();
+  plan_file.hierarchical = algo->hierarchical();
+  if (external) plan_file.eval_mode = cfg.eval.mode;
+  plan_file.data_files = cfg.data.files;
+  plan_file.stages = plan.stages;
   for (const auto& t : tasks)
-    tj.push_back({{"index", t.index},
-                  {"suite_index", plan.suite_index[static_cast<size_t>(t.index)]},
-                  {"name", t.name},
-                  {"language", t.language},
-                  {"stage", plan.stage_of(t.index)},
-                  {"dataset", t.dataset.string()},
-                  {"demos", t.demos.size()}});
-  plan_json["tasks"] = tj;
-  files::write_text_atomic(opt.out / "plan.json", plan_json.dump(2) + "\n");
+    plan_file.tasks.push_back({t.index, plan.suite_index[static_cast<size_t>(t.index)], t.name, t.language,
+                               plan.stage_of(t.index), t.dataset.string(), static_cast<int>(t.demos.size())});
+  files::write_text_atomic(opt.out / "plan.json", plan_file.to_json().dump(2) + "\n");
 
   std::vector<std::string> names;
   for (const auto& t : tasks) names.push_back(t.name);
@@ -178,14 +172,11 @@ RunOutcome run(const LotusConfig& cfg, const RunOptions& opt) {
       // Rates measured elsewhere: the run goes on once every task seen so far has one.
       std::vector<std::string> missing;
       for (int j : plan.seen_after(c)) {
-        const TaskData& t = tasks[static_cast<size_t>(j)];
-        const fs::path file = in.dir / "eval" / (t.name + ".json");
-        if (!state.done(unit_name(c, "eval/" + t.name)) || !fs::exists(file)) {
-          missing.push_back(t.name);
-          continue;
-        }
-        matrix.rates[static_cast<size_t>(c)][static_cast<size_t>(j)] =
-            eval::evaluation_from_json(config::read_json_file(file), file.string()).success_rate;
+        const std::string& name = tasks[static_cast<size_t>(j)].name;
+        if (auto rate = recorded_rate(opt.out, state, c, name))
+          matrix.rates[static_cast<size_t>(c)][static_cast<size_t>(j)] = *rate;
+        else
+          missing.push_back(name);
       }
       if (!missing.empty()) {
         RunOutcome waiting;

@@ -7,6 +7,7 @@
 #include "lotus/core/files.h"
 #include "lotus/core/strings.h"
 #include "lotus/eval/evaluation.h"
+#include "lotus/lifelong/plan.h"
 #include "lotus/lifelong/run_state.h"
 
 namespace lotus::lifelong {
@@ -14,35 +15,6 @@ namespace lotus::lifelong {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct PlannedTask {
-  int index = 0, stage = 0;
-  std::string name, language;
-};
-
-struct RunPlan {
-  std::string suite, algo;
-  std::vector<PlannedTask> tasks;
-  int num_stages = 0;
-};
-
-RunPlan read_plan(const fs::path& run) {
-  const fs::path p = run / "plan.json";
-  if (!fs::exists(p)) throw Error(run.string() + ": no plan.json; not a lotus run folder (or its run never started)");
-  const config::Json j = config::read_json_file(p);
-  RunPlan plan;
-  try {
-    plan.suite = j.at("suite").get<std::string>();
-    plan.algo = j.at("algo").get<std::string>();
-    plan.num_stages = static_cast<int>(j.at("stages").size());
-    for (const auto& t : j.at("tasks"))
-      plan.tasks.push_back({t.at("index").get<int>(), t.at("stage").get<int>(), t.at("name").get<std::string>(),
-                            t.at("language").get<std::string>()});
-  } catch (const config::Json::exception& e) {
-    throw Error(p.string() + ": not a plan file (" + e.what() + ")");
-  }
-  return plan;
-}
 
 // The rate and episodes one entry of the file gives.
 eval::TaskEvaluation read_entry(const config::Json& v, const std::string& where) {
@@ -96,7 +68,7 @@ ImportResult import_evaluations(const fs::path& run, int stage, const fs::path& 
   if (!fs::is_directory(run)) throw Error(run.string() + ": no such run folder");
   // Not while a lotus run works in the folder.
   files::FolderLock lock(run, ".lock", "run folder", /*wait_seconds=*/2.0);
-  const RunPlan plan = read_plan(run);
+  const PlanFile plan = PlanFile::read(run);
   LotusConfig cfg;
   config::load(config::read_json_file(run / "config.json"), cfg);
   if (cfg.eval.mode != "external")
@@ -118,8 +90,9 @@ ImportResult import_evaluations(const fs::path& run, int stage, const fs::path& 
     stage = fs_stage;
   }
   if (stage < 0) throw Error(src + ": has no \"stage\"; say which stage the rates are of (--stage)");
-  if (stage >= plan.num_stages)
-    throw Error(strings::format("%s: stage %d, but the run has stages 0..%d", src.c_str(), stage, plan.num_stages - 1));
+  if (stage >= plan.num_stages())
+    throw Error(
+        strings::format("%s: stage %d, but the run has stages 0..%d", src.c_str(), stage, plan.num_stages() - 1));
   RunState state(run);
   if (!state.done(unit_name(stage, "train")))
     throw Error(strings::format("%s: stage %d is not trained yet (lotus run --resume trains it)", run.c_str(), stage));
@@ -142,7 +115,7 @@ ImportResult import_evaluations(const fs::path& run, int stage, const fs::path& 
       throw Error(where + ": not a task of the run" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                   "; tasks: " + strings::join(names, ", "));
     }
-    const PlannedTask& t = plan.tasks[static_cast<size_t>(pos - names.begin())];
+    const PlanFile::Task& t = plan.tasks[static_cast<size_t>(pos - names.begin())];
     if (t.stage > stage)
       throw Error(strings::format("%s: task %s is learned in stage %d, after stage %d", where.c_str(), t.name.c_str(),
                                   t.stage, stage));
@@ -168,29 +141,34 @@ ImportResult import_evaluations(const fs::path& run, int stage, const fs::path& 
     out.imported.push_back(t.name);
   }
   for (const auto& t : plan.tasks)
-    if (t.stage <= stage && !state.done(unit_name(stage, "eval/" + t.name))) out.missing.push_back(t.name);
+    if (t.stage <= stage && !recorded_rate(run, state, stage, t.name)) out.missing.push_back(t.name);
 
   // Every stage trained and evaluated: the run's results, as lotus run writes them.
   std::vector<int> task_stage;
   for (const auto& t : plan.tasks) task_stage.push_back(t.stage);
-  eval::SuccessMatrix m = eval::SuccessMatrix::empty(names, task_stage, plan.num_stages);
+  eval::SuccessMatrix m = eval::SuccessMatrix::empty(names, task_stage, plan.num_stages());
   bool complete = true;
-  for (int c = 0; c < plan.num_stages && complete; ++c)
+  for (int c = 0; c < plan.num_stages() && complete; ++c)
     for (const auto& t : plan.tasks) {
       if (t.stage > c) continue;
-      const fs::path p = stage_dir(run, c) / "eval" / (t.name + ".json");
-      if (!state.done(unit_name(c, "eval/" + t.name)) || !fs::exists(p)) {
+      const std::optional<double> rate = recorded_rate(run, state, c, t.name);
+      if (!rate) {
         complete = false;
         break;
       }
-      m.rates[static_cast<size_t>(c)][static_cast<size_t>(t.index)] =
-          eval::evaluation_from_json(config::read_json_file(p), p.string()).success_rate;
+      m.rates[static_cast<size_t>(c)][static_cast<size_t>(t.index)] = *rate;
     }
   if (complete) {
     out.outcome = write_results(run, cfg, plan.suite, plan.algo, m, state, /*report=*/true);
     out.finished = true;
   }
   return out;
+}
+
+std::optional<double> recorded_rate(const fs::path& run, const RunState& state, int stage, const std::string& task) {
+  const fs::path p = stage_dir(run, stage) / "eval" / (task + ".json");
+  if (!state.done(unit_name(stage, "eval/" + task)) || !fs::exists(p)) return std::nullopt;
+  return eval::evaluation_from_json(config::read_json_file(p), p.string()).success_rate;
 }
 
 }  // namespace lotus::lifelong

@@ -66,4 +66,48 @@ StagePlan make_plan(const LifelongConfig& cfg, const sim::Suite& suite) {
   return p;
 }
 
+config::Json PlanFile::to_json() const {
+  config::Json j;
+  j["suite"] = suite;
+  j["algo"] = algo;
+  j["hierarchical"] = hierarchical;
+  if (!eval_mode.empty()) j["eval_mode"] = eval_mode;
+  if (!data_files.empty()) j["data_files"] = data_files;
+  j["stages"] = stages;
+  config::Json tj = config::Json::array();
+  for (const auto& t : tasks)
+    tj.push_back({{"index", t.index},
+                  {"suite_index", t.suite_index},
+                  {"name", t.name},
+                  {"language", t.language},
+                  {"stage", t.stage},
+                  {"dataset", t.dataset},
+                  {"demos", t.demos}});
+  j["tasks"] = tj;
+  return j;
+}
+
+PlanFile PlanFile::read(const std::filesystem::path& run) {
+  const std::filesystem::path p = run / "plan.json";
+  if (!std::filesystem::exists(p))
+    throw Error(run.string() + ": no plan.json; not a lotus run folder (or its run never started)");
+  const config::Json j = config::read_json_file(p);
+  PlanFile plan;
+  try {
+    plan.suite = j.at("suite").get<std::string>();
+    plan.algo = j.at("algo").get<std::string>();
+    plan.hierarchical = j.at("hierarchical").get<bool>();
+    plan.eval_mode = j.value("eval_mode", "");
+    plan.data_files = j.value("data_files", "");
+    plan.stages = j.at("stages").get<std::vector<std::vector<int>>>();
+    for (const auto& t : j.at("tasks"))
+      plan.tasks.push_back({t.at("index").get<int>(), t.value("suite_index", 0), t.at("name").get<std::string>(),
+                            t.at("language").get<std::string>(), t.at("stage").get<int>(), t.value("dataset", ""),
+                            t.value("demos", 0)});
+  } catch (const config::Json::exception& e) {
+    throw Error(p.string() + ": not a plan file (" + e.what() + ")");
+  }
+  return plan;
+}
+
 }  // namespace lotus::lifelong

@@ -39,4 +39,10 @@ std::map<std::string, double> RunState::seconds_per_phase() const {
   return out;
 }
 
+int last_trained_stage(const RunState& state) {
+  int last = -1;
+  while (state.done(unit_name(last + 1, "train"))) ++last;
+  return last;
+}
+
 }  // namespace lotus::lifelong

@@ -8,6 +8,7 @@
 #include "lotus/core/strings.h"
 #include "lotus/data/dataset.h"
 #include "lotus/lifelong/algorithm.h"
+#include "lotus/lifelong/plan.h"
 #include "lotus/lifelong/run_state.h"
 #include "lotus/serve/protocol.h"
 #include "lotus/skills/skill_library.h"
@@ -57,29 +58,20 @@ PolicyBackend::PolicyBackend(const PolicyBackendOptions& options) : opt_(options
     cfg_.policy.gmm.eval = "mode";
     cfg_.meta.latent_eval = "mean";
   }
-  const config::Json plan = config::read_json_file(run / "plan.json");
-  int num_stages = 0;
-  try {
-    suite_ = plan.at("suite").get<std::string>();
-    algo_ = plan.at("algo").get<std::string>();
-    hierarchical_ = plan.at("hierarchical").get<bool>();
-    num_stages = static_cast<int>(plan.at("stages").size());
-    for (const auto& t : plan.at("tasks"))
-      tasks_.push_back(
-          {t.at("name").get<std::string>(), t.at("language").get<std::string>(), t.at("stage").get<int>()});
-  } catch (const config::Json::exception& e) {
-    throw Error((run / "plan.json").string() + ": not a plan file (" + e.what() + ")");
-  }
+  const lifelong::PlanFile plan = lifelong::PlanFile::read(run);
+  suite_ = plan.suite;
+  algo_ = plan.algo;
+  hierarchical_ = plan.hierarchical;
+  for (const auto& t : plan.tasks) tasks_.push_back({t.name, t.language, t.stage});
   lifelong::RunState state(run);
   if (opt_.stage < 0) {
-    for (int c = 0; c < num_stages; ++c)
-      if (state.done(lifelong::unit_name(c, "train"))) stage_ = c;
-    if (!state.done(lifelong::unit_name(stage_, "train")))
-      throw Error(run.string() + ": no stage is trained yet (lotus run trains them)");
+    stage_ = lifelong::last_trained_stage(state);
+    if (stage_ < 0) throw Error(run.string() + ": no stage is trained yet (lotus run trains them)");
   } else {
     stage_ = opt_.stage;
-    if (stage_ >= num_stages)
-      throw Error(strings::format("%s: --stage %d, but the run has stages 0..%d", run.c_str(), stage_, num_stages - 1));
+    if (stage_ >= plan.num_stages())
+      throw Error(
+          strings::format("%s: --stage %d, but the run has stages 0..%d", run.c_str(), stage_, plan.num_stages() - 1));
     if (!state.done(lifelong::unit_name(stage_, "train")))
       throw Error(strings::format("%s: stage %d is not trained yet", run.c_str(), stage_));
   }

@@ -10,10 +10,12 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "lotus/lifelong/driver.h"
+#include "lotus/lifelong/run_state.h"
 
 namespace lotus::lifelong {
 
@@ -31,5 +33,11 @@ struct ImportResult {
 // differs from one imported before unless `replace`.
 ImportResult import_evaluations(const std::filesystem::path& run, int stage, const std::filesystem::path& file,
                                 bool replace = false);
+
+// The success rate stage `stage`'s evaluation recorded for `task` in the run folder (its unit done in
+// `state` and stage_<c>/eval/<task>.json present), whether lotus run measured it or eval-import
+// brought it; nullopt when there is none yet.
+std::optional<double> recorded_rate(const std::filesystem::path& run, const RunState& state, int stage,
+                                    const std::string& task);
 
 }  // namespace lotus::lifelong

@@ -3,9 +3,11 @@
 // tasks are the suite's first M, or the ones `lifelong.tasks` names, in its order.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "lotus/core/config.h"
 #include "lotus/lifelong/lifelong_config.h"
 #include "lotus/sim/task.h"
 
@@ -25,5 +27,29 @@ struct StagePlan {
 // A lotus::Error naming the key and value when the settings do not fit the suite (more base tasks
 // than tasks, an unknown or repeated task).
 StagePlan make_plan(const LifelongConfig& cfg, const sim::Suite& suite);
+
+// A run folder's plan.json: written by lotus run at the start of every sitting, read back by
+// lotus eval-import and lotus serve.
+struct PlanFile {
+  struct Task {
+    int index = 0;        // j, the task's position in the run
+    int suite_index = 0;  // its position in the suite
+    std::string name, language;
+    int stage = 0;        // s(j)
+    std::string dataset;  // the file it is learned from
+    int demos = 0;        // demonstrations used
+  };
+  std::string suite, algo;
+  bool hierarchical = false;
+  std::string eval_mode;   // written only when set ("external")
+  std::string data_files;  // written only when set (lotus run --data)
+  std::vector<std::vector<int>> stages;
+  std::vector<Task> tasks;  // in run order (tasks[j].index == j)
+
+  int num_stages() const { return static_cast<int>(stages.size()); }
+  config::Json to_json() const;
+  // Reads <run>/plan.json; a lotus::Error names the file when it is missing or not a plan.
+  static PlanFile read(const std::filesystem::path& run);
+};
 
 }  // namespace lotus::lifelong

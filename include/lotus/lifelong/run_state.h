@@ -37,4 +37,7 @@ class RunState {
   config::Json units_ = config::Json::object();
 };
 
+// The last stage whose training is done ("stage<c>/train"; stages train in order), -1 before any.
+int last_trained_stage(const RunState& state);
+
 }  // namespace lotus::lifelong
