@@ -163,9 +163,6 @@ class RolloutBase : public RolloutPolicy {
 
   // The keys a network of this spec reads (observations_to_steps): the cameras for rgb and
   // features, the proprioception keys (fixed widths, joint_states the rest of proprio_dim), the
-  // object states for state, and ee_pos when object offsets need it.
-  // The keys a network of this spec reads (observations_to_steps): the cameras for rgb and
-  // features, the proprioception keys (fixed widths, joint_states the rest of proprio_dim), the
   // feature extractor's proprioception (features), the object states for state, and ee_pos when
   // object offsets need it.
   std::vector<ObservationKey> keys_of(const NetSpec& spec) {
@@ -344,7 +341,7 @@ class HierarchicalRollout : public RolloutBase {
       }
     }
     stack_->select(skills);
-    const auto pidx = torch::tensor(std::vector<int64_t>(padded.begin(), padded.end()), torch::kLong).to(device_);
+    const auto pidx = index_tensor(padded, device_);
     const auto ridx = torch::tensor(real_rows, torch::kLong).to(device_);
     auto tokens = stack_->encode(all.index(rows_of(padded, row)), static_cast<int64_t>(r));
     skill_hist_.push(real, tokens.index_select(0, ridx));
