@@ -171,7 +171,7 @@ std::string PolicyBackend::decode(const ArrayMap& obs, sim::Observation& o) cons
                ", expected square frames";
       if (o.image_size != 0 && o.image_size != h) return "observation " + k.name + ": both cameras must have one size";
       o.image_size = static_cast<int>(h);
-      (k.name == "agentview_rgb" ? o.agentview : o.eye_in_hand).assign(a.data.begin(), a.data.end());
+      (k.name == data::kAgentview ? o.agentview : o.eye_in_hand).assign(a.data.begin(), a.data.end());
       continue;
     }
     const std::vector<double> v = doubles(a);
