@@ -52,15 +52,18 @@ StagePlan make_plan(const LifelongConfig& cfg, const sim::Suite& suite) {
     for (int j = 0; j < m; ++j) p.suite_index.push_back(j);
   }
   const int m = static_cast<int>(p.suite_index.size());
-  if (cfg.base_tasks > m)
-    throw Error(strings::format("lifelong.base_tasks = %d is more than the %d tasks of the run", cfg.base_tasks, m));
+  const int base_tasks = cfg.base_tasks > 0 ? cfg.base_tasks : suite.base_tasks;
+  const int per_stage = cfg.tasks_per_stage > 0 ? cfg.tasks_per_stage : suite.tasks_per_stage;
+  if (base_tasks > m)
+    throw Error(strings::format("lifelong.base_tasks = %d%s is more than the %d tasks of the run", base_tasks,
+                                cfg.base_tasks > 0 ? "" : (" (suite " + suite.name + "'s protocol)").c_str(), m));
   p.num_tasks = m;
   std::vector<int> base;
-  for (int j = 0; j < cfg.base_tasks; ++j) base.push_back(j);
+  for (int j = 0; j < base_tasks; ++j) base.push_back(j);
   p.stages.push_back(base);
-  for (int j = cfg.base_tasks; j < m; j += cfg.tasks_per_stage) {
+  for (int j = base_tasks; j < m; j += per_stage) {
     std::vector<int> s;
-    for (int k = j; k < std::min(m, j + cfg.tasks_per_stage); ++k) s.push_back(k);
+    for (int k = j; k < std::min(m, j + per_stage); ++k) s.push_back(k);
     p.stages.push_back(s);
   }
   return p;

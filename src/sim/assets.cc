@@ -42,7 +42,8 @@ std::string expand(const std::string& text, const std::string& name, int depth) 
   for (auto it = begin; it != std::sregex_iterator(); ++it) {
     const auto& m = *it;
     out.append(text, last, static_cast<size_t>(m.position(0)) - last);
-    std::string child = parent_of(name) + m[1].str();
+    // relative to the including file; "../common.xml" from a scene in a subfolder
+    std::string child = fs::path(parent_of(name) + m[1].str()).lexically_normal().generic_string();
     std::string child_text = asset_text(child);
     out += "<!-- begin " + m[1].str() + " -->";
     out += expand(include_body(child_text, child), child, depth + 1);

@@ -47,19 +47,32 @@ Env::Env(const Task& task, const SimConfig& cfg, bool render)
   }
   finger_joints_ = {world_.joint("finger_left"), world_.joint("finger_right")};
   finger_actuators_ = {world_.actuator("finger_left"), world_.actuator("finger_right")};
-  for (const auto& o : suite_->objects) object_bodies_.push_back(world_.body(o));
-  for (const auto& j : suite_->fixture_joints) fixture_joints_.push_back(world_.joint(j));
+  // A suite's object or fixture joint that this task's scene does not have is -1: zeros in the
+  // observation (the kitchen suite's scenes each hold a few of its objects and fixtures).
+  for (const auto& o : suite_->objects) object_bodies_.push_back(world_.has_body(o) ? world_.body(o) : -1);
+  for (const auto& j : suite_->fixture_joints)
+    fixture_joints_.push_back(mj_name2id(m, mjOBJ_JOINT, j.c_str()) >= 0 ? world_.joint(j) : -1);
   if (mj_name2id(m, mjOBJ_JOINT, "stove_knob") >= 0) {
     knob_joint_ = world_.joint("stove_knob");
     burner_geom_ = world_.geom("stove_burner");
   }
   // Objects of the scene that this task does not use leave the world.
   for (size_t i = 0; i < suite_->objects.size(); ++i)
-    if (std::find(task.objects.begin(), task.objects.end(), suite_->objects[i]) == task.objects.end())
+    if (object_bodies_[i] >= 0 &&
+        std::find(task.objects.begin(), task.objects.end(), suite_->objects[i]) == task.objects.end())
       world_.remove_from_play(object_bodies_[i]);
   for (const auto& o : task.objects)
     if (std::find(suite_->objects.begin(), suite_->objects.end(), o) == suite_->objects.end())
       throw Error("task " + task.name + ": object '" + o + "' is not one of suite " + suite_->name + "'s objects");
+  for (const auto& f : task.fixture_init) {
+    const int j = world_.joint(f.joint);
+    const double* range = m->jnt_range + 2 * j;
+    if (m->jnt_type[j] != mjJNT_SLIDE && m->jnt_type[j] != mjJNT_HINGE)
+      throw Error("task " + task.name + ": fixture_init joint '" + f.joint + "' is not a slide or hinge joint");
+    if (m->jnt_limited[j] && (f.value < range[0] || f.value > range[1]))
+      throw Error(strings::format("task %s: fixture_init %s = %g is outside the joint's range [%g, %g]",
+                                  task.name.c_str(), f.joint.c_str(), f.value, range[0], range[1]));
+  }
   apply_gravity_compensation();
   cameras_ = {world_.camera("agentview"), world_.camera("eye_in_hand")};
   if (render) renderer_ = std::make_unique<Renderer>(m, render_settings(cfg_));
@@ -99,6 +112,7 @@ void Env::place_objects(uint64_t seed) {
   d->qpos[m->jnt_qposadr[finger_joints_[1]]] = -kFingerOpen;
   d->ctrl[finger_actuators_[0]] = kFingerOpen;
   d->ctrl[finger_actuators_[1]] = -kFingerOpen;
+  for (const auto& f : task_->fixture_init) d->qpos[m->jnt_qposadr[world_.joint(f.joint)]] = f.value;
   world_.forward();
 
   struct Placed {
@@ -266,10 +280,10 @@ void Env::fill_lowdim(Observation& obs) const {
   size_t k = 0;
   for (int b : object_bodies_) {
     static_assert(kObjectPoseDim == 3 + 4, "an object's entry is its position and quaternion");
-    for (int i = 0; i < 3; ++i) obs.object_states[k++] = d->xpos[3 * b + i];
-    for (int i = 0; i < 4; ++i) obs.object_states[k++] = d->xquat[4 * b + i];
+    for (int i = 0; i < 3; ++i) obs.object_states[k++] = b >= 0 ? d->xpos[3 * b + i] : 0.0;
+    for (int i = 0; i < 4; ++i) obs.object_states[k++] = b >= 0 ? d->xquat[4 * b + i] : 0.0;
   }
-  for (int j : fixture_joints_) obs.object_states[k++] = d->qpos[m->jnt_qposadr[j]];
+  for (int j : fixture_joints_) obs.object_states[k++] = j >= 0 ? d->qpos[m->jnt_qposadr[j]] : 0.0;
 }
 
 Observation Env::observe() {

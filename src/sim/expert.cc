@@ -59,10 +59,12 @@ struct Stage {
   Primitive prim = Primitive::reach;
   std::string name;
   Type type = Type::move;
-  std::function<void(Stage&)> init;  // computes the goal when the stage starts
-  std::function<void()> call;        // Type::call: runs once, takes no step
-  Vec3 goal{};                       // ee point goal
-  double yaw = 0;                    // goal yaw of the gripper
+  std::function<void(Stage&)> init;    // computes the goal when the stage starts
+  std::function<void(Stage&)> update;  // Type::move: recomputes the goal before every step (a door's arc)
+  std::function<bool()> until;         // Type::move: also done once this holds (a joint reached its goal)
+  std::function<void()> call;          // Type::call: runs once, takes no step
+  Vec3 goal{};                         // ee point goal
+  double yaw = 0;                      // goal yaw of the gripper
   double grip = kGripOpen;
   double speed = 0.5;
   double rot_speed = 0;  // largest rotation step (fraction of 0.5 rad); 0 = max(speed, 0.3)
@@ -342,6 +344,11 @@ struct Expert::Impl {
       for (auto& s : again) stages.push_back(std::move(s));
       --next_subtask;  // plan this subtask again from the new state
     }));
+    if (t.from_front) {
+      plan_insert(out, t, g, offset, gap, drop_jx, drop_jy);
+      for (auto& s : out) stages.push_back(std::move(s));
+      return;
+    }
     // carry: above the release point, at the lift height
     out.push_back(move(
         Primitive::carry, "carry " + t.object,
@@ -367,6 +374,90 @@ struct Expert::Impl {
     out.push_back(retreat_up(up, [g] { return g->yaw; }));
     (void)container;
     for (auto& s : out) stages.push_back(std::move(s));
+  }
+
+  // Where the fingers close on a drawer's handle: the site `<drawer>_handle_grasp` where the scene has
+  // one (the kitchen cabinet's short handles, grasped at their tip so the palm clears the drawer
+  // fronts above), else the handle's centre. -1 without a site.
+  int grasp_site(const std::string& drawer) const {
+    const std::string name = drawer + "_handle_grasp";
+    return w.has_site(name) ? w.site(name) : -1;
+  }
+
+  // The front (+x) face of the fixture that holds region `site`: the largest x of its root body's
+  // own geoms (its shell; a door that swings out is a child body and does not count).
+  double fixture_front(const std::string& site) const {
+    const mjModel* m = w.model();
+    const mjData* d = w.data();
+    int root = m->site_bodyid[w.site(site)];
+    while (root > 0 && m->body_parentid[root] != 0) root = m->body_parentid[root];
+    double front = w.site_pos(w.site(site))[0] + w.site_size(w.site(site))[0];
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_bodyid[g] != root || (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0)) continue;
+      const double* R = d->geom_xmat + 9 * g;
+      const double* size = m->geom_size + 3 * g;
+      double hx = m->geom_type[g] == mjGEOM_BOX
+                      ? std::abs(R[0]) * size[0] + std::abs(R[1]) * size[1] + std::abs(R[2]) * size[2]
+                      : m->geom_rbound[g];
+      front = std::max(front, d->geom_xpos[3 * g] + hx);
+    }
+    return front;
+  }
+
+  // The rest of a from-the-front pick_place once the object is lifted: carry it to a point in front
+  // of the compartment, lower it to the compartment's height outside, slide it in along -x, set it
+  // down and let go, slide the open gripper back out, then rise.
+  void plan_insert(std::vector<Stage>& out, const Subtask& t, const std::shared_ptr<Grasp>& g,
+                   const std::shared_ptr<double>& offset, double gap, double drop_jx, double drop_jy) {
+    // the palm is 0.14 m long: in front by its half length whatever the yaw, and the object's radius
+    auto front_x = [this, t, g] { return fixture_front(t.target) + 0.07 + g->radius + 0.02; };
+    auto dest = [this, t, g, drop_jx, drop_jy] { return destination(t, g, false, drop_jx, drop_jy); };
+    const double clearance = rng.uniform(0.008, 0.014);
+    auto inside_z = [this, t, g, gap, clearance, offset] {
+      return destination_surface(t, g) + gap + clearance + *offset;
+    };
+    out.push_back(move(
+        Primitive::carry, "carry " + t.object + " (to the front)",
+        [this, g, front_x, dest](Stage& st) {
+          Vec3 e = ee(), d = dest();
+          st.goal = {front_x(), d[1], e[2]};
+          st.yaw = g->yaw;
+        },
+        kGripClosed, style.speed, 0.008, 80));
+    out.push_back(fine(move(
+        Primitive::carry, "carry " + t.object + " (down in front)",
+        [g, front_x, dest, inside_z](Stage& st) {
+          st.goal = {front_x(), dest()[1], inside_z()};
+          st.yaw = g->yaw;
+        },
+        kGripClosed, style.speed, 0.006, 60)));
+    out.push_back(fine(move(
+        Primitive::carry, "carry " + t.object + " (in)",
+        [g, dest, inside_z](Stage& st) {
+          Vec3 d = dest();
+          st.goal = {d[0], d[1], inside_z()};
+          st.yaw = g->yaw;
+        },
+        kGripClosed, style.fine_speed, 0.006, 80)));
+    out.push_back(fine(move(
+        Primitive::place, "place " + t.object + " (lower)",
+        [this, t, g, dest, gap, offset](Stage& st) {
+          Vec3 d = dest();
+          st.goal = {d[0], d[1], destination_surface(t, g) + gap + *offset};
+          st.yaw = g->yaw;
+        },
+        kGripClosed, style.fine_speed, 0.006, 40)));
+    out.push_back(gripper(Primitive::place, "place " + t.object + " (open)", kGripOpen, style.open_steps));
+    out.push_back(fine(move(
+        Primitive::retreat, "retreat (out)",
+        [this, g, front_x](Stage& st) {
+          Vec3 e = target_ee();
+          st.goal = {front_x(), e[1], e[2] + 0.004};
+          st.yaw = g->yaw;
+        },
+        kGripOpen, style.fine_speed, 0.01, 80)));
+    double up = rng.uniform(0.06, 0.1);
+    out.push_back(retreat_up(up, [g] { return g->yaw; }));
   }
 
   // The release point (xy) of a pick_place; z is the support surface.
@@ -414,8 +505,8 @@ struct Expert::Impl {
     // root fixture (the cabinet): the approach comes from the front, not over it
     int root = drawer;
     while (m->body_parentid[root] != 0) root = m->body_parentid[root];
-    auto handle_pos = [this, handle] {
-      const double* p = w.data()->geom_xpos + 3 * handle;
+    auto handle_pos = [this, handle, grasp = grasp_site(t.object)] {
+      const double* p = grasp >= 0 ? w.data()->site_xpos + 3 * grasp : w.data()->geom_xpos + 3 * handle;
       return Vec3{p[0], p[1], p[2]};
     };
     const double half_h = m->geom_size[3 * handle + 2];
@@ -488,6 +579,166 @@ struct Expert::Impl {
       --next_subtask;
     }));
     out.push_back(retreat_up(up, [yaw] { return yaw; }));
+    for (auto& s : out) stages.push_back(std::move(s));
+  }
+
+  // Grasp a drawer's handle from the front and push the drawer shut (its handle held, as a pull).
+  void plan_close_drawer(const Subtask& t) {
+    std::vector<Stage> out;
+    const int drawer = w.body(t.object);
+    const int handle = w.geom(t.object + "_handle");
+    const int joint = w.model()->body_jntadr[drawer];
+    if (joint < 0) throw Error("expert: drawer " + t.object + " has no joint");
+    const mjModel* m = w.model();
+    int root = drawer;
+    while (m->body_parentid[root] != 0) root = m->body_parentid[root];
+    auto handle_pos = [this, handle, grasp = grasp_site(t.object)] {
+      const double* p = grasp >= 0 ? w.data()->site_xpos + 3 * grasp : w.data()->geom_xpos + 3 * handle;
+      return Vec3{p[0], p[1], p[2]};
+    };
+    const double half_h = m->geom_size[3 * handle + 2];
+    const double yaw = 0;
+    {
+      Vec3 h = handle_pos();
+      Vec3 ax = pull_axis(drawer, joint);
+      double front = rng.uniform(0.06, 0.09);
+      Vec3 above{h[0], h[1], h[2] + half_h + kTipBelowEe + style.hover};
+      Vec3 before{above[0] + ax[0] * front, above[1] + ax[1] * front, above[2]};
+      double clear = obstacle_top(ee(), before, 0.03, {root}) + style.margin + kTipBelowEe;
+      travel(out, Primitive::reach, "reach " + t.object + " handle", kGripOpen, before, yaw, std::max(clear, above[2]));
+      out.push_back(move(
+          Primitive::reach, "reach " + t.object + " handle (in)",
+          [handle_pos, half_h, this, yaw](Stage& st) {
+            Vec3 h = handle_pos();
+            st.goal = {h[0], h[1], h[2] + half_h + kTipBelowEe + style.hover};
+            st.yaw = yaw;
+          },
+          kGripOpen, style.speed, 0.006));
+    }
+    out.push_back(fine(move(
+        Primitive::grasp, "grasp handle (descend)",
+        [handle_pos, yaw](Stage& st) {
+          Vec3 h = handle_pos();
+          st.goal = {h[0], h[1], h[2] + 0.005};
+          st.yaw = yaw;
+        },
+        kGripOpen, style.fine_speed, 0.004, 50)));
+    out.push_back(gripper(Primitive::grasp, "grasp handle (close)", kGripClosed, style.close_steps));
+    Stage shut = fine(move(
+        Primitive::push, "push " + t.object + " shut",
+        [this, drawer, joint, yaw](Stage& st) {
+          Vec3 ax = pull_axis(drawer, joint), e = ee();
+          double d = w.joint_qpos(joint) + 0.012;  // a little past shut: the joint's limit stops it
+          st.goal = {e[0] - ax[0] * d, e[1] - ax[1] * d, e[2] - ax[2] * d};
+          st.yaw = yaw;
+        },
+        kGripClosed, rng.uniform(0.15, 0.25), 0.006, 80));
+    shut.until = [this, joint] { return w.joint_qpos(joint) <= 0.4 * kDrawerClosed; };
+    out.push_back(std::move(shut));
+    out.push_back(gripper(Primitive::retreat, "release handle", kGripOpen, style.open_steps));
+    double back = rng.uniform(0.03, 0.045);
+    out.push_back(fine(move(
+        Primitive::retreat, "back off",
+        [this, drawer, joint, back](Stage& st) {
+          Vec3 ax = pull_axis(drawer, joint), e = target_ee();
+          st.goal = {e[0] + ax[0] * back, e[1] + ax[1] * back, e[2] + ax[2] * back + 0.01};
+          st.yaw = 0;
+        },
+        kGripOpen, style.fine_speed, 0.01, 30)));
+    double up = rng.uniform(0.06, 0.09);
+    // A handle that slipped leaves the drawer part open: retreat, then push again (twice at most).
+    out.push_back(call("check drawer " + t.object, [this, joint, up] {
+      if (w.joint_qpos(joint) <= kDrawerClosed || retries_left <= 0) return;
+      --retries_left;
+      stages.clear();
+      stages.push_back(move(
+          Primitive::retreat, "retry: up",
+          [this, up](Stage& st) {
+            Vec3 e = ee();
+            st.goal = {e[0], e[1], e[2] + up};
+            st.yaw = 0;
+          },
+          kGripOpen, style.speed, 0.015, 30));
+      --next_subtask;
+    }));
+    out.push_back(retreat_up(up, [yaw] { return yaw; }));
+    for (auto& s : out) stages.push_back(std::move(s));
+  }
+
+  // Grasp a hinged door's handle from above and swing the door about its hinge to `goal` radians:
+  // each step the target is the handle's place a little further along its arc, the gripper turning
+  // with the door.
+  void plan_swing_door(const Subtask& t, bool open) {
+    std::vector<Stage> out;
+    const int door = w.body(t.object);
+    const int joint = w.model()->body_jntadr[door];
+    const int handle = w.geom(t.object + "_handle");
+    if (joint < 0 || w.model()->jnt_type[joint] != mjJNT_HINGE)
+      throw Error("expert: door " + t.object + " has no hinge joint");
+    const mjModel* m = w.model();
+    const double lo = m->jnt_range[2 * joint], hi = m->jnt_range[2 * joint + 1];
+    const double goal = open ? std::min(t.amount, hi) : lo;
+    auto handle_pos = [this, handle] {
+      const double* p = w.data()->geom_xpos + 3 * handle;
+      return Vec3{p[0], p[1], p[2]};
+    };
+    // the fingers close across the handle's thin (local y) side: the gripper's yaw is the handle's x axis
+    auto handle_yaw = [this, handle] {
+      const double* R = w.data()->geom_xmat + 9 * handle;
+      return std::atan2(R[3], R[0]);
+    };
+    const double half_h = m->geom_size[3 * handle + 2];
+    auto yaw = std::make_shared<double>(nearest_equivalent(handle_yaw(), kPi, env.target_rotation()[0]));
+    {
+      Vec3 h = handle_pos();
+      Vec3 above{h[0], h[1], h[2] + half_h + kTipBelowEe + style.hover};
+      double clear = obstacle_top(ee(), above, 0.03, {}) + style.margin + kTipBelowEe;
+      travel(out, Primitive::reach, "reach " + t.object + " handle", kGripOpen, above, *yaw, clear);
+    }
+    out.push_back(fine(move(
+        Primitive::grasp, "grasp door handle (descend)",
+        [handle_pos, yaw](Stage& st) {
+          Vec3 h = handle_pos();
+          st.goal = {h[0], h[1], h[2] + 0.005};
+          st.yaw = *yaw;
+        },
+        kGripOpen, style.fine_speed, 0.004, 50)));
+    out.push_back(gripper(Primitive::grasp, "grasp door handle (close)", kGripClosed, style.close_steps));
+    const double step = rng.uniform(0.08, 0.12);  // radians the target leads the door
+    const double beyond = open ? 0.0 : -0.04;     // shut: a little past closed (the limit stops it)
+    Stage swing = fine(move(
+        open ? Primitive::pull : Primitive::push, (open ? "swing open " : "swing shut ") + t.object, [](Stage&) {},
+        kGripClosed, rng.uniform(0.2, 0.3), 0.01, 160));
+    swing.update = [this, joint, goal, beyond, step, handle_yaw](Stage& st) {
+      const mjData* d = w.data();
+      const double q = w.joint_qpos(joint);
+      const double dq = std::max(-step, std::min(step, goal + beyond - q));
+      const double* pivot = d->xanchor + 3 * joint;
+      const double* a = d->xaxis + 3 * joint;
+      Vec3 e = ee();
+      double v[3] = {e[0] - pivot[0], e[1] - pivot[1], e[2] - pivot[2]};
+      double axv[3] = {a[1] * v[2] - a[2] * v[1], a[2] * v[0] - a[0] * v[2], a[0] * v[1] - a[1] * v[0]};
+      double av = a[0] * v[0] + a[1] * v[1] + a[2] * v[2], c = std::cos(dq), sn = std::sin(dq);
+      for (int i = 0; i < 3; ++i) st.goal[i] = pivot[i] + v[i] * c + axv[i] * sn + a[i] * av * (1 - c);
+      st.yaw = nearest_equivalent(handle_yaw(), kPi, env.target_rotation()[0]) + a[2] * dq;
+    };
+    swing.until = [this, joint, goal, open] {
+      const double q = w.joint_qpos(joint);
+      return open ? q >= goal - 0.03 : q <= 0.4 * kDoorClosed;
+    };
+    out.push_back(std::move(swing));
+    out.push_back(gripper(Primitive::retreat, "release door handle", kGripOpen, style.open_steps));
+    double up = rng.uniform(0.06, 0.1);
+    // A handle that slipped leaves the door short of its goal: rise, then swing again (twice at most).
+    out.push_back(call("check door " + t.object, [this, joint, goal, open, up] {
+      const double q = w.joint_qpos(joint);
+      if ((open ? q >= kDoorOpen + 0.1 || q >= goal - 0.05 : q <= kDoorClosed) || retries_left <= 0) return;
+      --retries_left;
+      stages.clear();
+      stages.push_back(retreat_up(up, [this] { return env.target_rotation()[0]; }));
+      --next_subtask;
+    }));
+    out.push_back(retreat_up(up, [this] { return env.target_rotation()[0]; }));
     for (auto& s : out) stages.push_back(std::move(s));
   }
 
@@ -601,6 +852,15 @@ struct Expert::Impl {
       case Subtask::Kind::turn_knob:
         plan_turn_knob(t);
         break;
+      case Subtask::Kind::close_drawer:
+        plan_close_drawer(t);
+        break;
+      case Subtask::Kind::open_door:
+        plan_swing_door(t, true);
+        break;
+      case Subtask::Kind::close_door:
+        plan_swing_door(t, false);
+        break;
     }
     return true;
   }
@@ -671,7 +931,7 @@ struct Expert::Impl {
       bool done = false;
       switch (s.type) {
         case Stage::Type::move:
-          done = s.count >= s.max_steps || move_done(s);
+          done = s.count >= s.max_steps || (s.until ? s.until() : move_done(s));
           break;
         case Stage::Type::gripper:
           done = s.count >= s.hold_steps;
@@ -691,6 +951,7 @@ struct Expert::Impl {
       if (s.type == Stage::Type::push) {
         out->action = push_action(s);
       } else {
+        if (s.update) s.update(s);
         bool noisy = s.type == Stage::Type::move;
         out->action = track(s.goal, s.yaw, s.grip, s.speed, noisy, s.noise, s.rot_speed);
       }

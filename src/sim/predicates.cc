@@ -64,6 +64,8 @@ bool in_region(const World& w, int a, int r) {
   return true;
 }
 
+bool is_hinge(const World& w, int joint) { return w.model()->jnt_type[joint] == mjJNT_HINGE; }
+
 }  // namespace
 
 std::string Predicate::str() const {
@@ -79,10 +81,14 @@ bool evaluate(const World& w, const Predicate& p) {
     }
     case PredicateKind::in:
       return in_region(w, w.body(p.a), w.site(p.b));
-    case PredicateKind::open:
-      return w.joint_qpos(w.joint(p.a)) >= kDrawerOpen;
-    case PredicateKind::close:
-      return w.joint_qpos(w.joint(p.a)) <= kDrawerClosed;
+    case PredicateKind::open: {
+      const int j = w.joint(p.a);
+      return w.joint_qpos(j) >= (is_hinge(w, j) ? kDoorOpen : kDrawerOpen);
+    }
+    case PredicateKind::close: {
+      const int j = w.joint(p.a);
+      return w.joint_qpos(j) <= (is_hinge(w, j) ? kDoorClosed : kDrawerClosed);
+    }
     case PredicateKind::turn_on:
       return w.joint_qpos(w.joint(p.a)) >= kKnobOn;
     case PredicateKind::turn_off:

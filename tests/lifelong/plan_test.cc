@@ -29,7 +29,7 @@ std::string error_of(const LifelongConfig& cfg, int n) {
 }
 
 TEST(Plan, PaperGoalAndObjectSuites) {
-  LifelongConfig cfg;  // 6 base tasks + 4 stages of 1
+  LifelongConfig cfg;  // 0 and 0: the suite's protocol, by default 6 base tasks + 4 stages of 1
   StagePlan p = make_plan(cfg, suite(10));
   ASSERT_EQ(p.num_stages(), 5);
   EXPECT_EQ(p.stages[0], (std::vector<int>{0, 1, 2, 3, 4, 5}));
@@ -46,6 +46,28 @@ TEST(Plan, Libero50Style) {
   ASSERT_EQ(p.num_stages(), 6);
   EXPECT_EQ(p.stages[5], (std::vector<int>{45, 46, 47, 48, 49}));
   EXPECT_EQ(p.stage_of(27), 1);
+}
+
+TEST(Plan, TheSuitesProtocolUnlessTheConfigSetsOne) {
+  sim::Suite kitchen = suite(50);
+  kitchen.base_tasks = 25;
+  kitchen.tasks_per_stage = 5;
+  LifelongConfig cfg;
+  StagePlan p = make_plan(cfg, kitchen);
+  ASSERT_EQ(p.num_stages(), 6);
+  EXPECT_EQ(p.stages[0].size(), 25u);
+  EXPECT_EQ(p.stages[1], (std::vector<int>{25, 26, 27, 28, 29}));
+  cfg.tasks_per_stage = 25;  // a value set wins over the suite's
+  EXPECT_EQ(make_plan(cfg, kitchen).num_stages(), 2);
+  cfg = LifelongConfig{};
+  cfg.num_tasks = 10;  // fewer tasks than the suite's base stage: said so, naming the protocol
+  try {
+    make_plan(cfg, kitchen);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lifelong.base_tasks = 25 (suite test-suite's protocol)"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Plan, SubsetAndUnevenLastStage) {

@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "lotus/sim/expert.h"
+#include "lotus/sim/predicates.h"
 
 namespace lotus::sim {
 namespace {
@@ -189,6 +191,57 @@ TEST(Env, ObjectsOutOfPlayStayPut) {
   for (int i = 0; i < 40; ++i) env.step(Action{});
   for (size_t k = 0; k < out.size(); ++k)
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(env.world().body_pos(out[k])[i], before[k][i], 1e-6);
+}
+
+TEST(Env, KitchenScenesFillTheSuiteLayoutAndStartFixturesAway) {
+  // tabletop-kitchen's scenes each hold a few of its 15 objects and 5 fixture joints: the others'
+  // entries are zeros; a drawer that starts open is open in every initial state.
+  const Suite& k = get_suite("tabletop-kitchen");
+  EXPECT_EQ(object_state_dim(k), 15 * 7 + 5);
+  const Task& t = k.task("KITCHEN_SCENE4_close_the_bottom_drawer_of_the_cabinet");
+  ASSERT_EQ(t.fixture_init.size(), 1u);
+  Env env(t, physics_only());
+  for (int i : {0, 7}) {
+    Observation o = env.reset(i);
+    ASSERT_EQ(o.object_states.size(), static_cast<size_t>(object_state_dim(k)));
+    for (size_t j = 0; j < k.objects.size(); ++j) {
+      const bool here = std::find(t.objects.begin(), t.objects.end(), k.objects[j]) != t.objects.end();
+      double norm = 0;
+      for (int d = 0; d < kObjectPoseDim; ++d) norm += std::abs(o.object_states[j * kObjectPoseDim + d]);
+      if (here) {
+        Vec3 p = env.world().body_pos(env.world().body(k.objects[j]));
+        EXPECT_EQ(o.object_states[j * kObjectPoseDim], p[0]) << k.objects[j];
+      } else {
+        EXPECT_EQ(norm, 0.0) << k.objects[j] << " is not in scene 4";
+      }
+    }
+    const size_t joints = k.objects.size() * kObjectPoseDim;
+    EXPECT_NEAR(o.object_states[joints + 2], 0.19, 1e-3);  // cabinet_bottom_drawer, open
+    EXPECT_EQ(o.object_states[joints + 3], 0.0);           // stove_knob: no stove in scene 4
+    EXPECT_EQ(o.object_states[joints + 4], 0.0);           // microwave_door: no microwave
+    EXPECT_TRUE(evaluate(env.world(), parse_predicate("Open(cabinet_bottom_drawer)")));
+  }
+  // The microwave's door is a hinge: Open / Close use the door's thresholds, not a drawer's.
+  Env micro(k.task("KITCHEN_SCENE6_close_the_microwave"), physics_only());
+  micro.reset(0);
+  EXPECT_TRUE(evaluate(micro.world(), parse_predicate("Open(microwave_door)")));
+  EXPECT_FALSE(evaluate(micro.world(), parse_predicate("Close(microwave_door)")));
+  Env shut(k.task("KITCHEN_SCENE7_open_the_microwave"), physics_only());
+  shut.reset(0);
+  EXPECT_FALSE(evaluate(shut.world(), parse_predicate("Open(microwave_door)")));
+  EXPECT_TRUE(evaluate(shut.world(), parse_predicate("Close(microwave_door)")));
+}
+
+TEST(Env, FixtureInitOutsideTheJointRangeIsAnError) {
+  Task t = get_suite("tabletop-kitchen").task("KITCHEN_SCENE6_close_the_microwave");
+  t.fixture_init = {{"microwave_door", 2.5}};
+  try {
+    Env env(t, physics_only());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("fixture_init microwave_door = 2.5 is outside"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Env, StateSizeMismatchIsAnError) {

@@ -1,7 +1,8 @@
-// The scripted experts succeed on at least 95% of each task's fixed initial states (measured and
-// printed; physics only). LOTUS_EXPERT_STATES=50 measures all 50 (the default 20 keeps the test
-// short), and MuJoCo's contact, constraint and stack high-water marks leave headroom below the
-// scenes' sizes. Also: primitive ids are the shared vocabulary, and "turn" is new in turn_on_the_stove.
+// The scripted experts succeed on at least 95% of each task's fixed initial states of every suite
+// (measured and printed; physics only; tabletop-kitchen's 50 tasks take about 35 s at 20 states).
+// LOTUS_EXPERT_STATES=50 measures all 50 (the default 20 keeps the test short), and MuJoCo's contact, constraint and
+// stack high-water marks leave headroom below the scenes' sizes. Also: primitive ids are the shared vocabulary, and
+// "turn" is new in turn_on_the_stove.
 #include "lotus/sim/expert.h"
 
 #include <gtest/gtest.h>
@@ -86,6 +87,7 @@ void check_suite(const std::string& suite) {
 
 TEST(Expert, GoalSuiteSucceeds) { check_suite("tabletop-goal"); }
 TEST(Expert, ObjectSuiteSucceeds) { check_suite("tabletop-object"); }
+TEST(Expert, KitchenSuiteSucceeds) { check_suite("tabletop-kitchen"); }
 
 TEST(Expert, PrimitiveVocabularyIsShared) {
   ASSERT_EQ(primitive_names().size(), static_cast<size_t>(kNumPrimitives));

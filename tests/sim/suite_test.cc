@@ -4,6 +4,7 @@
 // fail any test (sim_test_main.cc). The expert's success is measured in expert_test.cc.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <set>
@@ -136,8 +137,101 @@ TEST(TaskConformance, FixedInitialStatesDiffer) {
   });
 }
 
+TEST(Registry, KitchenIsLibero50InTheReferenceOrder) {
+  // LIBERO-100 = LIBERO-90 (its 46 kitchen tasks first) + LIBERO-10; LIBERO's file names.
+  const std::vector<std::string> libero_90_kitchen = {
+      "KITCHEN_SCENE10_close_the_top_drawer_of_the_cabinet",
+      "KITCHEN_SCENE10_close_the_top_drawer_of_the_cabinet_and_put_the_black_bowl_on_top_of_it",
+      "KITCHEN_SCENE10_put_the_black_bowl_in_the_top_drawer_of_the_cabinet",
+      "KITCHEN_SCENE10_put_the_butter_at_the_back_in_the_top_drawer_of_the_cabinet_and_close_it",
+      "KITCHEN_SCENE10_put_the_butter_at_the_front_in_the_top_drawer_of_the_cabinet_and_close_it",
+      "KITCHEN_SCENE10_put_the_chocolate_pudding_in_the_top_drawer_of_the_cabinet_and_close_it",
+      "KITCHEN_SCENE1_open_the_bottom_drawer_of_the_cabinet",
+      "KITCHEN_SCENE1_open_the_top_drawer_of_the_cabinet",
+      "KITCHEN_SCENE1_open_the_top_drawer_of_the_cabinet_and_put_the_bowl_in_it",
+      "KITCHEN_SCENE1_put_the_black_bowl_on_the_plate",
+      "KITCHEN_SCENE1_put_the_black_bowl_on_top_of_the_cabinet",
+      "KITCHEN_SCENE2_open_the_top_drawer_of_the_cabinet",
+      "KITCHEN_SCENE2_put_the_black_bowl_at_the_back_on_the_plate",
+      "KITCHEN_SCENE2_put_the_black_bowl_at_the_front_on_the_plate",
+      "KITCHEN_SCENE2_put_the_middle_black_bowl_on_the_plate",
+      "KITCHEN_SCENE2_put_the_middle_black_bowl_on_top_of_the_cabinet",
+      "KITCHEN_SCENE2_stack_the_black_bowl_at_the_front_on_the_black_bowl_in_the_middle",
+      "KITCHEN_SCENE2_stack_the_middle_black_bowl_on_the_back_black_bowl",
+      "KITCHEN_SCENE3_put_the_frying_pan_on_the_stove",
+      "KITCHEN_SCENE3_put_the_moka_pot_on_the_stove",
+      "KITCHEN_SCENE3_turn_on_the_stove",
+      "KITCHEN_SCENE3_turn_on_the_stove_and_put_the_frying_pan_on_it",
+      "KITCHEN_SCENE4_close_the_bottom_drawer_of_the_cabinet",
+      "KITCHEN_SCENE4_close_the_bottom_drawer_of_the_cabinet_and_open_the_top_drawer",
+      "KITCHEN_SCENE4_put_the_black_bowl_in_the_bottom_drawer_of_the_cabinet",
+      "KITCHEN_SCENE4_put_the_black_bowl_on_top_of_the_cabinet",
+      "KITCHEN_SCENE4_put_the_wine_bottle_in_the_bottom_drawer_of_the_cabinet",
+      "KITCHEN_SCENE4_put_the_wine_bottle_on_the_wine_rack",
+      "KITCHEN_SCENE5_close_the_top_drawer_of_the_cabinet",
+      "KITCHEN_SCENE5_put_the_black_bowl_in_the_top_drawer_of_the_cabinet",
+      "KITCHEN_SCENE5_put_the_black_bowl_on_the_plate",
+      "KITCHEN_SCENE5_put_the_black_bowl_on_top_of_the_cabinet",
+      "KITCHEN_SCENE5_put_the_ketchup_in_the_top_drawer_of_the_cabinet",
+      "KITCHEN_SCENE6_close_the_microwave",
+      "KITCHEN_SCENE6_put_the_yellow_and_white_mug_to_the_front_of_the_white_mug",
+      "KITCHEN_SCENE7_open_the_microwave",
+      "KITCHEN_SCENE7_put_the_white_bowl_on_the_plate",
+      "KITCHEN_SCENE7_put_the_white_bowl_to_the_right_of_the_plate",
+      "KITCHEN_SCENE8_put_the_right_moka_pot_on_the_stove",
+      "KITCHEN_SCENE8_turn_off_the_stove",
+      "KITCHEN_SCENE9_put_the_frying_pan_on_the_cabinet_shelf",
+      "KITCHEN_SCENE9_put_the_frying_pan_on_top_of_the_cabinet",
+      "KITCHEN_SCENE9_put_the_frying_pan_under_the_cabinet_shelf",
+      "KITCHEN_SCENE9_put_the_white_bowl_on_top_of_the_cabinet",
+      "KITCHEN_SCENE9_turn_on_the_stove",
+      "KITCHEN_SCENE9_turn_on_the_stove_and_put_the_frying_pan_on_it"};
+  auto libero_100 = [&](int i) -> std::string {
+    if (i < 46) return libero_90_kitchen[static_cast<size_t>(i)];
+    switch (i) {
+      case 92:
+        return "KITCHEN_SCENE3_turn_on_the_stove_and_put_the_moka_pot_on_it";
+      case 93:
+        return "KITCHEN_SCENE4_put_the_black_bowl_in_the_bottom_drawer_of_the_cabinet_and_close_it";
+      case 98:
+        return "KITCHEN_SCENE8_put_both_moka_pots_on_the_stove";
+      case 99:
+        return "KITCHEN_SCENE6_put_the_yellow_and_white_mug_in_the_microwave_and_close_it";
+    }
+    return "?";
+  };
+  // The reference's LIBERO_KITCHEN_EXP25..50: 25 base tasks, then five stages of five.
+  const std::vector<int> order = {0,  1,  2,  6,  7,  11, 12, 13, 18, 19, 20, 22, 23, 24, 28, 29, 30,
+                                  33, 35, 36, 38, 40, 41, 92, 93, 3,  4,  5,  8,  9,  10, 14, 15, 16,
+                                  17, 21, 25, 26, 27, 31, 32, 34, 37, 39, 42, 43, 44, 45, 98, 99};
+  const Suite& k = get_suite("tabletop-kitchen");
+  ASSERT_EQ(k.tasks.size(), order.size());
+  EXPECT_EQ(k.base_tasks, 25);
+  EXPECT_EQ(k.tasks_per_stage, 5);
+  std::set<std::string> scenes, names;
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Task& t = k.tasks[i];
+    EXPECT_EQ(t.name, libero_100(order[i])) << i;
+    // the instruction drops the scene prefix, as LIBERO's
+    const std::string rest = t.name.substr(t.name.find('_', std::string("KITCHEN_SCENE").size()) + 1);
+    std::string spaced = rest;
+    std::replace(spaced.begin(), spaced.end(), '_', ' ');
+    EXPECT_EQ(t.language, spaced);
+    scenes.insert(t.scene);
+    names.insert(t.name);
+    for (const auto& o : t.objects)
+      EXPECT_NE(std::find(k.objects.begin(), k.objects.end(), o), k.objects.end()) << t.name << ": " << o;
+  }
+  EXPECT_EQ(scenes.size(), 10u);
+  EXPECT_EQ(names.size(), 50u);
+  // two-goal tasks, and fixtures that start away from their default
+  EXPECT_EQ(k.task("KITCHEN_SCENE8_put_both_moka_pots_on_the_stove").goal.size(), 3u);
+  EXPECT_EQ(k.task("KITCHEN_SCENE6_close_the_microwave").fixture_init.size(), 1u);
+  EXPECT_TRUE(k.task("KITCHEN_SCENE7_open_the_microwave").fixture_init.empty());
+}
+
 TEST(Registry, SuitesTasksAndTypos) {
-  EXPECT_EQ(suite_names(), (std::vector<std::string>{"tabletop-goal", "tabletop-object"}));
+  EXPECT_EQ(suite_names(), (std::vector<std::string>{"tabletop-goal", "tabletop-object", "tabletop-kitchen"}));
   const Suite& goal = get_suite("tabletop-goal");
   ASSERT_EQ(goal.tasks.size(), 10u);
   // LIBERO-Goal's order and instructions

@@ -6,7 +6,8 @@
 //   On(a, r)  r a region site: d = R^T (p(a) - p(r)); size.z - 0.005 < d.z < size.z + 0.10,
 //             |d.x| < size.x, |d.y| < size.y; and contact(a, parent body of r) unless r is a world site
 //   In(a, r)  p(a) strictly inside the site's box (world half-extents |R| size), floor lowered 1 cm
-//   Open(j) / Close(j)   drawer slide joint j: open when q >= 0.10 m (of 0.16), closed when q <= 0.005
+//   Open(j) / Close(j)   drawer slide joint j: open when q >= 0.10 m (of 0.16), closed when q <= 0.005;
+//                        door hinge joint j (the microwave): open when q >= 1.2 rad, closed when q <= 0.05
 //   TurnOn(j) / TurnOff(j)  knob hinge j: on when q >= 0.5 rad, off when q < 0.1 rad
 // p(.) is a body origin (bottom centre for our objects) or a site centre; contact(a, b) is any
 // contact between the geoms of the two bodies' subtrees.
@@ -32,6 +33,8 @@ struct Predicate {
 inline constexpr double kOnXyTolerance = 0.03;
 inline constexpr double kDrawerOpen = 0.10;
 inline constexpr double kDrawerClosed = 0.005;
+inline constexpr double kDoorOpen = 1.2;  // LIBERO's microwave: open beyond 1.3 rad, closed within 0.005
+inline constexpr double kDoorClosed = 0.05;
 inline constexpr double kKnobOn = 0.5;
 inline constexpr double kKnobOff = 0.1;
 
