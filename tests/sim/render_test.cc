@@ -151,6 +151,21 @@ TEST(Render, CamerasSeeEveryGroceryItem) {
   for (const auto& t : get_suite("tabletop-object").tasks) check_cameras_see_objects(t);
 }
 
+TEST(Render, CamerasSeeEveryKitchenScene) {
+  // one pick-and-place task of each of the ten scenes: every object of the scene from agentview,
+  // the one picked from the wrist
+  const Suite& k = get_suite("tabletop-kitchen");
+  for (const char* name :
+       {"KITCHEN_SCENE1_put_the_black_bowl_on_the_plate", "KITCHEN_SCENE2_put_the_black_bowl_at_the_back_on_the_plate",
+        "KITCHEN_SCENE3_put_the_frying_pan_on_the_stove", "KITCHEN_SCENE4_put_the_wine_bottle_on_the_wine_rack",
+        "KITCHEN_SCENE5_put_the_ketchup_in_the_top_drawer_of_the_cabinet",
+        "KITCHEN_SCENE6_put_the_yellow_and_white_mug_to_the_front_of_the_white_mug",
+        "KITCHEN_SCENE7_put_the_white_bowl_on_the_plate", "KITCHEN_SCENE8_put_the_right_moka_pot_on_the_stove",
+        "KITCHEN_SCENE9_put_the_white_bowl_on_top_of_the_cabinet",
+        "KITCHEN_SCENE10_put_the_black_bowl_in_the_top_drawer_of_the_cabinet"})
+    check_cameras_see_objects(k.task(name));
+}
+
 TEST(Render, StoredRowsAreBottomUp) {
   Env env(get_task("tabletop-goal", "0"), cfg64());
   Renderer r(env.world().model(), render_settings(env.config()));

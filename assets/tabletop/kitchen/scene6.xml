@@ -9,7 +9,7 @@
     <include file="../arena.xml"/>
     <include file="table.xml"/>
     <site name="white_mug_init_region" class="region" pos="0.0 -0.22 0.795" size="0.015 0.015 0.005"/>
-    <site name="yellow_white_mug_init_region" class="region" pos="0.06 -0.4 0.795" size="0.02 0.02 0.005"/>
+    <site name="yellow_white_mug_init_region" class="region" pos="0.2 -0.3 0.795" size="0.02 0.02 0.005"/>
     <site name="white_mug_front_region" class="region" pos="0.14 -0.22 0.795" size="0.04 0.04 0.005"/>
     <body name="microwave" pos="-0.28 0.25 0.8">
       <include file="microwave.xml"/>
