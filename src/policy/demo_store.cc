@@ -1,7 +1,11 @@
 #include "lotus/policy/demo_store.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -70,7 +74,28 @@ void append_object_vector(const double* object_states, int64_t num_states, const
       out.push_back(static_cast<float>(object_states[sim::kObjectPoseDim * k + c] - ee_pos[c]));
 }
 
+int64_t demo_store_limit() {
+  if (const char* e = std::getenv("LOTUS_DATA_MEMORY_GIB"); e && *e) {
+    char* end = nullptr;
+    const double gib = std::strtod(e, &end);
+    if (end == e || *end != '\0' || !(gib > 0))
+      throw Error(std::string("LOTUS_DATA_MEMORY_GIB = '") + e + "': expected a positive number of GiB");
+    return static_cast<int64_t>(gib * 1073741824.0);
+  }
+  const int64_t pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? pages / 4 * 3 * page : std::numeric_limits<int64_t>::max();
+}
+
+int64_t DemoStore::bytes() const {
+  return static_cast<int64_t>(sizeof(float) * (actions.size() + proprio.size() + objects.size() + features.size()) +
+                              agentview.size() + eye_in_hand.size());
+}
+
 DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusConfig& cfg) {
+  const int64_t limit = demo_store_limit();
+  int64_t wanted = 0;  // demos to load, for the message (-1: not known, a source takes all of its file's)
+  for (const auto& src : sources)
+    wanted = wanted < 0 || src.demos.empty() ? -1 : wanted + static_cast<int64_t>(src.demos.size());
   DemoStore s;
   s.modality = cfg.policy.modality;
   const bool rgb = s.modality == Modality::rgb, state = s.modality == Modality::state,
@@ -184,11 +209,19 @@ DemoStore DemoStore::load(const std::vector<DemoSource>& sources, const LotusCon
       }
       s.frames += t;
       s.demos.push_back(d);
+      if (s.bytes() > limit)
+        throw Error(strings::format(
+            "policy training data (%s): %.2f GiB after %zu%s demos (the last %s), more than the %.2f GiB allowed "
+            "(3/4 of this machine's memory, or LOTUS_DATA_MEMORY_GIB): use fewer demos (lifelong.base_demos / "
+            "new_demos), smaller images (sim.image_size) or the state modality",
+            to_string(s.modality).c_str(), s.bytes() / 1073741824.0, s.demos.size(),
+            wanted > 0 ? strings::format(" of %lld", (long long)wanted).c_str() : "", where.c_str(),
+            limit / 1073741824.0));
     }
   }
   if (s.demos.empty()) throw Error("policy training data: no demonstrations selected");
-  LOTUS_LOG(debug) << "loaded " << s.demos.size() << " demos, " << s.frames << " frames (" << to_string(s.modality)
-                   << ")";
+  LOTUS_LOG(info) << "policy training data: " << s.demos.size() << " demos, " << s.frames << " frames, "
+                  << strings::format("%.1f MiB", s.bytes() / 1048576.0) << " (" << to_string(s.modality) << ")";
   return s;
 }
 

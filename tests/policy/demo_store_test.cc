@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <map>
 
 #include "data/dataset_fixtures.h"
 #include "lotus/core/error.h"
+#include "lotus/core/strings.h"
 #include "policy/training_loop.h"
 #include "policy_test_util.h"
 #include "support/test_support.h"
@@ -42,6 +44,40 @@ TEST(DemoStore, NonFiniteInputsAreFoundBeforeTraining) {
           << e.what();
     }
   }
+}
+
+// The store counts the bytes it holds, and refuses, naming the amount and the demo it reached,
+// data that outgrow the bound (3/4 of the machine's memory, or LOTUS_DATA_MEMORY_GIB).
+TEST(DemoStore, CountsItsBytesAndRefusesDataBeyondTheBound) {
+  LotusConfig cfg = test::tiny_config();
+  cfg.policy.modality = policy::Modality::state;
+  lotus::test::TempDir dir;
+  const auto path = dir / "task_demo.hdf5";
+  {
+    data::DatasetWriter w(path, data::test_fixtures::make_info());
+    for (int i = 0; i < 3; ++i) w.add_demo(data::test_fixtures::make_demo(40, 8, 200 + i));
+    w.close();
+  }
+  DemoStore s = DemoStore::load({{path, {}}}, cfg);
+  const int64_t floats = s.frames * (7 + s.proprio_dim + s.object_dim);
+  EXPECT_EQ(s.bytes(), floats * static_cast<int64_t>(sizeof(float)));
+  EXPECT_GT(demo_store_limit(), int64_t{1} << 30);  // this machine: gigabytes
+  // a bound of about two demos' bytes: the third one is refused
+  const double gib = 2.5 * static_cast<double>(s.bytes()) / 3 / 1073741824.0;
+  ::setenv("LOTUS_DATA_MEMORY_GIB", strings::format("%.12f", gib).c_str(), 1);
+  try {
+    DemoStore::load({{path, {0, 1, 2}}}, cfg);
+    ADD_FAILURE() << "no error beyond the bound";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("policy training data (state): "), std::string::npos) << m;
+    EXPECT_NE(m.find("after 3 of 3 demos (the last " + path.string() + ": data/demo_2)"), std::string::npos) << m;
+    EXPECT_NE(m.find("LOTUS_DATA_MEMORY_GIB"), std::string::npos) << m;
+  }
+  EXPECT_EQ(DemoStore::load({{path, {0, 1}}}, cfg).demos.size(), 2u);  // within it
+  ::setenv("LOTUS_DATA_MEMORY_GIB", "lots", 1);
+  EXPECT_THROW(demo_store_limit(), Error);
+  ::unsetenv("LOTUS_DATA_MEMORY_GIB");
 }
 
 // policy.object_relative: each listed object's position minus the gripper's closes the object

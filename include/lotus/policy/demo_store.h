@@ -33,10 +33,16 @@ struct StoredDemo {
   int64_t offset = 0;    // first frame in the store's flat arrays
 };
 
+// How much training data one DemoStore may hold: 3/4 of this machine's memory, or
+// LOTUS_DATA_MEMORY_GIB when set (bytes).
+int64_t demo_store_limit();
+
 class DemoStore {
  public:
   // Loads what cfg.policy.modality needs (images only for rgb, features only for features, object
-  // states only for state). A lotus::Error names the file for a missing key or mismatched widths.
+  // states only for state). A lotus::Error names the file for a missing key or mismatched widths,
+  // and says so before the data outgrow demo_store_limit() (how much, after how many demos).
+  // Logs (info) the demos, frames and bytes held.
   static DemoStore load(const std::vector<DemoSource>& sources, const LotusConfig& cfg);
 
   Modality modality = Modality::rgb;
@@ -59,6 +65,8 @@ class DemoStore {
   // An empty store for `modality` (in-memory demos, e.g. straight from a scripted expert);
   // relative_objects > 0 appends that many objects' gripper-relative positions (policy.object_relative).
   static DemoStore empty(Modality modality, int relative_objects = 0);
+  // Bytes its per-frame arrays hold.
+  int64_t bytes() const;
   // Appends one demo recorded as observations + actions (same length): proprio from the
   // proprio keys, objects (state), images (rgb). Features are not supported here.
   void add_demo(const std::string& task, const std::string& language, int demo,
