@@ -15,7 +15,7 @@ void setup(CLI::App& sub) {
   auto tasks = std::make_shared<std::vector<std::string>>();
   auto demos = std::make_shared<int>(-1);
   auto no_reuse = std::make_shared<bool>(false);
-  sub.add_option("--suite", *suite, "task suite (tabletop-goal, tabletop-object)")
+  sub.add_option("--suite", *suite, "task suite (tabletop-goal, tabletop-object, tabletop-kitchen)")
       ->capture_default_str()
       ->check(non_empty());
   sub.add_option("--task", *tasks, "task name or index (repeatable; comma lists allowed); default: every task")

@@ -21,7 +21,8 @@ void setup(CLI::App& sub) {
   auto no_report = std::make_shared<bool>(false);
   auto data = std::make_shared<std::string>();
   auto eval_mode = std::make_shared<std::string>();
-  sub.add_option("--suite", *suite, "task suite (tabletop-goal, tabletop-object); sets lifelong.suite")
+  sub.add_option("--suite", *suite,
+                 "task suite (tabletop-goal, tabletop-object, tabletop-kitchen); sets lifelong.suite")
       ->check(non_empty());
   sub.add_option("--algo", *algo, strings::join(lifelong::algorithm_names(), ", ") + "; sets lifelong.algo")
       ->check(non_empty());

@@ -45,14 +45,36 @@ void apply_layer(config::Json& merged, const config::Json& patch, const std::str
 
 LotusConfig resolve_config(const ConfigLayers& layers, config::Json* resolved) {
   config::Json merged = config::dump(LotusConfig{});
+  // The layers after the preset: --config files, then --set assignments.
+  auto apply_rest = [&layers](config::Json& into) {
+    for (const auto& f : layers.files) apply_layer(into, config::parse_text(files::read_text(f), f), f);
+    for (const auto& s : layers.sets) apply_layer(into, config::parse_assignment(s), "--set " + s);
+  };
   if (!layers.preset.empty()) {
     bool is_file = strings::ends_with(layers.preset, ".json") || layers.preset.find('/') != std::string::npos;
     std::string text = is_file ? files::read_text(layers.preset) : preset_text(layers.preset);
     std::string source = is_file ? layers.preset : "preset '" + layers.preset + "'";
-    apply_layer(merged, config::parse_text(text, source), source);
+    config::Json preset = config::parse_text(text, source);
+    // "per_suite": {"<suite>": {...}}: what the preset sets for one suite only (the kitchen's larger
+    // skill head), applied over the rest of the preset when the run's suite (lifelong.suite, as the
+    // later layers leave it) is that suite, and under those later layers.
+    config::Json per_suite;
+    if (preset.is_object() && preset.contains("per_suite")) {
+      per_suite = preset["per_suite"];
+      preset.erase("per_suite");
+      if (!per_suite.is_object())
+        throw ConfigError(source + ": per_suite must be an object of {\"<suite>\": {...}}, not " +
+                          std::string(per_suite.type_name()));
+    }
+    apply_layer(merged, preset, source);
+    if (!per_suite.empty()) {
+      config::Json probe = merged;
+      apply_rest(probe);
+      const std::string suite = probe["lifelong"]["suite"].get<std::string>();
+      if (per_suite.contains(suite)) apply_layer(merged, per_suite[suite], source + " (per_suite." + suite + ")");
+    }
   }
-  for (const auto& f : layers.files) apply_layer(merged, config::parse_text(files::read_text(f), f), f);
-  for (const auto& s : layers.sets) apply_layer(merged, config::parse_assignment(s), "--set " + s);
+  apply_rest(merged);
   if (layers.seed) merged["seed"] = *layers.seed;
 
   LotusConfig cfg;

@@ -291,6 +291,37 @@ TEST(LotusConfig, SelectionRolloutsNeverSeeTheEvaluationsStates) {
       {"train.selection=rollout", "train.select_first_init_state=0", "eval.first_init_state=20", "eval.episodes=10"}));
 }
 
+// A preset's per_suite block applies to its suite only, over the preset and under --config / --set.
+TEST(LotusConfig, PerSuitePresetValuesApplyToTheirSuiteOnly) {
+  auto k_max = [](std::vector<std::string> sets, const std::string& preset = "cpu") {
+    ConfigLayers layers;
+    layers.preset = preset;
+    layers.sets = std::move(sets);
+    return resolve_config(layers).meta.k_max;
+  };
+  EXPECT_EQ(k_max({}), 20);  // cpu on tabletop-goal (the default suite)
+  EXPECT_EQ(k_max({"lifelong.suite=\"tabletop-object\""}), 20);
+  EXPECT_EQ(k_max({"lifelong.suite=\"tabletop-kitchen\""}), 64);
+  EXPECT_EQ(k_max({"lifelong.suite=\"tabletop-kitchen\"", "meta.k_max=30"}), 30);  // --set wins
+  EXPECT_EQ(k_max({"lifelong.suite=\"tabletop-kitchen\""}, "paper"), 64);
+  EXPECT_EQ(k_max({"lifelong.suite=\"tabletop-kitchen\""}, "tiny"), 20);  // tiny has no per_suite
+  const std::string path = testing::TempDir() + "/per_suite.json";
+  for (const char* text : {R"({"per_suite": 3})", R"({"per_suite": {"tabletop-goal": {"meta": {"k_mx": 3}}}})"}) {
+    { std::ofstream(path) << text; }
+    ConfigLayers layers;
+    layers.preset = path;
+    try {
+      resolve_config(layers);
+      ADD_FAILURE() << text;
+    } catch (const ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_TRUE(m.find("per_suite must be an object") != std::string::npos ||
+                  m.find("(per_suite.tabletop-goal)") != std::string::npos)
+          << m;
+    }
+  }
+}
+
 TEST(LotusConfig, EveryPresetResolves) {
   for (const auto& p : preset_names()) {
     ConfigLayers layers;
