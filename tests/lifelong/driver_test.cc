@@ -94,6 +94,24 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, TinyRun, ::testing::ValuesIn(lifelong::algo
   return n;
 });
 
+// tabletop-kitchen: one run over tasks of three scenes (their observations share the suite's layout,
+// absent objects and fixtures as zeros) with the suite's protocol set by the tasks named.
+TEST(Run, KitchenTasksOfThreeScenesRunEndToEnd) {
+  test::TempDir d;
+  std::vector<std::string> args = tiny_args("lotus", d / "run");
+  args[4] = "tabletop-kitchen";
+  args.insert(args.end(), {"--set", "lifelong.tasks=[\"0\",\"3\",\"17\"]", "--no-report"});
+  auto r = test::run_lotus(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  config::Json plan = read_json(d / "run/plan.json");
+  EXPECT_EQ(plan["suite"], "tabletop-kitchen");
+  EXPECT_EQ(plan["tasks"][2]["name"], "KITCHEN_SCENE6_close_the_microwave");
+  EXPECT_EQ(plan["tasks"][2]["language"], "close the microwave");
+  config::Json res = read_json(d / "run/results.json");
+  EXPECT_EQ(res["task_stage"], config::Json::parse("[0, 0, 1]"));
+  EXPECT_TRUE(fs::exists(d / "run/stage_1/eval/KITCHEN_SCENE6_close_the_microwave.json"));
+}
+
 // Everything a run computed that must not depend on where it was interrupted.
 config::Json fingerprint(const fs::path& out) {
   config::Json f;
