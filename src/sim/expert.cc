@@ -495,50 +495,104 @@ struct Expert::Impl {
     return {ax[0], ax[1], ax[2]};
   }
 
-  void plan_open_drawer(const Subtask& t) {
-    std::vector<Stage> out;
-    const int drawer = w.body(t.object);
-    const int handle = w.geom(t.object + "_handle");
-    const int joint = w.model()->body_jntadr[drawer];
-    if (joint < 0) throw Error("expert: drawer " + t.object + " has no joint");
+  // A drawer of the scene and what grasping its handle needs.
+  struct DrawerParts {
+    int drawer = -1, handle = -1, joint = -1;
+    int root = -1;  // the fixture (the cabinet): the approach comes from the front, not over it
+    double half_h = 0;
+    std::function<Vec3()> handle_pos;  // where the fingers close on the handle
+  };
+  DrawerParts drawer_parts(const Subtask& t) const {
+    DrawerParts p;
+    p.drawer = w.body(t.object);
+    p.handle = w.geom(t.object + "_handle");
+    p.joint = w.model()->body_jntadr[p.drawer];
+    if (p.joint < 0) throw Error("expert: drawer " + t.object + " has no joint");
     const mjModel* m = w.model();
-    // root fixture (the cabinet): the approach comes from the front, not over it
-    int root = drawer;
-    while (m->body_parentid[root] != 0) root = m->body_parentid[root];
-    auto handle_pos = [this, handle, grasp = grasp_site(t.object)] {
-      const double* p = grasp >= 0 ? w.data()->site_xpos + 3 * grasp : w.data()->geom_xpos + 3 * handle;
-      return Vec3{p[0], p[1], p[2]};
+    p.root = p.drawer;
+    while (m->body_parentid[p.root] != 0) p.root = m->body_parentid[p.root];
+    p.handle_pos = [this, handle = p.handle, grasp = grasp_site(t.object)] {
+      const double* q = grasp >= 0 ? w.data()->site_xpos + 3 * grasp : w.data()->geom_xpos + 3 * handle;
+      return Vec3{q[0], q[1], q[2]};
     };
-    const double half_h = m->geom_size[3 * handle + 2];
-    double yaw = 0;
-    double pull = rng.uniform(0.14, 0.155);
-    {
-      // Approach from the front (against the pull direction), at the handle's hover height: the
-      // handles of the other drawers stick out of the same face.
-      Vec3 h = handle_pos();
-      Vec3 ax = pull_axis(drawer, joint);
-      double front = rng.uniform(0.07, 0.1);
-      Vec3 above{h[0], h[1], h[2] + half_h + kTipBelowEe + style.hover};
-      Vec3 before{above[0] + ax[0] * front, above[1] + ax[1] * front, above[2]};
-      double clear = obstacle_top(ee(), before, 0.03, {root}) + style.margin + kTipBelowEe;
-      travel(out, Primitive::reach, "reach " + t.object + " handle", kGripOpen, before, yaw, std::max(clear, above[2]));
-      out.push_back(move(
-          Primitive::reach, "reach " + t.object + " handle (in)",
-          [above, yaw](Stage& st) {
+    p.half_h = m->geom_size[3 * p.handle + 2];
+    return p;
+  }
+
+  // Approach a drawer's handle from the front (against the pull direction, `front` m before it) at
+  // its hover height (the handles of the other drawers stick out of the same face), descend and close.
+  // `follow`: the last approach aims at where the handle is when it starts (a drawer something was
+  // just dropped into may still move), not where it was when planned.
+  void grasp_drawer_handle(std::vector<Stage>& out, const Subtask& t, const DrawerParts& p, double front, double yaw,
+                           bool follow) {
+    Vec3 h = p.handle_pos();
+    Vec3 ax = pull_axis(p.drawer, p.joint);
+    Vec3 above{h[0], h[1], h[2] + p.half_h + kTipBelowEe + style.hover};
+    Vec3 before{above[0] + ax[0] * front, above[1] + ax[1] * front, above[2]};
+    double clear = obstacle_top(ee(), before, 0.03, {p.root}) + style.margin + kTipBelowEe;
+    travel(out, Primitive::reach, "reach " + t.object + " handle", kGripOpen, before, yaw, std::max(clear, above[2]));
+    out.push_back(move(
+        Primitive::reach, "reach " + t.object + " handle (in)",
+        [this, above, yaw, follow, handle_pos = p.handle_pos, half_h = p.half_h](Stage& st) {
+          if (follow) {
+            Vec3 hp = handle_pos();
+            st.goal = {hp[0], hp[1], hp[2] + half_h + kTipBelowEe + style.hover};
+          } else {
             st.goal = above;
-            st.yaw = yaw;
-          },
-          kGripOpen, style.speed, 0.006));
-    }
+          }
+          st.yaw = yaw;
+        },
+        kGripOpen, style.speed, 0.006));
     out.push_back(fine(move(
         Primitive::grasp, "grasp handle (descend)",
-        [handle_pos, yaw](Stage& st) {
-          Vec3 h = handle_pos();
-          st.goal = {h[0], h[1], h[2] + 0.005};
+        [handle_pos = p.handle_pos, yaw](Stage& st) {
+          Vec3 hp = handle_pos();
+          st.goal = {hp[0], hp[1], hp[2] + 0.005};
           st.yaw = yaw;
         },
         kGripOpen, style.fine_speed, 0.004, 50)));
     out.push_back(gripper(Primitive::grasp, "grasp handle (close)", kGripClosed, style.close_steps));
+  }
+
+  // After letting go of a handle: back off along the pull direction by `back` (the fingers hang in
+  // front of the drawer face).
+  Stage back_off_drawer(const DrawerParts& p, double back) {
+    return fine(move(
+        Primitive::retreat, "back off",
+        [this, drawer = p.drawer, joint = p.joint, back](Stage& st) {
+          Vec3 ax = pull_axis(drawer, joint), e = target_ee();
+          st.goal = {e[0] + ax[0] * back, e[1] + ax[1] * back, e[2] + ax[2] * back + 0.01};
+          st.yaw = 0;
+        },
+        kGripOpen, style.fine_speed, 0.01, 30));
+  }
+
+  // A handle that slipped leaves the drawer short of its goal: when `done()` does not hold, rise by
+  // `up` and plan the subtask again (twice at most).
+  Stage retry_drawer_unless(const Subtask& t, std::function<bool()> done, double up) {
+    return call("check drawer " + t.object, [this, done = std::move(done), up] {
+      if (done() || retries_left <= 0) return;
+      --retries_left;
+      stages.clear();
+      stages.push_back(move(
+          Primitive::retreat, "retry: up",
+          [this, up](Stage& st) {
+            Vec3 e = ee();
+            st.goal = {e[0], e[1], e[2] + up};
+            st.yaw = 0;
+          },
+          kGripOpen, style.speed, 0.015, 30));
+      --next_subtask;
+    });
+  }
+
+  void plan_open_drawer(const Subtask& t) {
+    std::vector<Stage> out;
+    const DrawerParts p = drawer_parts(t);
+    const int drawer = p.drawer, joint = p.joint;
+    double yaw = 0;
+    double pull = rng.uniform(0.14, 0.155);
+    grasp_drawer_handle(out, t, p, rng.uniform(0.07, 0.1), yaw, /*follow=*/false);
     double pull_speed = rng.uniform(0.15, 0.25);
     out.push_back(fine(move(
         Primitive::pull, "pull " + t.object,
@@ -553,31 +607,9 @@ struct Expert::Impl {
         kGripClosed, pull_speed, 0.008, 80)));
     out.push_back(gripper(Primitive::retreat, "release handle", kGripOpen, style.open_steps));
     double up = rng.uniform(0.06, 0.09);
-    // back off along the pull direction first: the fingers hang in front of the drawer face
-    double back = rng.uniform(0.03, 0.045);
-    out.push_back(fine(move(
-        Primitive::retreat, "back off",
-        [this, drawer, joint, back](Stage& st) {
-          Vec3 ax = pull_axis(drawer, joint), e = target_ee();
-          st.goal = {e[0] + ax[0] * back, e[1] + ax[1] * back, e[2] + ax[2] * back + 0.01};
-          st.yaw = 0;
-        },
-        kGripOpen, style.fine_speed, 0.01, 30)));
-    // A handle that slipped leaves the drawer part open: retreat, then pull again (twice at most).
-    out.push_back(call("check drawer " + t.object, [this, joint, pull, up] {
-      if (w.joint_qpos(joint) > pull - 0.02 || retries_left <= 0) return;
-      --retries_left;
-      stages.clear();
-      stages.push_back(move(
-          Primitive::retreat, "retry: up",
-          [this, up](Stage& st) {
-            Vec3 e = ee();
-            st.goal = {e[0], e[1], e[2] + up};
-            st.yaw = 0;
-          },
-          kGripOpen, style.speed, 0.015, 30));
-      --next_subtask;
-    }));
+    out.push_back(back_off_drawer(p, rng.uniform(0.03, 0.045)));
+    out.push_back(retry_drawer_unless(
+        t, [this, joint, pull] { return w.joint_qpos(joint) > pull - 0.02; }, up));
     out.push_back(retreat_up(up, [yaw] { return yaw; }));
     for (auto& s : out) stages.push_back(std::move(s));
   }
@@ -585,45 +617,10 @@ struct Expert::Impl {
   // Grasp a drawer's handle from the front and push the drawer shut (its handle held, as a pull).
   void plan_close_drawer(const Subtask& t) {
     std::vector<Stage> out;
-    const int drawer = w.body(t.object);
-    const int handle = w.geom(t.object + "_handle");
-    const int joint = w.model()->body_jntadr[drawer];
-    if (joint < 0) throw Error("expert: drawer " + t.object + " has no joint");
-    const mjModel* m = w.model();
-    int root = drawer;
-    while (m->body_parentid[root] != 0) root = m->body_parentid[root];
-    auto handle_pos = [this, handle, grasp = grasp_site(t.object)] {
-      const double* p = grasp >= 0 ? w.data()->site_xpos + 3 * grasp : w.data()->geom_xpos + 3 * handle;
-      return Vec3{p[0], p[1], p[2]};
-    };
-    const double half_h = m->geom_size[3 * handle + 2];
+    const DrawerParts p = drawer_parts(t);
+    const int drawer = p.drawer, joint = p.joint;
     const double yaw = 0;
-    {
-      Vec3 h = handle_pos();
-      Vec3 ax = pull_axis(drawer, joint);
-      double front = rng.uniform(0.06, 0.09);
-      Vec3 above{h[0], h[1], h[2] + half_h + kTipBelowEe + style.hover};
-      Vec3 before{above[0] + ax[0] * front, above[1] + ax[1] * front, above[2]};
-      double clear = obstacle_top(ee(), before, 0.03, {root}) + style.margin + kTipBelowEe;
-      travel(out, Primitive::reach, "reach " + t.object + " handle", kGripOpen, before, yaw, std::max(clear, above[2]));
-      out.push_back(move(
-          Primitive::reach, "reach " + t.object + " handle (in)",
-          [handle_pos, half_h, this, yaw](Stage& st) {
-            Vec3 h = handle_pos();
-            st.goal = {h[0], h[1], h[2] + half_h + kTipBelowEe + style.hover};
-            st.yaw = yaw;
-          },
-          kGripOpen, style.speed, 0.006));
-    }
-    out.push_back(fine(move(
-        Primitive::grasp, "grasp handle (descend)",
-        [handle_pos, yaw](Stage& st) {
-          Vec3 h = handle_pos();
-          st.goal = {h[0], h[1], h[2] + 0.005};
-          st.yaw = yaw;
-        },
-        kGripOpen, style.fine_speed, 0.004, 50)));
-    out.push_back(gripper(Primitive::grasp, "grasp handle (close)", kGripClosed, style.close_steps));
+    grasp_drawer_handle(out, t, p, rng.uniform(0.06, 0.09), yaw, /*follow=*/true);
     Stage shut = fine(move(
         Primitive::push, "push " + t.object + " shut",
         [this, drawer, joint, yaw](Stage& st) {
@@ -636,33 +633,31 @@ struct Expert::Impl {
     shut.until = [this, joint] { return w.joint_qpos(joint) <= 0.4 * kDrawerClosed; };
     out.push_back(std::move(shut));
     out.push_back(gripper(Primitive::retreat, "release handle", kGripOpen, style.open_steps));
-    double back = rng.uniform(0.03, 0.045);
-    out.push_back(fine(move(
-        Primitive::retreat, "back off",
-        [this, drawer, joint, back](Stage& st) {
-          Vec3 ax = pull_axis(drawer, joint), e = target_ee();
-          st.goal = {e[0] + ax[0] * back, e[1] + ax[1] * back, e[2] + ax[2] * back + 0.01};
-          st.yaw = 0;
-        },
-        kGripOpen, style.fine_speed, 0.01, 30)));
+    out.push_back(back_off_drawer(p, rng.uniform(0.03, 0.045)));
     double up = rng.uniform(0.06, 0.09);
-    // A handle that slipped leaves the drawer part open: retreat, then push again (twice at most).
-    out.push_back(call("check drawer " + t.object, [this, joint, up] {
-      if (w.joint_qpos(joint) <= kDrawerClosed || retries_left <= 0) return;
-      --retries_left;
-      stages.clear();
-      stages.push_back(move(
-          Primitive::retreat, "retry: up",
-          [this, up](Stage& st) {
-            Vec3 e = ee();
-            st.goal = {e[0], e[1], e[2] + up};
-            st.yaw = 0;
-          },
-          kGripOpen, style.speed, 0.015, 30));
-      --next_subtask;
-    }));
+    out.push_back(retry_drawer_unless(
+        t, [this, joint] { return w.joint_qpos(joint) <= kDrawerClosed; }, up));
     out.push_back(retreat_up(up, [yaw] { return yaw; }));
     for (auto& s : out) stages.push_back(std::move(s));
+  }
+
+  // Travel to above a part (`part()`: its centre; `half_h` its half height) at hover height, descend
+  // until the ee point is `dz` above its centre, and close the gripper; `yaw` is read when each stage starts.
+  void grasp_from_above(std::vector<Stage>& out, const std::string& reach_name, const std::string& grasp_name,
+                        std::function<Vec3()> part, double half_h, double dz, std::shared_ptr<double> yaw) {
+    Vec3 c = part();
+    Vec3 above{c[0], c[1], c[2] + half_h + kTipBelowEe + style.hover};
+    double clear = obstacle_top(ee(), above, 0.03, {}) + style.margin + kTipBelowEe;
+    travel(out, Primitive::reach, reach_name, kGripOpen, above, *yaw, clear);
+    out.push_back(fine(move(
+        Primitive::grasp, grasp_name + " (descend)",
+        [part = std::move(part), yaw, dz](Stage& st) {
+          Vec3 p = part();
+          st.goal = {p[0], p[1], p[2] + dz};
+          st.yaw = *yaw;
+        },
+        kGripOpen, style.fine_speed, 0.004, 50)));
+    out.push_back(gripper(Primitive::grasp, grasp_name + " (close)", kGripClosed, style.close_steps));
   }
 
   // Grasp a hinged door's handle from above and swing the door about its hinge to `goal` radians:
@@ -689,21 +684,7 @@ struct Expert::Impl {
     };
     const double half_h = m->geom_size[3 * handle + 2];
     auto yaw = std::make_shared<double>(nearest_equivalent(handle_yaw(), kPi, env.target_rotation()[0]));
-    {
-      Vec3 h = handle_pos();
-      Vec3 above{h[0], h[1], h[2] + half_h + kTipBelowEe + style.hover};
-      double clear = obstacle_top(ee(), above, 0.03, {}) + style.margin + kTipBelowEe;
-      travel(out, Primitive::reach, "reach " + t.object + " handle", kGripOpen, above, *yaw, clear);
-    }
-    out.push_back(fine(move(
-        Primitive::grasp, "grasp door handle (descend)",
-        [handle_pos, yaw](Stage& st) {
-          Vec3 h = handle_pos();
-          st.goal = {h[0], h[1], h[2] + 0.005};
-          st.yaw = *yaw;
-        },
-        kGripOpen, style.fine_speed, 0.004, 50)));
-    out.push_back(gripper(Primitive::grasp, "grasp door handle (close)", kGripClosed, style.close_steps));
+    grasp_from_above(out, "reach " + t.object + " handle", "grasp door handle", handle_pos, half_h, 0.005, yaw);
     const double step = rng.uniform(0.08, 0.12);  // radians the target leads the door
     const double beyond = open ? 0.0 : -0.04;     // shut: a little past closed (the limit stops it)
     Stage swing = fine(move(
@@ -800,21 +781,7 @@ struct Expert::Impl {
     };
     const double half_h = w.model()->geom_size[3 * bar + 2];
     auto yaw = std::make_shared<double>(nearest_equivalent(w.joint_qpos(joint), kPi, env.target_rotation()[0]));
-    {
-      Vec3 b = bar_pos();
-      Vec3 above{b[0], b[1], b[2] + half_h + kTipBelowEe + style.hover};
-      double clear = obstacle_top(ee(), above, 0.03, {}) + style.margin + kTipBelowEe;
-      travel(out, Primitive::reach, "reach " + t.object, kGripOpen, above, *yaw, clear);
-    }
-    out.push_back(fine(move(
-        Primitive::grasp, "grasp knob (descend)",
-        [bar_pos, yaw](Stage& st) {
-          Vec3 b = bar_pos();
-          st.goal = {b[0], b[1], b[2] + 0.006};
-          st.yaw = *yaw;
-        },
-        kGripOpen, style.fine_speed, 0.004, 50)));
-    out.push_back(gripper(Primitive::grasp, "grasp knob (close)", kGripClosed, style.close_steps));
+    grasp_from_above(out, "reach " + t.object, "grasp knob", bar_pos, half_h, 0.006, yaw);
     double amount = t.amount * rng.uniform(0.95, 1.05);
     // A slow, steady turn (about 0.03 rad per step: about 20 steps for the stove) so that turning is a
     // motion of its own in the demonstrations, long enough for skill discovery to see it.
