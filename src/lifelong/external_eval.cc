@@ -97,25 +97,25 @@ ImportResult import_evaluations(const fs::path& run, int stage, const fs::path& 
   if (!state.done(unit_name(stage, "train")))
     throw Error(strings::format("%s: stage %d is not trained yet (lotus run --resume trains it)", run.c_str(), stage));
 
-  std::vector<std::string> names, languages;
-  for (const auto& t : plan.tasks) {
-    names.push_back(t.name);
-    languages.push_back(t.language);
-  }
+  std::vector<std::string> names;
+  for (const auto& t : plan.tasks) names.push_back(t.name);
   ImportResult out;
   out.stage = stage;
   const fs::path dir = stage_dir(run, stage) / "eval";
   for (auto it = j["tasks"].begin(); it != j["tasks"].end(); ++it) {
     const std::string where = src + ": tasks." + it.key();
-    auto pos = std::find(names.begin(), names.end(), it.key());
-    if (pos == names.end())
-      pos = names.begin() + (std::find(languages.begin(), languages.end(), it.key()) - languages.begin());
-    if (pos == names.end()) {
+    int j;
+    try {
+      j = plan.find_task(it.key());
+    } catch (const Error& e) {
+      throw Error(where + ": " + e.what());
+    }
+    if (j < 0) {
       const std::string near = strings::closest(it.key(), names);
       throw Error(where + ": not a task of the run" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                   "; tasks: " + strings::join(names, ", "));
     }
-    const PlanFile::Task& t = plan.tasks[static_cast<size_t>(pos - names.begin())];
+    const PlanFile::Task& t = plan.tasks[static_cast<size_t>(j)];
     if (t.stage > stage)
       throw Error(strings::format("%s: task %s is learned in stage %d, after stage %d", where.c_str(), t.name.c_str(),
                                   t.stage, stage));

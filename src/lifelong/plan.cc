@@ -69,6 +69,19 @@ StagePlan make_plan(const LifelongConfig& cfg, const sim::Suite& suite) {
   return p;
 }
 
+int PlanFile::find_task(const std::string& key) const {
+  for (const auto& t : tasks)
+    if (t.name == key) return t.index;
+  std::vector<std::string> same;
+  int found = -1;
+  for (const auto& t : tasks)
+    if (t.language == key) found = t.index, same.push_back(t.name);
+  if (same.size() > 1)
+    throw Error("the instruction '" + key + "' is that of " + std::to_string(same.size()) +
+                " tasks of the run: name one (" + strings::join(same, ", ") + ")");
+  return found;
+}
+
 config::Json PlanFile::to_json() const {
   config::Json j;
   j["suite"] = suite;

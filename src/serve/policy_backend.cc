@@ -58,20 +58,20 @@ PolicyBackend::PolicyBackend(const PolicyBackendOptions& options) : opt_(options
     cfg_.policy.gmm.eval = "mode";
     cfg_.meta.latent_eval = "mean";
   }
-  const lifelong::PlanFile plan = lifelong::PlanFile::read(run);
-  suite_ = plan.suite;
-  algo_ = plan.algo;
-  hierarchical_ = plan.hierarchical;
-  for (const auto& t : plan.tasks) tasks_.push_back({t.name, t.language, t.stage});
+  plan_ = lifelong::PlanFile::read(run);
+  suite_ = plan_.suite;
+  algo_ = plan_.algo;
+  hierarchical_ = plan_.hierarchical;
+  for (const auto& t : plan_.tasks) tasks_.push_back({t.name, t.language, t.stage});
   lifelong::RunState state(run);
   if (opt_.stage < 0) {
     stage_ = lifelong::last_trained_stage(state);
     if (stage_ < 0) throw Error(run.string() + ": no stage is trained yet (lotus run trains them)");
   } else {
     stage_ = opt_.stage;
-    if (stage_ >= plan.num_stages())
+    if (stage_ >= plan_.num_stages())
       throw Error(
-          strings::format("%s: --stage %d, but the run has stages 0..%d", run.c_str(), stage_, plan.num_stages() - 1));
+          strings::format("%s: --stage %d, but the run has stages 0..%d", run.c_str(), stage_, plan_.num_stages() - 1));
     if (!state.done(lifelong::unit_name(stage_, "train")))
       throw Error(strings::format("%s: stage %d is not trained yet", run.c_str(), stage_));
   }
@@ -115,9 +115,8 @@ config::Json PolicyBackend::metadata() const {
 }
 
 config::Json PolicyBackend::open(int64_t session, const std::string& task) {
-  const Task* found = nullptr;
-  for (const auto& t : tasks_)
-    if (t.name == task || t.language == task) found = &t;
+  const int j = plan_.find_task(task);
+  const Task* found = j >= 0 ? &tasks_[static_cast<size_t>(j)] : nullptr;
   if (!found) {
     std::vector<std::string> names;
     for (const auto& t : tasks_) names.push_back(t.name);

@@ -70,6 +70,33 @@ TEST(Plan, TheSuitesProtocolUnlessTheConfigSetsOne) {
   }
 }
 
+// eval-import and lotus serve find a task by its name, or by an instruction only one task has.
+TEST(PlanFile, FindsATaskByNameOrByAnInstructionOfOneTask) {
+  PlanFile plan;
+  auto add = [&](const std::string& name, const std::string& language) {
+    PlanFile::Task t;
+    t.index = static_cast<int>(plan.tasks.size());
+    t.name = name;
+    t.language = language;
+    plan.tasks.push_back(t);
+  };
+  add("KITCHEN_SCENE3_turn_on_the_stove", "turn on the stove");
+  add("KITCHEN_SCENE6_close_the_microwave", "close the microwave");
+  add("KITCHEN_SCENE9_turn_on_the_stove", "turn on the stove");
+  EXPECT_EQ(plan.find_task("KITCHEN_SCENE9_turn_on_the_stove"), 2);
+  EXPECT_EQ(plan.find_task("close the microwave"), 1);
+  EXPECT_EQ(plan.find_task("open the microwave"), -1);
+  try {
+    plan.find_task("turn on the stove");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is that of 2 tasks of the run: name one (KITCHEN_SCENE3_turn_on_the_stove, "
+                                         "KITCHEN_SCENE9_turn_on_the_stove)"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Plan, SubsetAndUnevenLastStage) {
   LifelongConfig cfg;
   cfg.num_tasks = 5;

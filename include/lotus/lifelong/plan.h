@@ -47,6 +47,10 @@ struct PlanFile {
   std::vector<Task> tasks;  // in run order (tasks[j].index == j)
 
   int num_stages() const { return static_cast<int>(stages.size()); }
+  // The task called `key`: its name, else its instruction when one task alone has it (kitchen
+  // scenes share instructions, e.g. "turn on the stove"). -1 when none; a lotus::Error, listing the
+  // names, when several tasks have that instruction.
+  int find_task(const std::string& key) const;
   config::Json to_json() const;
   // Reads <run>/plan.json; a lotus::Error names the file when it is missing or not a plan.
   static PlanFile read(const std::filesystem::path& run);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "lotus/lifelong/plan.h"
 #include "lotus/lotus_config.h"
 #include "lotus/policy/rollout.h"
 #include "lotus/serve/server.h"
@@ -73,7 +74,8 @@ class PolicyBackend : public Backend {
   std::string suite_, algo_;
   bool hierarchical_ = false;
   int num_skills_ = 0;
-  std::vector<Task> tasks_;
+  std::vector<Task> tasks_;  // plan_.tasks in run order
+  lifelong::PlanFile plan_;  // the run's plan.json (its tasks looked up by name or instruction)
   std::unique_ptr<policy::RolloutPolicy> policy_;
   std::vector<policy::ObservationKey> keys_;
   std::map<int64_t, Session> sessions_;
