@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "lotus/core/hash.h"
+
 namespace lotus {
 namespace {
 uint64_t splitmix64(uint64_t x) {
@@ -12,11 +14,7 @@ uint64_t splitmix64(uint64_t x) {
 }
 }  // namespace
 
-uint64_t derive_seed(uint64_t seed, std::string_view tag) {
-  uint64_t h = 1469598103934665603ULL;  // FNV-1a
-  for (unsigned char c : tag) h = (h ^ c) * 1099511628211ULL;
-  return splitmix64(seed ^ splitmix64(h));
-}
+uint64_t derive_seed(uint64_t seed, std::string_view tag) { return splitmix64(seed ^ splitmix64(fnv1a64(tag))); }
 
 uint64_t derive_seed(uint64_t seed, uint64_t index) { return splitmix64(seed ^ splitmix64(index + 0x1234567ULL)); }
 

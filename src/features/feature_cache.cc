@@ -7,6 +7,7 @@
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
+#include "lotus/core/hash.h"
 #include "lotus/core/log.h"
 #include "lotus/core/progress.h"
 #include "lotus/core/strings.h"
@@ -24,12 +25,7 @@ std::string sanitise(const std::string& id) {
   std::string s;
   for (char c : id) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') ? c : '_';
   if (s.size() > 60) s.resize(60);
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : id) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return s + strings::format("-%08llx", static_cast<unsigned long long>(h & 0xffffffffull));
+  return s + strings::format("-%08llx", static_cast<unsigned long long>(fnv1a64(id) & 0xffffffffull));
 }
 
 struct Fingerprint {

@@ -10,6 +10,7 @@
 
 #include "extractors.h"
 #include "lotus/core/error.h"
+#include "lotus/core/hash.h"
 #include "lotus/core/strings.h"
 
 namespace lotus::features {
@@ -17,16 +18,13 @@ namespace {
 
 std::string file_hash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  uint64_t h = 1469598103934665603ull;
+  uint64_t h = kFnv1aOffset;
   char buf[1 << 16];
   while (in) {
     in.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ull;
-    }
+    h = fnv1a64_bytes(buf, static_cast<size_t>(in.gcount()), h);
   }
-  return strings::format("%016llx", static_cast<unsigned long long>(h));
+  return hex64(h);
 }
 
 class TorchScriptExtractor : public FeatureExtractor {

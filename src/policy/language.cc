@@ -5,23 +5,15 @@
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
+#include "lotus/core/hash.h"
 #include "lotus/core/strings.h"
 
 namespace lotus::policy {
 
 namespace {
 
-uint64_t fnv1a(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 void add_feature(std::vector<float>& v, const std::string& feature, float weight) {
-  const uint64_t h = fnv1a(feature);
+  const uint64_t h = fnv1a64(feature);
   const size_t bucket = static_cast<size_t>(h % v.size());
   v[bucket] += (h >> 63) ? -weight : weight;
 }

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "lotus/core/files.h"
+#include "lotus/core/hash.h"
 #include "lotus/core/log.h"
 #include "lotus/core/progress.h"
 #include "lotus/core/rng.h"
@@ -33,7 +34,9 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }
 
 // Keys of lotus_meta that must match for an existing file to be reused.
-const char* const kReuseKeys[] = {"generator", "suite",        "task",         "image_size",
+// scene_digest: the scene's expanded MJCF (the demos' model_file), so that an edited scene or
+// fixture file is not served from a file recorded in the old one.
+const char* const kReuseKeys[] = {"generator", "suite",        "task",         "scene_digest", "image_size",
                                   "substeps",  "expert_noise", "expert_label", "seed"};
 
 // What a file written before a key existed meant by it.
@@ -236,6 +239,8 @@ std::vector<const Task*> selected_tasks(const DatagenOptions& o) {
 
 std::string dataset_file_name(const Task& task) { return task.name + "_demo.hdf5"; }
 
+std::string scene_digest(const Task& task) { return hex64(fnv1a64(expanded_scene_xml(task.scene))); }
+
 config::Json datagen_meta(const Task& task, const DatagenOptions& o, const SimConfig& cfg) {
   const Suite& suite = get_suite(task.suite);
   config::Json objects = config::Json::array();
@@ -250,6 +255,7 @@ config::Json datagen_meta(const Task& task, const DatagenOptions& o, const SimCo
       {"task", task.name},
       {"task_index", task.index},
       {"language", task.language},
+      {"scene_digest", scene_digest(task)},
       {"horizon", static_cast<int>(std::lround(task.horizon * cfg.horizon_scale))},
       {"goal", goal},
       {"primitive_names", primitive_names()},

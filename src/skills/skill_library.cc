@@ -9,6 +9,7 @@
 
 #include "lotus/core/error.h"
 #include "lotus/core/files.h"
+#include "lotus/core/hash.h"
 #include "lotus/core/strings.h"
 #include "lotus/data/hdf5_lock.h"
 #include "lotus/data/hdf5_memory.h"
@@ -20,15 +21,6 @@ namespace {
 
 constexpr const char* kFormat = "lotus-skill-library";
 constexpr int kVersion = 1;
-
-uint64_t fnv1a(const void* data, size_t n, uint64_t h = 1469598103934665603ull) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < n; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 void write_string_attr(H5::H5Object& obj, const char* name, const std::string& value) {
   H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
@@ -46,9 +38,9 @@ config::Json to_json(const LibraryProvenance& p) {
 }  // namespace
 
 std::string library_checksum(const std::string& meta, const RowMatrixF& f) {
-  uint64_t h = fnv1a(meta.data(), meta.size());
-  h = fnv1a(f.data(), sizeof(float) * static_cast<size_t>(f.size()), h);
-  return strings::format("%016llx", static_cast<unsigned long long>(h));
+  uint64_t h = fnv1a64(meta);
+  h = fnv1a64_bytes(f.data(), sizeof(float) * static_cast<size_t>(f.size()), h);
+  return hex64(h);
 }
 
 const TaskRecord* SkillLibrary::find_task(const std::string& name) const {

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "lotus/core/hash.h"
+
 namespace lotus {
 namespace {
 
@@ -22,6 +24,15 @@ TEST(Rng, DerivedSeedsDiffer) {
   EXPECT_NE(derive_seed(1, "a"), derive_seed(2, "a"));
   EXPECT_EQ(derive_seed(1, "a"), derive_seed(1, "a"));
   EXPECT_NE(derive_seed(1, uint64_t{0}), derive_seed(1, uint64_t{1}));
+}
+
+TEST(Hash, Fnv1aValuesAndDerivedSeedsStayFixed) {
+  // The project's FNV-1a (its offset basis, kFnv1aOffset): every seed and checksum depends on these.
+  EXPECT_EQ(fnv1a64(""), 0x14650fb0739d0383ull);
+  EXPECT_EQ(fnv1a64("a"), 0x44bd8ad473cd9906ull);
+  EXPECT_EQ(hex64(fnv1a64("foobar")), "88fad7c0a8ff07f2");
+  EXPECT_EQ(fnv1a64("bar", fnv1a64("foo")), fnv1a64("foobar"));
+  EXPECT_EQ(derive_seed(1, "datagen/tabletop-goal"), 14725310814794722789ull);
 }
 
 TEST(Rng, MomentsAndRanges) {

@@ -7,8 +7,10 @@
 #include <fstream>
 
 #include "lotus/data/dataset.h"
+#include "lotus/sim/assets.h"
 #include "lotus/sim/env.h"
 #include "lotus/sim/expert.h"
+#include "lotus/sim/task.h"
 #include "support/test_support.h"
 
 namespace lotus::sim {
@@ -127,6 +129,33 @@ TEST(Datagen, ReusesMatchingFilesAndRegeneratesOthers) {
   std::string table = datagen_table(more);
   EXPECT_NE(table.find("turn_on_the_stove"), std::string::npos);
   EXPECT_NE(table.find("generated"), std::string::npos);
+}
+
+TEST(Datagen, AnEditedSceneOrIncludedFileIsNotReused) {
+  test::TempDir dir, assets;
+  DatagenOptions o = options(dir, 1);
+  o.tasks = {"turn_on_the_stove"};
+  auto first = generate_datasets(o, small(), 1);
+  const std::string digest = scene_digest(get_task("tabletop-goal", "turn_on_the_stove"));
+  EXPECT_EQ(digest.size(), 16u);
+  EXPECT_EQ(data::DatasetReader(first[0].file).info().lotus_meta.at("scene_digest"), digest);
+  // A copy of the scene files with one included file edited (a comment: the same physics).
+  for (const auto& name : asset_names()) {
+    std::filesystem::create_directories((assets.path() / name).parent_path());
+    std::string text = asset_text(name);
+    if (name == "tabletop/arena.xml") text.insert(text.find("</mujocoinclude>"), "<!-- edited -->\n");
+    std::ofstream(assets / name) << text;
+  }
+  setenv("LOTUS_ASSETS", assets.path().c_str(), 1);
+  const std::string edited = scene_digest(get_task("tabletop-goal", "turn_on_the_stove"));
+  auto again = generate_datasets(o, small(), 1);
+  unsetenv("LOTUS_ASSETS");
+  EXPECT_NE(edited, digest);
+  EXPECT_FALSE(again[0].reused);
+  EXPECT_EQ(data::DatasetReader(again[0].file).info().lotus_meta.at("scene_digest"), edited);
+  // Back to the embedded scene: regenerated again; then reused.
+  EXPECT_FALSE(generate_datasets(o, small(), 1)[0].reused);
+  EXPECT_TRUE(generate_datasets(o, small(), 1)[0].reused);
 }
 
 TEST(Datagen, DemosPrefixAcrossSizes) {

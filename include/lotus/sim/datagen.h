@@ -65,6 +65,10 @@ std::string datagen_table(const std::vector<TaskDatagenResult>& results);
 // The `lotus_meta` a dataset of this task gets (also used to decide whether a file can be reused).
 config::Json datagen_meta(const Task& task, const DatagenOptions& options, const SimConfig& cfg);
 
+// The FNV-1a 64 digest (hex) of the task's scene as recorded (expanded_scene_xml: the scene with its
+// included fixture and object files): lotus_meta's scene_digest, checked before a file is reused.
+std::string scene_digest(const Task& task);
+
 // The `env_args` attribute: our env's settings (LIBERO stores its env kwargs here).
 config::Json env_args(const Task& task, const SimConfig& cfg);
 
