@@ -242,8 +242,9 @@ TEST(RunUnit, AnUnreadableCheckpointRestartsTheUnit) {
 }
 
 // train.windows_per_epoch with train.windows_rule: "fixed" draws that many windows every epoch
-// (repeating a small training set), "at_most" never more than one pass over it.
-TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNot) {
+// (repeating a small training set), "at_most" never more than one pass over it, "at_least" one pass
+// over a large set and that many windows of a small one.
+TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNotAtLeastFloors) {
   auto drawn = [](const std::string& rule, int64_t train_windows) {
     torch::manual_seed(0);
     torch::nn::Linear lin(3, 1);
@@ -275,6 +276,15 @@ TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNot) {
   // 100 windows: both draw 32 per epoch.
   EXPECT_EQ(total(drawn("fixed", 100)), 64);
   EXPECT_EQ(total(drawn("at_most", 100)), 64);
+  // at_least: 10 windows are repeated up to 32 per epoch (whole shuffled passes, then part of one);
+  // 100 windows are one pass each epoch, every window once.
+  auto small = drawn("at_least", 10), large = drawn("at_least", 100);
+  EXPECT_EQ(total(small), 64);
+  ASSERT_EQ(small.size(), 10u);
+  for (const auto& [id, c] : small) EXPECT_TRUE(c == 6 || c == 7) << "window " << id << ": " << c;
+  EXPECT_EQ(total(large), 200);
+  ASSERT_EQ(large.size(), 100u);
+  for (const auto& [id, c] : large) EXPECT_EQ(c, 2) << "window " << id;
 }
 
 // train.finetune_lr: a unit fine-tuned from the previous stage restarts its cosine schedule at

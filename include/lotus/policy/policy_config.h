@@ -4,6 +4,8 @@
 // for CPU runs.
 #pragma once
 
+#include <algorithm>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -233,6 +235,14 @@ struct TrainConfig : config::Section {
   std::string skill_training = "batched";
   int skill_workers = 0;
 
+  // Windows one epoch of a unit with this many training windows draws (windows_per_epoch, windows_rule).
+  int64_t epoch_windows(int64_t train_windows) const {
+    if (windows_per_epoch <= 0) return train_windows;
+    if (windows_rule == "at_most") return std::min<int64_t>(windows_per_epoch, train_windows);
+    if (windows_rule == "at_least") return std::max<int64_t>(windows_per_epoch, train_windows);
+    return windows_per_epoch;
+  }
+
   template <class V>
   void visit(V& v) {
     v("skill_epochs", skill_epochs, "epochs of each skill policy per stage", 0, 100000);
@@ -242,8 +252,10 @@ struct TrainConfig : config::Section {
     v("windows_rule", windows_rule,
       "with windows_per_epoch > 0: fixed = that many windows every epoch (small training sets are repeated); "
       "at_most = that many or every window once, whichever is fewer (an epoch never repeats a window, as a "
-      "PyTorch DataLoader epoch), so a lifelong stage's small partitions get fewer steps than the base stage's",
-      config::Choices{"fixed", "at_most"});
+      "PyTorch DataLoader epoch), so a lifelong stage's small partitions get fewer steps than the base stage's; "
+      "at_least = every window once or that many, whichever is more (a large training set is one pass, a small "
+      "one is repeated up to that many windows: a floor on the steps a lifelong stage's 10-demo tasks get)",
+      config::Choices{"fixed", "at_most", "at_least"});
     v("batch_size", batch_size, "windows per batch", 1, 65536);
     v("lr", lr, "AdamW learning rate (start of the cosine schedule)", 0.0, 10.0);
     v("lr_min", lr_min, "learning rate at the end of the cosine schedule", 0.0, 10.0);
