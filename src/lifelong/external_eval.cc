@@ -104,18 +104,18 @@ ImportResult import_evaluations(const fs::path& run, int stage, const fs::path& 
   const fs::path dir = stage_dir(run, stage) / "eval";
   for (auto it = j["tasks"].begin(); it != j["tasks"].end(); ++it) {
     const std::string where = src + ": tasks." + it.key();
-    int j;
+    int index;
     try {
-      j = plan.find_task(it.key());
+      index = plan.find_task(it.key());
     } catch (const Error& e) {
       throw Error(where + ": " + e.what());
     }
-    if (j < 0) {
+    if (index < 0) {
       const std::string near = strings::closest(it.key(), names);
       throw Error(where + ": not a task of the run" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                   "; tasks: " + strings::join(names, ", "));
     }
-    const PlanFile::Task& t = plan.tasks[static_cast<size_t>(j)];
+    const PlanFile::Task& t = plan.tasks[static_cast<size_t>(index)];
     if (t.stage > stage)
       throw Error(strings::format("%s: task %s is learned in stage %d, after stage %d", where.c_str(), t.name.c_str(),
                                   t.stage, stage));

@@ -59,10 +59,6 @@ PolicyBackend::PolicyBackend(const PolicyBackendOptions& options) : opt_(options
     cfg_.meta.latent_eval = "mean";
   }
   plan_ = lifelong::PlanFile::read(run);
-  suite_ = plan_.suite;
-  algo_ = plan_.algo;
-  hierarchical_ = plan_.hierarchical;
-  for (const auto& t : plan_.tasks) tasks_.push_back({t.name, t.language, t.stage});
   lifelong::RunState state(run);
   if (opt_.stage < 0) {
     stage_ = lifelong::last_trained_stage(state);
@@ -77,8 +73,8 @@ PolicyBackend::PolicyBackend(const PolicyBackendOptions& options) : opt_(options
   }
   if (opt_.max_sessions < 1) throw Error("serve: max_sessions must be at least 1");
   const fs::path dir = lifelong::stage_dir(run, stage_);
-  if (hierarchical_) num_skills_ = skills::SkillLibrary::load(dir / "library.h5").num_skills();
-  policy_ = lifelong::make_algorithm(algo_, cfg_)->policy(dir, opt_.seed);
+  if (plan_.hierarchical) num_skills_ = skills::SkillLibrary::load(dir / "library.h5").num_skills();
+  policy_ = lifelong::make_algorithm(plan_.algo, cfg_)->policy(dir, opt_.seed);
   policy_->reset(opt_.max_sessions);
   keys_ = policy_->observation_keys();
   for (int s = opt_.max_sessions - 1; s >= 0; --s) free_slots_.push_back(s);
@@ -90,14 +86,14 @@ config::Json PolicyBackend::metadata() const {
   config::Json obs = config::Json::object();
   for (const auto& k : keys_) obs[k.name] = {{"shape", k.shape}, {"dtype", k.dtype}};
   config::Json tasks = config::Json::array();
-  for (const auto& t : tasks_)
+  for (const auto& t : plan_.tasks)
     if (t.stage <= stage_) tasks.push_back({{"name", t.name}, {"language", t.language}, {"stage", t.stage}});
   return {
       {"run", fs::absolute(opt_.run).string()},
       {"stage", stage_},
-      {"suite", suite_},
-      {"algo", algo_},
-      {"hierarchical", hierarchical_},
+      {"suite", plan_.suite},
+      {"algo", plan_.algo},
+      {"hierarchical", plan_.hierarchical},
       {"num_skills", num_skills_},
       {"modality", to_string(cfg_.policy.modality)},
       {"sampling", opt_.deterministic ? "deterministic (the mixture's most likely mode, the prior's mean)"
@@ -116,10 +112,10 @@ config::Json PolicyBackend::metadata() const {
 
 config::Json PolicyBackend::open(int64_t session, const std::string& task) {
   const int j = plan_.find_task(task);
-  const Task* found = j >= 0 ? &tasks_[static_cast<size_t>(j)] : nullptr;
+  const lifelong::PlanFile::Task* found = j >= 0 ? &plan_.tasks[static_cast<size_t>(j)] : nullptr;
   if (!found) {
     std::vector<std::string> names;
-    for (const auto& t : tasks_) names.push_back(t.name);
+    for (const auto& t : plan_.tasks) names.push_back(t.name);
     const std::string near = strings::closest(task, names);
     throw Error("no task '" + task + "' in this run" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
                 "; give a task's name or instruction (metadata lists them)");
@@ -295,7 +291,7 @@ void PolicyBackend::act(const std::vector<int64_t>& batch, std::vector<sim::Obse
     Session& s = sessions_.at(batch[i]);
     out[i].action.assign(actions[r].begin(), actions[r].end());
     out[i].skill = skills[static_cast<size_t>(s.slot)];
-    out[i].skill_changed = hierarchical_ && out[i].skill != s.skill;
+    out[i].skill_changed = plan_.hierarchical && out[i].skill != s.skill;
     s.skill = out[i].skill;
   }
 }

@@ -55,14 +55,10 @@ class PolicyBackend : public Backend {
   StepOutput step_observation(int64_t session, sim::Observation obs);
 
  private:
-  struct Task {
-    std::string name, language;
-    int stage = 0;
-  };
   struct Session {
     int slot = 0;
-    const Task* task = nullptr;
-    int skill = -1;  // the skill of the session's last step
+    const lifelong::PlanFile::Task* task = nullptr;  // in plan_
+    int skill = -1;                                  // the skill of the session's last step
   };
 
   // act_some() over the sessions `batch` whose out[i].error is empty, filling their outputs.
@@ -71,11 +67,8 @@ class PolicyBackend : public Backend {
   PolicyBackendOptions opt_;
   LotusConfig cfg_;
   int stage_ = 0;
-  std::string suite_, algo_;
-  bool hierarchical_ = false;
   int num_skills_ = 0;
-  std::vector<Task> tasks_;  // plan_.tasks in run order
-  lifelong::PlanFile plan_;  // the run's plan.json (its tasks looked up by name or instruction)
+  lifelong::PlanFile plan_;  // the run's plan.json: suite, algorithm, tasks (looked up by name or instruction)
   std::unique_ptr<policy::RolloutPolicy> policy_;
   std::vector<policy::ObservationKey> keys_;
   std::map<int64_t, Session> sessions_;
