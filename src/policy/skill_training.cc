@@ -323,7 +323,7 @@ std::vector<UnitReport> train_skill_stack(std::vector<SkillJob>& jobs, const Fra
     s.r.epochs = u.epochs;
     s.r.train_windows = u.train_windows();
     s.r.val_windows = u.val_windows();
-    s.per_epoch = cfg.epoch_windows(u.train_windows());
+    s.per_epoch = cfg.epoch_windows(u.train_windows(), u.stage_windows);
     s.batches = (s.per_epoch + cfg.batch_size - 1) / cfg.batch_size;
     slots.push_back(std::move(s));
   }

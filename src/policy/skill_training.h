@@ -22,6 +22,7 @@ struct SkillJob {
   SkillPolicy net{nullptr};  // initial (or previous-stage) weights and statistics; one architecture for all jobs
   int epochs = 0;
   int history = 0;
+  int64_t stage_windows = -1;  // the stage's training windows (TrainConfig::epoch_windows); -1 = its own
   uint64_t seed = 1;
   bool finetune = false;
   torch::Tensor train_frames, train_subgoals;  // (W, T) global frame indices, (W) subgoal frames

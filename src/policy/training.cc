@@ -211,6 +211,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
   if (tc.skill_finetune_lr > 0) tc.finetune_lr = tc.skill_finetune_lr;
   std::vector<UnitReport> reports;
   const int last_prev = last_skill_folder(options.previous);
+  const int64_t stage_windows = demo_windows(data, T, 1, &train).size();  // train.windows_rule = at_least
   std::vector<SkillJob> jobs;
   std::vector<size_t> slot_of;  // report index of each job
   for (int k = 0; k < num_skills; ++k) {
@@ -247,6 +248,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     job.net = net;
     job.epochs = cfg.train.skill_epochs;
     job.history = T;
+    job.stage_windows = stage_windows;
     job.seed = derive_seed(options.seed, name);
     job.finetune = have_prev;
     job.train_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
@@ -279,6 +281,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
       u.epochs = job.epochs;
       u.train_windows = job.train_windows();
       u.val_windows = job.val_windows();
+      u.stage_windows = job.stage_windows;
       u.seed = job.seed;
       u.finetune = job.finetune;
       u.loss = [&, net = job.net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
@@ -361,6 +364,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   u.epochs = cfg.train.meta_epochs;
   u.train_windows = tw.size();
   u.val_windows = vw.size();
+  u.stage_windows = stride == 1 ? tw.size() : demo_windows(data, T, 1, &use_train).size();
   u.seed = derive_seed(options.seed, "meta");
   u.finetune = have_prev;
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {

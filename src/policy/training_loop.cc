@@ -394,7 +394,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
   }
   if (u.train_windows == 0 && u.epochs > 0) throw Error(u.name + ": no training windows");
 
-  const int64_t per_epoch = cfg.epoch_windows(u.train_windows);
+  const int64_t per_epoch = cfg.epoch_windows(u.train_windows, u.stage_windows);
   const int64_t batches = (per_epoch + cfg.batch_size - 1) / cfg.batch_size;
   const auto t0 = std::chrono::steady_clock::now();
   int64_t samples = 0;

@@ -64,6 +64,7 @@ struct TrainUnit {
   torch::nn::Module* module = nullptr;
   int epochs = 0;
   int64_t train_windows = 0, val_windows = 0;
+  int64_t stage_windows = -1;  // the stage's training windows (TrainConfig::epoch_windows); -1 = train_windows
   uint64_t seed = 1;
   bool finetune = false;  // fine-tuned from the previous stage's weights (train.finetune_lr applies)
   // Mean loss of a batch of window ids; `train` selects augmentation and train mode.

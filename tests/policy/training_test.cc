@@ -287,6 +287,61 @@ TEST(RunUnit, WindowsRuleFixedRepeatsSmallSetsAtMostDoesNotAtLeastFloors) {
   for (const auto& [id, c] : large) EXPECT_EQ(c, 2) << "window " << id;
 }
 
+// at_least is a floor on the stage: a unit that is part of a smaller stage (a skill's partition)
+// repeats its windows by the stage's factor, not up to the floor by itself; a stage at or above the
+// floor is one pass for every unit.
+TEST(RunUnit, AtLeastScalesEveryUnitOfASmallStageByTheSameFactor) {
+  TrainConfig cfg;
+  cfg.windows_per_epoch = 32;
+  cfg.windows_rule = "at_least";
+  EXPECT_EQ(cfg.epoch_windows(10), 32);      // the unit is the stage
+  EXPECT_EQ(cfg.epoch_windows(10, 20), 16);  // half of a 20-window stage: half of the floor
+  EXPECT_EQ(cfg.epoch_windows(7, 20), 12);   // 7 x 32 / 20 = 11.2, rounded up
+  EXPECT_EQ(cfg.epoch_windows(10, 40), 10);  // the stage is above the floor: one pass
+  EXPECT_EQ(cfg.epoch_windows(100, 100), 100);
+  cfg.windows_rule = "at_most";
+  EXPECT_EQ(cfg.epoch_windows(10, 20), 10);  // the other rules ignore the stage
+  cfg.windows_rule = "fixed";
+  EXPECT_EQ(cfg.epoch_windows(10, 20), 32);
+}
+
+// train_skills gives every skill the stage's factor: the batched stack runs as many steps as its
+// largest skill needs at windows_per_epoch / (the stage's windows) repeats.
+TEST(TrainSkills, AtLeastFloorRepeatsEverySkillByTheStagesFactor) {
+  auto& t = trained();
+  auto steps = [&](int floor, std::vector<UnitReport>* reports) {
+    auto cfg = test::tiny_config();
+    cfg.train.skill_epochs = 1;
+    cfg.train.skill_workers = 1;  // one stack: after_skill_step sees every step
+    cfg.train.windows_rule = "at_least";
+    cfg.train.windows_per_epoch = floor;
+    TrainOptions o;
+    o.seed = 7;
+    int64_t n = 0;
+    o.after_skill_step = [&](int64_t) { ++n; };
+    lotus::test::TempDir out;
+    *reports = train_skills(t.store, t.segments, 3, out.path(), cfg, o);
+    return n;
+  };
+  auto cfg = test::tiny_config();
+  ASSERT_EQ(cfg.train.val_fraction, 0.0);
+  const int64_t stage = demo_windows(t.store, cfg.policy.history, 1).size();
+  const int64_t bs = cfg.train.batch_size;
+  std::vector<UnitReport> one_pass, floored;
+  const int64_t base = steps(0, &one_pass), more = steps(static_cast<int>(3 * stage), &floored);
+  int64_t want_base = 0, want_more = 0;
+  for (const auto& r : floored) {
+    want_base = std::max<int64_t>(want_base, (r.train_windows + bs - 1) / bs);
+    want_more = std::max<int64_t>(want_more, (3 * r.train_windows + bs - 1) / bs);
+  }
+  EXPECT_EQ(base, want_base);
+  EXPECT_EQ(more, want_more);
+  EXPECT_GT(more, 2 * base);
+  // A floor below the stage's windows leaves every skill at one pass.
+  std::vector<UnitReport> below;
+  EXPECT_EQ(steps(static_cast<int>(stage / 2), &below), base);
+}
+
 // train.finetune_lr: a unit fine-tuned from the previous stage restarts its cosine schedule at
 // finetune_lr (the paper's 1e-4) instead of lr, and ends at lr_min scaled alike.
 TEST(RunUnit, FineTunedUnitsUseTheFineTuneLearningRate) {

@@ -236,10 +236,17 @@ struct TrainConfig : config::Section {
   int skill_workers = 0;
 
   // Windows one epoch of a unit with this many training windows draws (windows_per_epoch, windows_rule).
-  int64_t epoch_windows(int64_t train_windows) const {
+  // stage_windows: every training window of the unit's stage once (at stride 1); the at_least floor is
+  // on the stage, so every unit of a small stage (a skill, the meta-controller, the flat policy) repeats
+  // its own windows by the same factor windows_per_epoch / stage_windows. -1: the unit is the stage.
+  int64_t epoch_windows(int64_t train_windows, int64_t stage_windows = -1) const {
     if (windows_per_epoch <= 0) return train_windows;
     if (windows_rule == "at_most") return std::min<int64_t>(windows_per_epoch, train_windows);
-    if (windows_rule == "at_least") return std::max<int64_t>(windows_per_epoch, train_windows);
+    if (windows_rule == "at_least") {
+      const int64_t stage = stage_windows < 0 ? train_windows : stage_windows;
+      if (stage <= 0 || stage >= windows_per_epoch) return train_windows;
+      return (train_windows * windows_per_epoch + stage - 1) / stage;  // rounded up
+    }
     return windows_per_epoch;
   }
 
@@ -253,8 +260,11 @@ struct TrainConfig : config::Section {
       "with windows_per_epoch > 0: fixed = that many windows every epoch (small training sets are repeated); "
       "at_most = that many or every window once, whichever is fewer (an epoch never repeats a window, as a "
       "PyTorch DataLoader epoch), so a lifelong stage's small partitions get fewer steps than the base stage's; "
-      "at_least = every window once or that many, whichever is more (a large training set is one pass, a small "
-      "one is repeated up to that many windows: a floor on the steps a lifelong stage's 10-demo tasks get)",
+      "at_least = a floor on the stage: every window once, or, when the stage's training windows (every window "
+      "of its demos once) are fewer than that many, every network of the stage (flat policy, each skill, "
+      "meta-controller) repeats its own windows by the same factor windows_per_epoch / stage windows, so the "
+      "base stage is one pass and a lifelong stage's 10-demo task gets more steps, its skills as much as the "
+      "flat policy",
       config::Choices{"fixed", "at_most", "at_least"});
     v("batch_size", batch_size, "windows per batch", 1, 65536);
     v("lr", lr, "AdamW learning rate (start of the cosine schedule)", 0.0, 10.0);
