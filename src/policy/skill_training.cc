@@ -14,7 +14,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <numeric>
 #include <thread>
 
 #include "lotus/core/error.h"
@@ -240,14 +239,7 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
         gens[static_cast<size_t>(i)].set_current_seed(
             derive_seed(s.job->seed, "torch/epoch" + std::to_string(s.epoch)));
         s.rng = Rng(derive_seed(s.job->seed, "epoch" + std::to_string(s.epoch)));
-        s.order.clear();
-        while (static_cast<int64_t>(s.order.size()) < s.per_epoch) {
-          std::vector<int64_t> p(static_cast<size_t>(s.job->train_windows()));
-          std::iota(p.begin(), p.end(), int64_t{0});
-          s.rng.shuffle(p);
-          const auto need = static_cast<size_t>(s.per_epoch) - s.order.size();
-          s.order.insert(s.order.end(), p.begin(), p.begin() + static_cast<int64_t>(std::min(need, p.size())));
-        }
+        s.order = epoch_order(s.job->train_windows(), s.per_epoch, s.rng);
         s.sum = 0;
       }
       lrs[static_cast<size_t>(i)] = epoch_lr(cfg, s.job->finetune, s.epoch, s.job->epochs);

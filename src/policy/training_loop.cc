@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <numeric>
 #include <sstream>
 
 #include "lotus/core/error.h"
@@ -236,6 +237,20 @@ double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs) {
   return lr_min + (lr_max - lr_min) * 0.5 * (1 + std::cos(M_PI * epoch / std::max(1, epochs)));
 }
 
+std::vector<int64_t> epoch_order(int64_t n_windows, int64_t per_epoch, Rng& rng) {
+  std::vector<int64_t> order;
+  if (n_windows <= 0) return order;
+  order.reserve(static_cast<size_t>(per_epoch));
+  while (static_cast<int64_t>(order.size()) < per_epoch) {
+    std::vector<int64_t> perm(static_cast<size_t>(n_windows));
+    std::iota(perm.begin(), perm.end(), int64_t{0});
+    rng.shuffle(perm);
+    const auto need = static_cast<size_t>(per_epoch) - order.size();
+    order.insert(order.end(), perm.begin(), perm.begin() + static_cast<int64_t>(std::min(need, perm.size())));
+  }
+  return order;
+}
+
 std::vector<int64_t> validation_windows(int64_t n_windows) {
   const int64_t step = std::max<int64_t>(1, n_windows / 4096);
   std::vector<int64_t> ids;
@@ -424,15 +439,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     for (auto& g : opt->param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     torch::manual_seed(derive_seed(u.seed, "torch/epoch" + std::to_string(epoch)));
     Rng rng(derive_seed(u.seed, "epoch" + std::to_string(epoch)));
-    std::vector<int64_t> order;
-    order.reserve(static_cast<size_t>(per_epoch));
-    while (static_cast<int64_t>(order.size()) < per_epoch) {
-      std::vector<int64_t> perm(static_cast<size_t>(u.train_windows));
-      for (int64_t i = 0; i < u.train_windows; ++i) perm[static_cast<size_t>(i)] = i;
-      rng.shuffle(perm);
-      const auto need = static_cast<size_t>(per_epoch) - order.size();
-      order.insert(order.end(), perm.begin(), perm.begin() + static_cast<int64_t>(std::min(need, perm.size())));
-    }
+    const std::vector<int64_t> order = epoch_order(u.train_windows, per_epoch, rng);
     module.train();
     double sum = 0;
     for (int64_t bi = 0; bi < batches; ++bi) {

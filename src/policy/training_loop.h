@@ -79,6 +79,11 @@ struct TrainUnit {
 // when set) down to lr_min (scaled by the same factor).
 double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs);
 
+// The windows of one training epoch, in order: whole shuffled passes over the unit's n_windows
+// (rng.shuffle of 0..n-1 each), the last one cut, until there are per_epoch (TrainConfig::epoch_windows).
+// The one rule of run_unit and the batched skill stack.
+std::vector<int64_t> epoch_order(int64_t n_windows, int64_t per_epoch, Rng& rng);
+
 // The validation windows a unit is scored on: at most 4096 evenly spaced of its n_windows.
 std::vector<int64_t> validation_windows(int64_t n_windows);
 

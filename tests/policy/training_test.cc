@@ -305,6 +305,23 @@ TEST(RunUnit, AtLeastScalesEveryUnitOfASmallStageByTheSameFactor) {
   EXPECT_EQ(cfg.epoch_windows(10, 20), 32);
 }
 
+// One epoch's order: whole shuffled passes, the last one cut; the same draws for the same Rng.
+TEST(RunUnit, EpochOrderIsWholeShuffledPassesThenPartOfOne) {
+  Rng a(3), b(3);
+  const auto o = epoch_order(10, 32, a);
+  ASSERT_EQ(o.size(), 32u);
+  for (int pass = 0; pass < 3; ++pass) {
+    std::set<int64_t> ids(o.begin() + 10 * pass, o.begin() + 10 * (pass + 1));
+    EXPECT_EQ(ids.size(), 10u) << "pass " << pass;
+    EXPECT_EQ(*ids.begin(), 0);
+    EXPECT_EQ(*ids.rbegin(), 9);
+  }
+  EXPECT_EQ(epoch_order(10, 32, b), o);
+  EXPECT_NE(std::vector<int64_t>(o.begin(), o.begin() + 10), std::vector<int64_t>(o.begin() + 10, o.begin() + 20));
+  EXPECT_EQ(epoch_order(10, 4, a).size(), 4u);
+  EXPECT_TRUE(epoch_order(0, 8, a).empty());
+}
+
 // train_skills gives every skill the stage's factor: the batched stack runs as many steps as its
 // largest skill needs at windows_per_epoch / (the stage's windows) repeats.
 TEST(TrainSkills, AtLeastFloorRepeatsEverySkillByTheStagesFactor) {
