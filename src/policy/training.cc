@@ -364,7 +364,6 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   u.epochs = cfg.train.meta_epochs;
   u.train_windows = tw.size();
   u.val_windows = vw.size();
-  u.stage_windows = stride == 1 ? tw.size() : demo_windows(data, T, 1, &use_train).size();
   u.seed = derive_seed(options.seed, "meta");
   u.finetune = have_prev;
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {

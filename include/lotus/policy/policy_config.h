@@ -236,9 +236,10 @@ struct TrainConfig : config::Section {
   int skill_workers = 0;
 
   // Windows one epoch of a unit with this many training windows draws (windows_per_epoch, windows_rule).
-  // stage_windows: every training window of the unit's stage once (at stride 1); the at_least floor is
-  // on the stage, so every unit of a small stage (a skill, the meta-controller, the flat policy) repeats
-  // its own windows by the same factor windows_per_epoch / stage_windows. -1: the unit is the stage.
+  // stage_windows: every training window of the unit's stage once (one per frame of its training demos);
+  // the at_least floor is on the stage, so every unit of a small stage (a skill, the meta-controller, the
+  // flat policy) repeats its own windows by the same factor windows_per_epoch / stage_windows. -1: the unit
+  // is the stage (the flat policy and the meta-controller, whose windows are one per training frame).
   int64_t epoch_windows(int64_t train_windows, int64_t stage_windows = -1) const {
     if (windows_per_epoch <= 0) return train_windows;
     if (windows_rule == "at_most") return std::min<int64_t>(windows_per_epoch, train_windows);
