@@ -84,6 +84,13 @@ std::vector<policy::DemoSource> stage_sources(const StageInput& in, bool with_re
   return out;
 }
 
+// The stage's new tasks (train.new_share mixes their windows with the replayed ones).
+std::vector<std::string> new_task_names(const StageInput& in) {
+  std::vector<std::string> out;
+  for (const auto& t : in.tasks) out.push_back(t.name);
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Flat policy: sequential fine-tuning, or experience replay.
 
@@ -103,6 +110,7 @@ class FlatAlgorithm : public Algorithm {
     policy::TrainOptions opt;
     opt.seed = derive_seed(cfg_.seed, unit);
     if (!in.previous.empty()) opt.previous = in.previous / "policy";
+    if (replay_) opt.new_tasks = new_task_names(in);
     opt.scorer = make_scorer(*this, in, cfg_, unit);
     policy::UnitReport r = policy::train_flat(store, in.dir / "policy", cfg_, opt);
     files::write_text_atomic(in.dir / "training.json", config::Json({{"units", reports_json({r})}}).dump(2) + "\n");
@@ -236,6 +244,7 @@ class HierarchicalAlgorithm : public Algorithm {
     policy::DemoStore store = policy::DemoStore::load(stage_sources(in, replay_), cfg_);
     policy::TrainOptions opt;
     opt.seed = derive_seed(cfg_.seed, unit);
+    if (replay_) opt.new_tasks = new_task_names(in);
     const bool fine_tune = !in.previous.empty() && discovery_ == Discovery::continual;
     if (fine_tune) opt.previous = in.previous / "policy";
     // Skills whose partition received data are (fine-)tuned; the others are copied unchanged.

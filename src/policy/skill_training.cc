@@ -239,7 +239,8 @@ void run_group(std::vector<Slot*> slots, const FrameTensors& frames, const Train
         gens[static_cast<size_t>(i)].set_current_seed(
             derive_seed(s.job->seed, "torch/epoch" + std::to_string(s.epoch)));
         s.rng = Rng(derive_seed(s.job->seed, "epoch" + std::to_string(s.epoch)));
-        s.order = epoch_order(s.job->train_windows(), s.per_epoch, s.rng);
+        s.order = epoch_order(s.job->train_windows(), s.per_epoch, s.rng,
+                              WindowMix{&s.job->new_windows, cfg.new_share, cfg.batch_size});
         s.sum = 0;
       }
       lrs[static_cast<size_t>(i)] = epoch_lr(cfg, s.job->finetune, s.epoch, s.job->epochs);

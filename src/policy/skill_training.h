@@ -25,6 +25,7 @@ struct SkillJob {
   int64_t stage_windows = -1;  // the stage's training windows (TrainConfig::epoch_windows); -1 = its own
   uint64_t seed = 1;
   bool finetune = false;
+  std::vector<uint8_t> new_windows;            // train.new_share: per training window, 1 = from a new task (TrainUnit)
   torch::Tensor train_frames, train_subgoals;  // (W, T) global frame indices, (W) subgoal frames
   torch::Tensor val_frames, val_subgoals;      // the same for validation windows (may be undefined)
   int64_t train_windows() const { return train_frames.defined() ? train_frames.size(0) : 0; }

@@ -183,6 +183,18 @@ Net set_up_net(const UnitNet& u, const LotusConfig& cfg, const DemoStore& data, 
   return net;
 }
 
+// train.new_share: per window of `w`, 1 when its demo's task is one of `new_tasks` (empty: none).
+std::vector<uint8_t> new_task_windows(const DemoStore& data, const WindowSet& w,
+                                      const std::vector<std::string>& new_tasks) {
+  if (new_tasks.empty()) return {};
+  std::vector<uint8_t> out(static_cast<size_t>(w.size()));
+  for (int64_t i = 0; i < w.size(); ++i) {
+    const auto& task = data.demos[static_cast<size_t>(w.demo[static_cast<size_t>(i)])].task;
+    out[static_cast<size_t>(i)] = std::find(new_tasks.begin(), new_tasks.end(), task) != new_tasks.end();
+  }
+  return out;
+}
+
 std::vector<bool> invert(const std::vector<bool>& v) {
   std::vector<bool> o(v.size());
   for (size_t i = 0; i < v.size(); ++i) o[i] = !v[i];
@@ -251,6 +263,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     job.stage_windows = stage_windows;
     job.seed = derive_seed(options.seed, name);
     job.finetune = have_prev;
+    job.new_windows = new_task_windows(data, tw, options.new_tasks);
     job.train_frames = long_tensor(tw.frames, {tw.size(), T}, dev);
     job.train_subgoals = long_tensor(tw.subgoal, {tw.size()}, dev);
     if (vw.size()) {
@@ -260,6 +273,14 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     slot_of.push_back(reports.size());
     reports.emplace_back();
     jobs.push_back(std::move(job));
+  }
+  if (cfg.train.new_share > 0) {
+    int mixed = 0;
+    for (const auto& job : jobs)
+      mixed += WindowMix{&job.new_windows, cfg.train.new_share, cfg.train.batch_size}.on(job.train_windows());
+    if (mixed)
+      LOTUS_LOG(info) << "skills: train.new_share " << cfg.train.new_share << ": " << mixed << " of " << jobs.size()
+                      << " skills mix their new tasks' and replayed windows";
   }
   if (cfg.train.skill_training == "batched") {
     // One stack per architecture (a fine-tuned skill keeps its previous stage's net.json).
@@ -284,6 +305,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
       u.stage_windows = job.stage_windows;
       u.seed = job.seed;
       u.finetune = job.finetune;
+      u.new_windows = job.new_windows;
       u.loss = [&, net = job.net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
         return skill_loss(net, frames, is_train ? job.train_frames : job.val_frames,
                           is_train ? job.train_subgoals : job.val_subgoals, ids, is_train, tc, rng);
@@ -366,6 +388,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   u.val_windows = vw.size();
   u.seed = derive_seed(options.seed, "meta");
   u.finetune = have_prev;
+  u.new_windows = new_task_windows(data, tw, options.new_tasks);
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
     return meta_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };
@@ -421,6 +444,7 @@ UnitReport train_flat(const DemoStore& data, const fs::path& dir, const LotusCon
   u.val_windows = vw.size();
   u.seed = derive_seed(options.seed, "flat");
   u.finetune = have_prev;
+  u.new_windows = new_task_windows(data, tw, options.new_tasks);
   u.loss = [&, net](const torch::Tensor& ids, bool is_train, Rng& rng) mutable {
     return flat_loss(net, frames, mt, is_train ? tw_frames : vw_frames, ids, is_train, cfg.train, rng);
   };

@@ -237,10 +237,48 @@ double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs) {
   return lr_min + (lr_max - lr_min) * 0.5 * (1 + std::cos(M_PI * epoch / std::max(1, epochs)));
 }
 
-std::vector<int64_t> epoch_order(int64_t n_windows, int64_t per_epoch, Rng& rng) {
+bool WindowMix::on(int64_t n_windows) const {
+  if (share <= 0 || batch < 2 || !fresh || static_cast<int64_t>(fresh->size()) != n_windows) return false;
+  const auto marked = std::count(fresh->begin(), fresh->end(), uint8_t{1});
+  return marked > 0 && marked < n_windows;
+}
+
+namespace {
+
+// Whole shuffled passes over a list of window ids, one id at a time.
+class Passes {
+ public:
+  explicit Passes(std::vector<int64_t> ids) : ids_(std::move(ids)), next_(ids_.size()) {}
+  int64_t next(Rng& rng) {
+    if (next_ == ids_.size()) {
+      rng.shuffle(ids_);
+      next_ = 0;
+    }
+    return ids_[next_++];
+  }
+
+ private:
+  std::vector<int64_t> ids_;
+  size_t next_;
+};
+
+}  // namespace
+
+std::vector<int64_t> epoch_order(int64_t n_windows, int64_t per_epoch, Rng& rng, const WindowMix& mix) {
   std::vector<int64_t> order;
   if (n_windows <= 0) return order;
   order.reserve(static_cast<size_t>(per_epoch));
+  if (mix.on(n_windows)) {
+    std::vector<int64_t> fresh, old;
+    for (int64_t i = 0; i < n_windows; ++i) ((*mix.fresh)[static_cast<size_t>(i)] ? fresh : old).push_back(i);
+    Passes new_passes(std::move(fresh)), old_passes(std::move(old));
+    const int64_t k = std::clamp<int64_t>(std::llround(mix.share * double(mix.batch)), int64_t{1}, mix.batch - 1);
+    while (static_cast<int64_t>(order.size()) < per_epoch) {
+      const int64_t b = std::min(mix.batch, per_epoch - static_cast<int64_t>(order.size()));
+      for (int64_t j = 0; j < b; ++j) order.push_back(j < k ? new_passes.next(rng) : old_passes.next(rng));
+    }
+    return order;
+  }
   while (static_cast<int64_t>(order.size()) < per_epoch) {
     std::vector<int64_t> perm(static_cast<size_t>(n_windows));
     std::iota(perm.begin(), perm.end(), int64_t{0});
@@ -411,6 +449,11 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
 
   const int64_t per_epoch = cfg.epoch_windows(u.train_windows, u.stage_windows);
   const int64_t batches = (per_epoch + cfg.batch_size - 1) / cfg.batch_size;
+  const WindowMix mix{&u.new_windows, cfg.new_share, cfg.batch_size};
+  if (mix.on(u.train_windows))
+    LOTUS_LOG(info) << u.name << ": train.new_share " << cfg.new_share << ": "
+                    << std::count(u.new_windows.begin(), u.new_windows.end(), uint8_t{1}) << " of " << u.train_windows
+                    << " training windows from the new tasks";
   const auto t0 = std::chrono::steady_clock::now();
   int64_t samples = 0;
   Progress bar("train " + u.name, std::max<int64_t>(0, (u.epochs - start) * batches), "batch");
@@ -439,7 +482,7 @@ UnitReport run_unit(const TrainUnit& u, const TrainConfig& cfg, const std::strin
     for (auto& g : opt->param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     torch::manual_seed(derive_seed(u.seed, "torch/epoch" + std::to_string(epoch)));
     Rng rng(derive_seed(u.seed, "epoch" + std::to_string(epoch)));
-    const std::vector<int64_t> order = epoch_order(u.train_windows, per_epoch, rng);
+    const std::vector<int64_t> order = epoch_order(u.train_windows, per_epoch, rng, mix);
     module.train();
     double sum = 0;
     for (int64_t bi = 0; bi < batches; ++bi) {

@@ -66,7 +66,8 @@ struct TrainUnit {
   int64_t train_windows = 0, val_windows = 0;
   int64_t stage_windows = -1;  // the stage's training windows (TrainConfig::epoch_windows); -1 = train_windows
   uint64_t seed = 1;
-  bool finetune = false;  // fine-tuned from the previous stage's weights (train.finetune_lr applies)
+  bool finetune = false;             // fine-tuned from the previous stage's weights (train.finetune_lr applies)
+  std::vector<uint8_t> new_windows;  // train.new_share: per training window, 1 = from a new task; empty = none
   // Mean loss of a batch of window ids; `train` selects augmentation and train mode.
   std::function<torch::Tensor(const torch::Tensor& ids, bool train, Rng& rng)> loss;
   // Optional metric over all validation (or training) windows after training (meta accuracy).
@@ -79,10 +80,21 @@ struct TrainUnit {
 // when set) down to lr_min (scaled by the same factor).
 double epoch_lr(const TrainConfig& cfg, bool finetune, int epoch, int epochs);
 
+// train.new_share: which training windows of a unit are the stage's new tasks' and the share of every
+// batch drawn from them. On when share > 0 and both kinds of window are there.
+struct WindowMix {
+  const std::vector<uint8_t>* fresh = nullptr;  // per training window: 1 = from a new task (TrainUnit::new_windows)
+  double share = 0;
+  int64_t batch = 0;  // train.batch_size
+  bool on(int64_t n_windows) const;
+};
+
 // The windows of one training epoch, in order: whole shuffled passes over the unit's n_windows
 // (rng.shuffle of 0..n-1 each), the last one cut, until there are per_epoch (TrainConfig::epoch_windows).
-// The one rule of run_unit and the batched skill stack.
-std::vector<int64_t> epoch_order(int64_t n_windows, int64_t per_epoch, Rng& rng);
+// With a mix on, every batch (mix.batch windows of the order, the last one cut) is round(share * batch)
+// windows (at least 1, at most batch - 1) from whole shuffled passes over the new windows, then the rest
+// from passes over the others. The one rule of run_unit and the batched skill stack.
+std::vector<int64_t> epoch_order(int64_t n_windows, int64_t per_epoch, Rng& rng, const WindowMix& mix = {});
 
 // The validation windows a unit is scored on: at most 4096 evenly spaced of its n_windows.
 std::vector<int64_t> validation_windows(int64_t n_windows);

@@ -322,6 +322,111 @@ TEST(RunUnit, EpochOrderIsWholeShuffledPassesThenPartOfOne) {
   EXPECT_TRUE(epoch_order(0, 8, a).empty());
 }
 
+// train.new_share: every batch is round(share x batch) new-task windows (whole shuffled passes over
+// them), then replayed ones (passes over those); the last batch is cut; without both kinds, or with
+// share 0, the order is the unmixed one (the same draws).
+TEST(RunUnit, NewShareFillsEveryBatchWithThatShareOfNewWindows) {
+  std::vector<uint8_t> fresh(10, 0);
+  fresh[2] = fresh[5] = fresh[9] = 1;
+  const WindowMix mix{&fresh, 0.5, 8};
+  ASSERT_TRUE(mix.on(10));
+  Rng a(3), b(3);
+  const auto o = epoch_order(10, 30, a, mix);
+  ASSERT_EQ(o.size(), 30u);
+  std::map<int64_t, int> count;
+  for (size_t i = 0; i < o.size(); ++i) {
+    const size_t in_batch = i % 8;
+    // 4 new then 4 replayed per batch; the cut last batch (6): 4 new, 2 replayed.
+    EXPECT_EQ(fresh[static_cast<size_t>(o[i])] == 1, in_batch < 4) << "position " << i;
+    count[o[i]]++;
+  }
+  // 16 new draws over 3 windows (passes of 3: 6/5/5), 14 replayed over 7 (2 each).
+  for (int64_t id : {2, 5, 9}) EXPECT_TRUE(count[id] == 5 || count[id] == 6) << id << ": " << count[id];
+  EXPECT_EQ(count[2] + count[5] + count[9], 16);
+  for (int64_t id : {0, 1, 3, 4, 6, 7, 8}) EXPECT_EQ(count[id], 2) << id;
+  // The first 3 new draws are one whole pass.
+  std::set<int64_t> first_pass{o[0], o[1], o[2]};
+  EXPECT_EQ(first_pass, (std::set<int64_t>{2, 5, 9}));
+  EXPECT_EQ(epoch_order(10, 30, b, mix), o);
+  // A share rounds to at least one window of each kind per batch.
+  const auto tiny = epoch_order(10, 8, a, WindowMix{&fresh, 0.01, 8});
+  EXPECT_EQ(std::count_if(tiny.begin(), tiny.end(), [&](int64_t id) { return fresh[size_t(id)] == 1; }), 1);
+  const auto most = epoch_order(10, 8, a, WindowMix{&fresh, 1.0, 8});
+  EXPECT_EQ(std::count_if(most.begin(), most.end(), [&](int64_t id) { return fresh[size_t(id)] == 1; }), 7);
+  // Off: share 0, every window new, none new, flags of another unit: the unmixed order.
+  std::vector<uint8_t> all(10, 1), none(10, 0), other(9, 1);
+  for (const WindowMix& off : {WindowMix{&fresh, 0.0, 8}, WindowMix{&all, 0.5, 8}, WindowMix{&none, 0.5, 8},
+                               WindowMix{&other, 0.5, 8}, WindowMix{nullptr, 0.5, 8}}) {
+    EXPECT_FALSE(off.on(10));
+    Rng c(3), d(3);
+    EXPECT_EQ(epoch_order(10, 30, c, off), epoch_order(10, 30, d));
+  }
+}
+
+// run_unit draws its batches by the unit's new-window flags.
+TEST(RunUnit, NewShareReachesEveryBatchOfTheLoop) {
+  torch::manual_seed(0);
+  torch::nn::Linear lin(3, 1);
+  auto data = torch::randn({40, 3});
+  TrainConfig cfg;
+  cfg.batch_size = 8;
+  cfg.val_fraction = 0;
+  cfg.new_share = 0.25;
+  lotus::test::TempDir dir;
+  std::vector<int64_t> per_batch;
+  TrainUnit u = linear_unit(dir.path(), lin, data, 2, [&](const torch::Tensor& ids) {
+    int64_t n = 0;
+    for (int64_t i = 0; i < ids.size(0); ++i) n += ids[i].item<int64_t>() >= 36;
+    per_batch.push_back(n);
+  });
+  u.new_windows.assign(40, 0);
+  std::fill(u.new_windows.begin() + 36, u.new_windows.end(), 1);  // 4 of 40: 10% in proportion
+  run_unit(u, cfg, "trained");
+  ASSERT_EQ(per_batch.size(), 10u);
+  for (int64_t n : per_batch) EXPECT_EQ(n, 2);  // 0.25 x 8
+}
+
+// train_skills and train_flat mix exactly the networks whose windows hold both the new tasks
+// (TrainOptions::new_tasks) and others: here skill 2 (both tasks) and the flat policy; skills 0 and
+// 1 (one task each) and every network when both tasks are new train as without the mix.
+TEST(TrainSkills, NewShareMixesOnlyNetworksWithNewAndReplayedWindows) {
+  auto& t = trained();
+  auto weights = [&](const fs::path& f) {
+    const bool flat = f.filename() == "flat";
+    std::vector<torch::Tensor> ps;
+    if (flat)
+      ps = load_trained<FlatPolicy>(f, torch::kCPU)->parameters();
+    else
+      ps = load_trained<SkillPolicy>(f, torch::kCPU)->parameters();
+    return torch::cat([&] {
+      std::vector<torch::Tensor> v;
+      for (auto& p : ps) v.push_back(p.detach().reshape({-1}));
+      return v;
+    }());
+  };
+  auto same = [](const torch::Tensor& a, const torch::Tensor& b) { return torch::equal(a, b); };
+  auto run = [&](double share, std::vector<std::string> new_tasks, const fs::path& out) {
+    auto cfg = test::tiny_config();
+    cfg.train.skill_epochs = 2;
+    cfg.train.flat_epochs = 2;
+    cfg.train.new_share = share;
+    TrainOptions o;
+    o.seed = 8;
+    o.new_tasks = std::move(new_tasks);
+    train_skills(t.store, t.segments, 3, out, cfg, o);
+    train_flat(t.store, out, cfg, o);
+  };
+  lotus::test::TempDir plain, mixed, both;
+  run(0.0, {}, plain.path());
+  run(0.5, {"task1"}, mixed.path());
+  run(0.5, {"task0", "task1"}, both.path());
+  for (const char* unit : {"skill_0", "skill_1", "skill_2", "flat"}) {
+    const bool mixes = std::string(unit) == "skill_2" || std::string(unit) == "flat";
+    EXPECT_EQ(!same(weights(mixed / unit), weights(plain / unit)), mixes) << unit;
+    EXPECT_TRUE(same(weights(both / unit), weights(plain / unit))) << unit;
+  }
+}
+
 // train_skills gives every skill the stage's factor: the batched stack runs as many steps as its
 // largest skill needs at windows_per_epoch / (the stage's windows) repeats.
 TEST(TrainSkills, AtLeastFloorRepeatsEverySkillByTheStagesFactor) {

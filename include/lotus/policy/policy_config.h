@@ -211,6 +211,7 @@ struct TrainConfig : config::Section {
   int flat_epochs = 50;
   int windows_per_epoch = 0;
   std::string windows_rule = "fixed";
+  double new_share = 0.0;
   int batch_size = 32;
   double lr = 1e-4;
   double lr_min = 1e-5;
@@ -267,6 +268,12 @@ struct TrainConfig : config::Section {
       "base stage is one pass and a lifelong stage's 10-demo task gets more steps, its skills as much as the "
       "flat policy",
       config::Choices{"fixed", "at_most", "at_least"});
+    v("new_share", new_share,
+      "lifelong stages with replay: the share of every training batch drawn from the stage's new tasks (whole "
+      "shuffled passes over their windows, the rest of the batch over the replayed ones; LIBERO's ER: 0.5, 32 new "
+      "and 32 replayed windows in a batch of 64); an epoch keeps its length (windows_per_epoch, windows_rule); "
+      "0 = every window alike, so the new task's share is its share of the stage's windows (the reference LOTUS)",
+      0.0, 1.0);
     v("batch_size", batch_size, "windows per batch", 1, 65536);
     v("lr", lr, "AdamW learning rate (start of the cosine schedule)", 0.0, 10.0);
     v("lr_min", lr_min, "learning rate at the end of the cosine schedule", 0.0, 10.0);

@@ -84,6 +84,9 @@ struct TrainOptions {
   uint64_t seed = 1;               // e.g. derive_seed(cfg.seed, "stage3")
   std::filesystem::path previous;  // policy folder of the previous stage (fine-tuning); empty = none
   std::vector<int> train_only;     // skills to train; empty = every skill that has windows
+  // The stage's new tasks (StoredDemo::task): train.new_share draws that share of every batch from their
+  // windows when the data also hold others (the replayed tasks); empty = none marked (no mix).
+  std::vector<std::string> new_tasks;
   // Called after every optimiser step of batched skill training with the number of steps so far
   // (tests interrupt training with it).
   std::function<void(int64_t)> after_skill_step;
