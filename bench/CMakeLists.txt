@@ -36,3 +36,10 @@ add_dependencies(lotus_bench skills_bench)
 add_executable(serve_bench serve_bench.cc)
 target_link_libraries(serve_bench PRIVATE lotus_serve lotus_sim lotus_core)
 add_dependencies(lotus_bench serve_bench)
+
+# Policy room (issue 13): a hierarchical policy's skills with their own subgoal against the
+# meta-controller's, offline on a stage's demos of one task (a diagnosis, not a benchmark).
+add_executable(subgoal_probe subgoal_probe.cc)
+target_include_directories(subgoal_probe PRIVATE "${PROJECT_SOURCE_DIR}/src")
+target_link_libraries(subgoal_probe PRIVATE lotus_lifelong lotus_policy lotus_skills lotus_core)
+add_dependencies(lotus_bench subgoal_probe)
