@@ -5,7 +5,9 @@
 // against the one the meta-controller predicts at that frame (z at the prior mean, as at rollout),
 // the distance between the two embeddings, and the meta-controller's skill-id accuracy there.
 // A skill that acts well with its own subgoal and badly with the predicted one says the
-// meta-controller's subgoal is the weak link; bad with both says the skill is. Not part of the tests.
+// meta-controller's subgoal is the weak link; bad with both says the skill is. The demos are every
+// demo of TASK in the library, so for a stage's new task the split is the stage's own, and for a
+// replayed task "train" also holds the earlier stages' demos. Not part of the tests.
 //
 //   build/bench/subgoal_probe runs/floor/lotus-w16k/seed1 2 turn_on_the_stove
 #include <torch/torch.h>
