@@ -13,6 +13,7 @@
 #include <torch/torch.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -51,7 +52,11 @@ void print_row(const char* split, int skill, const Sums& s) {
 int run(int argc, char** argv) {
   if (argc != 4) throw Error("usage: subgoal_probe RUN STAGE TASK");
   const fs::path run = argv[1];
-  const int stage = std::stoi(argv[2]);
+  char* end = nullptr;
+  const long stage_arg = std::strtol(argv[2], &end, 10);
+  if (end == argv[2] || *end != '\0' || stage_arg < 0)
+    throw Error(std::string("STAGE ") + argv[2] + ": expected a stage number (0, 1, ...)");
+  const int stage = static_cast<int>(stage_arg);
   const std::string task = argv[3];
   if (!fs::exists(run / "config.json")) throw Error(run.string() + ": no config.json");
   LotusConfig cfg = resolve_config(ConfigLayers{"", {(run / "config.json").string()}, {}, std::nullopt});
@@ -72,8 +77,8 @@ int run(int argc, char** argv) {
   const DemoStore store = DemoStore::load({{dataset, std::vector<int>(demo_ids.begin(), demo_ids.end())}}, cfg);
   const FrameTensors frames(store, torch::kCPU);
   // The stage's split (split_validation is per task, so the task's demos alone give the same one).
-  const auto val = split_validation(store, cfg.train.val_fraction,
-                                    derive_seed(cfg.seed, lifelong::unit_name(stage, "train")));
+  const auto val =
+      split_validation(store, cfg.train.val_fraction, derive_seed(cfg.seed, lifelong::unit_name(stage, "train")));
   std::vector<bool> train(val.size());
   for (size_t i = 0; i < val.size(); ++i) train[i] = !val[i];
 
@@ -97,8 +102,9 @@ int run(int argc, char** argv) {
 
   std::printf("%s stage %d, %s: %zu demos (%zu held out)\n\n", run.string().c_str(), stage, task.c_str(),
               store.demos.size(), static_cast<size_t>(std::count(val.begin(), val.end(), true)));
-  std::printf("| skill | demos | frames | NLL, own subgoal | NLL, meta's subgoal | action error, own | action error, "
-              "meta's | subgoal distance / norm | meta skill-id accuracy |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| skill | demos | frames | NLL, own subgoal | NLL, meta's subgoal | action error, own | action error, "
+      "meta's | subgoal distance / norm | meta skill-id accuracy |\n|---|---|---|---|---|---|---|---|---|\n");
   torch::NoGradGuard ng;
   for (int k = 0; k < num_skills; ++k) {
     for (int split = 0; split < 2; ++split) {
