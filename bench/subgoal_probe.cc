@@ -15,8 +15,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <set>
 
 #include "lotus/core/error.h"
@@ -87,12 +85,7 @@ int run(int argc, char** argv) {
   MetaController meta = load_trained<MetaController>(pdir / "meta", torch::kCPU, num_skills);
   meta->eval();
   const auto lang = make_language_embedding(cfg.policy.language);
-  std::vector<float> emb = lang->embed(store.demos.front().language);
-  struct {
-    torch::Tensor language, frame_task;
-  } mt;
-  mt.language = torch::tensor(emb).view({1, -1});
-  mt.frame_task = torch::zeros({store.frames}, torch::kLong);
+  const torch::Tensor language = torch::tensor(lang->embed(store.demos.front().language)).view({1, -1});
   // The meta-controller's history ending at a frame: up to T frames at its query stride back to the
   // demo's start, read at its last step (a rollout's history grows from its first query alike).
   std::vector<int64_t> demo_start(static_cast<size_t>(store.frames));
@@ -107,11 +100,14 @@ int run(int argc, char** argv) {
       "meta's | subgoal distance / norm | meta skill-id accuracy |\n|---|---|---|---|---|---|---|---|---|\n");
   torch::NoGradGuard ng;
   for (int k = 0; k < num_skills; ++k) {
+    SkillPolicy skill{nullptr};  // loaded once, for the first split with windows
     for (int split = 0; split < 2; ++split) {
       const WindowSet w = skill_windows(store, segments, k, T, H, split == 0 ? &train : &val);
       if (w.size() == 0) continue;
-      SkillPolicy skill = load_trained<SkillPolicy>(pdir / ("skill_" + std::to_string(k)), torch::kCPU);
-      skill->eval();
+      if (!skill) {
+        skill = load_trained<SkillPolicy>(pdir / ("skill_" + std::to_string(k)), torch::kCPU);
+        skill->eval();
+      }
       Sums s;
       for (int64_t a = 0; a < w.size(); a += 128) {
         const int64_t b = std::min<int64_t>(128, w.size() - a);
@@ -127,7 +123,7 @@ int run(int argc, char** argv) {
         auto flat_t = torch::tensor(flat, torch::kLong), mflat_t = torch::tensor(mflat, torch::kLong);
         auto own = skill->encode_subgoal(frames.gather(torch::tensor(sub, torch::kLong), true));
         StepBatch msteps = frames.gather(mflat_t, /*agentview_only=*/true);
-        auto mtok = meta->encode_steps(msteps, mt.language.index_select(0, mt.frame_task.index_select(0, mflat_t)));
+        auto mtok = meta->encode_steps(msteps, language.expand({mflat_t.size(0), -1}));
         mtok = mtok.view({b, T, mtok.size(1), mtok.size(2)});
         auto st = meta->state_at(mtok, torch::tensor(mlast, torch::kLong));
         auto o = meta->predict(st, torch::zeros({b, meta->spec.meta.latent_dim}));
