@@ -5,7 +5,10 @@
 // against the one the meta-controller predicts at that frame (z at the prior mean, as at rollout),
 // the distance between the two embeddings, and the meta-controller's skill-id accuracy there.
 // A skill that acts well with its own subgoal and badly with the predicted one says the
-// meta-controller's subgoal is the weak link; bad with both says the skill is. The demos are every
+// meta-controller's subgoal is the weak link; bad with both says the skill is. Also the mode's error
+// per action axis (x y z, rotation, gripper) and which skills the meta-controller picks there. A
+// window is read at its last step, as at rollout; windows near a segment's end are padded with its
+// last frame, so that frame counts once per padded window. The demos are every
 // demo of TASK in the library, so for a stage's new task the split is the stage's own, and for a
 // replayed task "train" also holds the earlier stages' demos. Not part of the tests.
 //
@@ -15,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "lotus/core/error.h"
@@ -37,14 +41,26 @@ namespace {
 struct Sums {
   double nll_own = 0, nll_meta = 0, err_own = 0, err_meta = 0, dist = 0, own_norm = 0;
   int64_t right = 0, frames = 0;
+  std::map<int64_t, int64_t> picks;  // the meta-controller's skill id -> frames
+  torch::Tensor axis_err;            // summed abs error of the mode per action axis, own subgoal
 };
 
 void print_row(const char* split, int skill, const Sums& s) {
   if (s.frames == 0) return;
   const double n = double(s.frames);
-  std::printf("| %d | %s | %lld | %.1f | %.1f | %.3f | %.3f | %.2f | %.2f |\n", skill, split,
+  std::string picks;
+  for (const auto& [id, count] : s.picks)
+    picks += (picks.empty() ? "" : " ") + std::to_string(id) + ":" + std::to_string(count);
+  std::string axes;
+  const auto per_axis = (s.axis_err / n).contiguous();
+  for (int64_t i = 0; i < per_axis.numel(); ++i) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%s%.2f", i ? " " : "", per_axis[i].item<double>());
+    axes += buf;
+  }
+  std::printf("| %d | %s | %lld | %.1f | %.1f | %.3f | %.3f | %s | %.2f | %.2f | %s |\n", skill, split,
               static_cast<long long>(s.frames), s.nll_own / n, s.nll_meta / n, s.err_own / n, s.err_meta / n,
-              s.dist / s.own_norm, double(s.right) / n);
+              axes.c_str(), s.dist / s.own_norm, double(s.right) / n, picks.c_str());
 }
 
 int run(int argc, char** argv) {
@@ -97,7 +113,9 @@ int run(int argc, char** argv) {
               store.demos.size(), static_cast<size_t>(std::count(val.begin(), val.end(), true)));
   std::printf(
       "| skill | demos | frames | NLL, own subgoal | NLL, meta's subgoal | action error, own | action error, "
-      "meta's | subgoal distance / norm | meta skill-id accuracy |\n|---|---|---|---|---|---|---|---|---|\n");
+      "meta's | error per axis, own | subgoal distance / norm | meta skill-id accuracy | meta's picks (skill:frames) "
+      "|\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n");
   torch::NoGradGuard ng;
   for (int k = 0; k < num_skills; ++k) {
     SkillPolicy skill{nullptr};  // loaded once, for the first split with windows
@@ -137,14 +155,19 @@ int run(int argc, char** argv) {
         for (int which = 0; which < 2; ++which) {
           auto g = skill->decode_at(tokens, which == 0 ? own : pred, at);
           const double nll = -g.log_prob(act).sum().item<double>();
-          const double err = (g.mode() - act).abs().mean(-1).sum().item<double>();
+          const auto abs_err = (g.mode() - act).abs();
+          const double err = abs_err.mean(-1).sum().item<double>();
+          if (which == 0) s.axis_err = s.axis_err.defined() ? s.axis_err + abs_err.sum(0) : abs_err.sum(0);
           (which == 0 ? s.nll_own : s.nll_meta) += nll;
           (which == 0 ? s.err_own : s.err_meta) += err;
         }
         s.dist += (pred - own).norm(2, -1).sum().item<double>();
         s.own_norm += own.norm(2, -1).sum().item<double>();
-        for (int64_t i = 0; i < b; ++i)
-          s.right += ids[i].item<int64_t>() == labels.skill[static_cast<size_t>(last[static_cast<size_t>(i)])];
+        for (int64_t i = 0; i < b; ++i) {
+          const int64_t id = ids[i].item<int64_t>();
+          s.right += id == labels.skill[static_cast<size_t>(last[static_cast<size_t>(i)])];
+          ++s.picks[id];
+        }
         s.frames += b;
       }
       print_row(split == 0 ? "train" : "held out", k, s);

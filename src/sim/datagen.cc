@@ -37,11 +37,12 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 // scene_digest: the scene's expanded MJCF (the demos' model_file), so that an edited scene or
 // fixture file is not served from a file recorded in the old one.
 const char* const kReuseKeys[] = {"generator", "suite",        "task",         "scene_digest", "image_size",
-                                  "substeps",  "expert_noise", "expert_label", "seed"};
+                                  "substeps",  "expert_noise", "expert_label", "success_hold", "seed"};
 
 // What a file written before a key existed meant by it.
 config::Json key_default(const std::string& key) {
   if (key == "expert_label") return "executed";
+  if (key == "success_hold") return 0;
   return nullptr;
 }
 
@@ -98,9 +99,8 @@ data::Demo make_demo(Env& env, Renderer& renderer, const ExpertEpisode& ep, cons
   d.lowdim[data::kEeOri] = std::move(ee_ori);
   d.lowdim[data::kEeStates] = std::move(ee_states);
   d.lowdim[data::kObjectStates] = std::move(objects);
-  d.rewards.assign(static_cast<size_t>(T), 0);
+  d.rewards.assign(ep.solved.begin(), ep.solved.end());  // LIBERO's sparse reward: 1 where the goal holds
   d.dones.assign(static_cast<size_t>(T), 0);
-  d.rewards.back() = 1;
   d.dones.back() = 1;
   d.primitive_ids = ep.primitives;
   d.init_state = ep.states.front();
@@ -163,8 +163,9 @@ TaskDatagenResult generate_one(const Task& task, const DatagenOptions& o, const 
     uint64_t s = derive_seed(o.seed, "datagen/" + task.suite + "/" + task.name + "/" + std::to_string(attempts));
     ++attempts;
     env.reset_sampled(s);
-    ExpertEpisode ep = run_expert(env, derive_seed(s, "expert"), cfg.expert_noise, env.horizon(), false,
-                                  cfg.expert_label == "clean" ? ExpertLabel::clean : ExpertLabel::executed);
+    ExpertEpisode ep =
+        run_expert(env, derive_seed(s, "expert"), cfg.expert_noise, env.horizon(), false,
+                   cfg.expert_label == "clean" ? ExpertLabel::clean : ExpertLabel::executed, cfg.success_hold);
     if (!ep.success) continue;
     episodes.push_back(std::move(ep));
     ticker.tick();
@@ -263,6 +264,7 @@ config::Json datagen_meta(const Task& task, const DatagenOptions& o, const SimCo
       {"substeps", cfg.substeps},
       {"expert_noise", cfg.expert_noise},
       {"expert_label", cfg.expert_label},
+      {"success_hold", cfg.success_hold},
       {"seed", o.seed},
       {"joint_states", {"x", "y", "z", "yaw", "pitch", "roll"}},
       {"object_states", {{"objects", objects}, {"per_object", "pos(3) quat_wxyz(4)"}, {"fixture_joints", fixtures}}},

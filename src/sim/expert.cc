@@ -955,23 +955,42 @@ bool Expert::next(ExpertAction* out) { return impl_->next(out); }
 std::string Expert::describe() const { return impl_->describe(); }
 
 ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_steps, bool record_observations,
-                         ExpertLabel label) {
+                         ExpertLabel label, int success_hold) {
+  if (success_hold < 0) throw Error("run_expert: success_hold must be 0 or more");
   ExpertEpisode ep;
   Expert expert(env, seed, noise_scale);
   Observation obs;
   if (record_observations) env.observe(obs);
   ExpertAction a;
+  bool planning = true;  // the expert's plan has steps left
+  int hold = -1;         // LIBERO's task_completion_hold_count: -1 = not solved, then counts down
   for (int t = 0; t < max_steps; ++t) {
-    if (!expert.next(&a)) break;
+    if (planning && !expert.next(&a)) {
+      if (hold < 0) break;  // the plan is over and the goal does not hold: a failed episode
+      planning = false;
+    }
+    if (!planning) {
+      // Holding still once the plan is over: no motion, the last gripper command.
+      const double grip = a.clean[kActionDim - 1];
+      a.action.fill(0.0);
+      a.action[kActionDim - 1] = grip;
+      a.clean = a.action;
+    }
     if (record_observations) ep.observations.push_back(obs);
     ep.states.push_back(env.state());
     ep.actions.push_back(label == ExpertLabel::clean ? a.clean : a.action);
     ep.primitives.push_back(static_cast<int32_t>(a.primitive));
     StepResult r = env.step(a.action, record_observations ? &obs : nullptr);
-    if (r.success) {
-      ep.success = true;
-      break;
-    }
+    ep.solved.push_back(r.success ? 1 : 0);
+    ep.success = r.success;
+    if (hold == 0) break;  // one step after the goal held success_hold more steps
+    if (!r.success)
+      hold = -1;
+    else if (hold > 0)
+      --hold;
+    else
+      hold = success_hold;
+    if (r.success && success_hold == 0) break;
   }
   return ep;
 }

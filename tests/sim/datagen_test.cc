@@ -126,6 +126,29 @@ TEST(Datagen, ReusesMatchingFilesAndRegeneratesOthers) {
   EXPECT_FALSE(relabelled[0].reused);
   EXPECT_EQ(data::DatasetReader(relabelled[0].file).info().lotus_meta.at("expert_label"), "clean");
   EXPECT_TRUE(generate_datasets(o, clean, 1)[0].reused);
+  // Demos that go on once solved (LIBERO's collection): regenerated; 11 more frames each, whose
+  // rewards are 1 (the goal holds), and every frame before the first success has reward 0.
+  std::vector<int64_t> lengths;  // the file is rewritten in place: its demos' lengths before
+  {
+    data::DatasetReader cr(relabelled[0].file);
+    for (int k = 0; k < 2; ++k) lengths.push_back(cr.read_demo(k).length());
+  }
+  SimConfig held = clean;
+  held.success_hold = 10;
+  auto holding = generate_datasets(o, held, 1);
+  EXPECT_FALSE(holding[0].reused);
+  {
+    data::DatasetReader hr(holding[0].file);
+    EXPECT_EQ(hr.info().lotus_meta.at("success_hold"), 10);
+    for (int k = 0; k < 2; ++k) {
+      const data::Demo h = hr.read_demo(k);
+      ASSERT_EQ(h.length(), lengths[size_t(k)] + 11);
+      for (int64_t t = 0; t < h.length(); ++t)
+        EXPECT_EQ(h.rewards[size_t(t)], t >= lengths[size_t(k)] - 1 ? 1 : 0) << t;
+      EXPECT_EQ(h.dones.back(), 1);
+    }
+  }
+  EXPECT_TRUE(generate_datasets(o, held, 1)[0].reused);
   std::string table = datagen_table(more);
   EXPECT_NE(table.find("turn_on_the_stove"), std::string::npos);
   EXPECT_NE(table.find("generated"), std::string::npos);

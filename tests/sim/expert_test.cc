@@ -12,6 +12,7 @@
 #include <iostream>
 #include <set>
 
+#include "lotus/core/error.h"
 #include "lotus/core/rng.h"
 #include "lotus/core/strings.h"
 
@@ -165,6 +166,53 @@ TEST(Expert, CleanLabelsRecordTheNoiseFreeActionOfTheSameEpisode) {
   env.reset(0);
   ExpertEpisode quiet_exec = run_expert(env, 7, 0.0, env.horizon(), false, ExpertLabel::executed);
   EXPECT_EQ(quiet.actions, quiet_exec.actions);
+}
+
+TEST(Expert, SuccessHoldRecordsOnPastTheFirstSuccessAsLiberosCollection) {
+  // success_hold = 10: the same episode up to its first success, then 11 more steps (LIBERO's
+  // collect_demonstration.py: the goal holds 10 more steps, then one step), each solved; the plan's
+  // own steps go on first (the drawer is pulled on), then the expert holds still with its last
+  // gripper command (the cream cheese's plan ends with the release). 0 is today's episode, ending at
+  // the first success.
+  SimConfig c;
+  c.render = false;
+  for (const char* name :
+       {"put_the_cream_cheese_in_the_bowl", "open_the_middle_drawer_of_the_cabinet", "turn_on_the_stove"}) {
+    for (int state = 0; state < 3; ++state) {
+      SCOPED_TRACE(std::string(name) + " state " + std::to_string(state));
+      Env env(get_task("tabletop-goal", name), c);
+      env.reset(state);
+      ExpertEpisode first = run_expert(env, 3, 1.0, env.horizon(), false);
+      env.reset(state);
+      ExpertEpisode held = run_expert(env, 3, 1.0, env.horizon(), false, ExpertLabel::executed, 10);
+      ASSERT_TRUE(first.success);
+      const int T = first.length();
+      std::cout << "[ measured ] " << name << " state " << state << ": " << T << " steps, held " << held.length()
+                << " (success " << held.success << ")\n";
+      ASSERT_TRUE(held.success);
+      ASSERT_EQ(held.length(), T + 11);
+      for (int t = 0; t < T; ++t) {
+        EXPECT_EQ(held.actions[static_cast<size_t>(t)], first.actions[static_cast<size_t>(t)]) << "step " << t;
+        EXPECT_EQ(held.states[static_cast<size_t>(t)], first.states[static_cast<size_t>(t)]) << "step " << t;
+        EXPECT_EQ(held.solved[static_cast<size_t>(t)], t == T - 1 ? 1 : 0) << "step " << t;
+      }
+      ASSERT_EQ(first.solved.size(), static_cast<size_t>(T));
+      EXPECT_EQ(first.solved.back(), 1);
+      for (int t = T; t < T + 11; ++t) {
+        EXPECT_EQ(held.solved[static_cast<size_t>(t)], 1) << "step " << t;
+        for (double v : held.actions[static_cast<size_t>(t)]) EXPECT_TRUE(v >= -1 && v <= 1);
+      }
+      if (std::string(name) == "put_the_cream_cheese_in_the_bowl") {
+        // Its plan is over at the release: the expert holds still, the gripper open.
+        const Action& last = held.actions.back();
+        for (int i = 0; i < kActionDim - 1; ++i) EXPECT_EQ(last[i], 0.0) << "dim " << i;
+        EXPECT_EQ(last[kActionDim - 1], -1.0);
+      }
+    }
+  }
+  Env env(get_suite("tabletop-goal").tasks[0], c);
+  env.reset(0);
+  EXPECT_THROW(run_expert(env, 3, 1.0, env.horizon(), false, ExpertLabel::executed, -1), Error);
 }
 
 }  // namespace

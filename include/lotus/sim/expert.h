@@ -65,17 +65,25 @@ enum class ExpertLabel { executed, clean };
 
 // Runs one episode of the expert from the env's current state until success, the plan's end or
 // max_steps. Per step it records the pre-step observation (when `record_observations`), the
-// pre-step full state, the action (`label`) and the primitive. The executed actions are the same
-// for either label.
+// pre-step full state, the action (`label`), the primitive and whether the goal holds after the
+// step. The executed actions are the same for either label.
+//
+// success_hold > 0 records on past the first success the way LIBERO's demonstrations were
+// collected (its collect_demonstration.py, with 10): the episode ends one step after the goal has
+// held for success_hold more consecutive steps (success_hold + 1 steps after the first success; a
+// step that loses the goal starts the count again at the next success). The expert goes on with
+// its plan (a retreat, say) and, once the plan is over, holds still: no motion, its last gripper
+// command. `success` is whether the goal holds after the last recorded step.
 struct ExpertEpisode {
   std::vector<Observation> observations;
   std::vector<std::vector<double>> states;
   std::vector<Action> actions;
   std::vector<int32_t> primitives;
+  std::vector<uint8_t> solved;  // the goal holds after step t
   bool success = false;
   int length() const { return static_cast<int>(actions.size()); }
 };
 ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_steps, bool record_observations,
-                         ExpertLabel label = ExpertLabel::executed);
+                         ExpertLabel label = ExpertLabel::executed, int success_hold = 0);
 
 }  // namespace lotus::sim

@@ -28,6 +28,7 @@ struct SimConfig : config::Section {
   // Scripted experts and dataset generation.
   double expert_noise = 1.0;              // scale of the experts' action noise (0 = noiseless)
   std::string expert_label = "executed";  // actions datasets record: executed (noisy) or clean (DART-style)
+  int success_hold = 0;                   // steps a demo goes on once solved (LIBERO's collection: 10)
   int demos = 50;                         // successful demonstrations per task
   double max_attempts = 3.0;              // give up on a task after max_attempts * demos episodes
   int threads = 0;                        // worker threads of datagen and vector envs; 0 = hardware threads
@@ -51,6 +52,11 @@ struct SimConfig : config::Section {
       "actions datasets record: executed (the noisy actions the expert ran) or clean (the expert's noise-free "
       "action at every state its noisy actions reached, DART-style)",
       config::Choices{"executed", "clean"});
+    v("success_hold", success_hold,
+      "datagen: a demo goes on past the first success until the goal has held this many more steps, then one "
+      "step (the expert finishes its plan, then holds still), as LIBERO's demonstrations were collected "
+      "(collect_demonstration.py: 10); 0 = it ends at the first success",
+      0, 1000);
     v("demos", demos, "successful demonstrations per task written by datagen", 1, 10000);
     v("max_attempts", max_attempts, "datagen gives up on a task after max_attempts * demos episodes", 1.0, 100.0);
     v("threads", threads, "worker threads of datagen and vector envs; 0 = hardware threads", 0, 256);
