@@ -109,8 +109,11 @@ int run(int argc, char** argv) {
   const int stride = cfg.meta.query_every;
   const FrameLabels labels = frame_labels(store, segments, H);
 
-  std::printf("%s stage %d, %s: %zu demos (%zu held out)\n\n", run.string().c_str(), stage, task.c_str(),
-              store.demos.size(), static_cast<size_t>(std::count(val.begin(), val.end(), true)));
+  std::string held;
+  for (size_t i = 0; i < val.size(); ++i)
+    if (val[i]) held += (held.empty() ? "demo_" : ", demo_") + std::to_string(store.demos[i].demo);
+  std::printf("%s stage %d, %s: %zu demos (%zu held out: %s)\n\n", run.string().c_str(), stage, task.c_str(),
+              store.demos.size(), static_cast<size_t>(std::count(val.begin(), val.end(), true)), held.c_str());
   std::printf(
       "| skill | demos | frames | NLL, own subgoal | NLL, meta's subgoal | action error, own | action error, "
       "meta's | error per axis, own | subgoal distance / norm | meta skill-id accuracy | meta's picks (skill:frames) "
