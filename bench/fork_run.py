@@ -7,7 +7,9 @@ base stage again. The source run's command line (run_info.json) is run again int
 --resume and the extra --set values; its config.json is the source's with those keys changed, so
 `lotus run` still refuses anything else that differs. Only settings that stages before C do not
 read may be changed (train.finetune_lr, lifelong.num_tasks, ...): the script cannot check that, so it
-is the caller's word, written to <out>/fork.json beside the source and the stage. Not part of the tests.
+is the caller's word, written to <out>/fork.json beside the source and the stage. A branch of a
+branch runs with its source's --set values too (fork.json's all_sets: the whole lineage's). Not part
+of the tests.
 
   bench/fork_run.py runs/grid2/tabletop-goal/er/seed1 runs/forks/ft1e-4 --stage 1 \\
       --set train.finetune_lr=0.0001 --set lifelong.num_tasks=7
@@ -76,7 +78,13 @@ def main():
     json.dump({"units": keep}, open(os.path.join(tmp, "state.json"), "w"), indent=1)
     json.dump(cfg, open(os.path.join(tmp, "config.json"), "w"), indent=2)
     shutil.copy(os.path.join(a.source, "run_info.json"), os.path.join(tmp, "run_info.json"))
-    json.dump({"from": os.path.abspath(a.source), "stage": a.stage, "sets": a.set},
+    # A branch of a branch: the source's own --set values (its whole lineage's) go on the command
+    # line first, since run_info.json holds the first sitting's command of the original run.
+    lineage = []
+    if os.path.exists(os.path.join(a.source, "fork.json")):
+        src_fork = json.load(open(os.path.join(a.source, "fork.json")))
+        lineage = src_fork.get("all_sets", src_fork.get("sets", []))
+    json.dump({"from": os.path.abspath(a.source), "stage": a.stage, "sets": a.set, "all_sets": lineage + a.set},
               open(os.path.join(tmp, "fork.json"), "w"), indent=1)
     os.replace(tmp, a.out)
 
@@ -86,7 +94,7 @@ def main():
     i = cmd.index("--out")
     cmd[i + 1] = a.out
     cmd = [x for x in cmd if x != "--resume"]
-    for s in a.set:
+    for s in lineage + a.set:
         cmd += ["--set", s]
     cmd.append("--resume")
     print("$ " + " ".join(cmd), flush=True)
