@@ -990,6 +990,7 @@ ExpertEpisode run_expert(Env& env, uint64_t seed, double noise_scale, int max_st
       --hold;
     else
       hold = success_hold;
+    // 0 ends at the first success (LIBERO's count with 0 would still record one more step).
     if (r.success && success_hold == 0) break;
   }
   return ep;
