@@ -43,6 +43,21 @@ def set_key(cfg, dotted, value):
     node[keys[-1]] = value
 
 
+def lineage_of(folder):
+    """The --set values of a branch's whole lineage: fork.json's all_sets, or, for a branch made before
+    all_sets existed, its sets after those of the folder it came from (fork.json's "from"), recursively."""
+    path = os.path.join(folder, "fork.json")
+    if not os.path.exists(path):
+        return []
+    fork = json.load(open(path))
+    if "all_sets" in fork:
+        return list(fork["all_sets"])
+    parent = fork.get("from", "")
+    if parent and not os.path.exists(parent):
+        sys.exit(f"fork_run: {path} comes from {parent}, which is gone; its --set values cannot be recovered")
+    return (lineage_of(parent) if parent else []) + list(fork.get("sets", []))
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("source", help="run folder to branch from")
@@ -80,10 +95,7 @@ def main():
     shutil.copy(os.path.join(a.source, "run_info.json"), os.path.join(tmp, "run_info.json"))
     # A branch of a branch: the source's own --set values (its whole lineage's) go on the command
     # line first, since run_info.json holds the first sitting's command of the original run.
-    lineage = []
-    if os.path.exists(os.path.join(a.source, "fork.json")):
-        src_fork = json.load(open(os.path.join(a.source, "fork.json")))
-        lineage = src_fork.get("all_sets", src_fork.get("sets", []))
+    lineage = lineage_of(a.source)
     json.dump({"from": os.path.abspath(a.source), "stage": a.stage, "sets": a.set, "all_sets": lineage + a.set},
               open(os.path.join(tmp, "fork.json"), "w"), indent=1)
     os.replace(tmp, a.out)

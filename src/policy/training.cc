@@ -216,11 +216,17 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
                                      const TrainOptions& options) {
   const auto dev = device_of(cfg.policy);
   const FrameTensors frames(data, dev);
-  const auto val = split_validation(data, cfg.train.val_fraction, options.seed);
+  // train.skill_selection = last: no held-out demos for the skills (every demo trains them).
+  const double val_fraction = cfg.train.skill_selection == "last" ? 0.0 : cfg.train.val_fraction;
+  const auto val = split_validation(data, val_fraction, options.seed);
   const auto train = invert(val);
   const int T = cfg.policy.history, H = cfg.skill.subgoal_horizon;
-  TrainConfig tc = cfg.train;  // the skills' own fine-tuning rate (train.skill_finetune_lr)
+  TrainConfig tc = cfg.train;  // the skills' own fine-tuning rate (train.skill_finetune_lr) and floor
   if (tc.skill_finetune_lr > 0) tc.finetune_lr = tc.skill_finetune_lr;
+  if (tc.skill_floor > 0) {
+    tc.windows_per_epoch = tc.skill_floor;
+    tc.windows_rule = "at_least";
+  }
   std::vector<UnitReport> reports;
   const int last_prev = last_skill_folder(options.previous);
   const int64_t stage_windows = demo_windows(data, T, 1, &train).size();  // train.windows_rule = at_least

@@ -464,6 +464,59 @@ TEST(TrainSkills, AtLeastFloorRepeatsEverySkillByTheStagesFactor) {
   EXPECT_EQ(steps(static_cast<int>(stage / 2), &below), base);
 }
 
+// train.skill_floor: the at_least floor on the skill policies alone, whatever windows_rule the other
+// networks use: the same steps as windows_rule = at_least with that floor.
+TEST(TrainSkills, SkillFloorIsTheAtLeastFloorOnTheSkillsOnly) {
+  auto& t = trained();
+  auto steps = [&](const std::string& rule, int per_epoch, int skill_floor) {
+    auto cfg = test::tiny_config();
+    cfg.train.skill_epochs = 1;
+    cfg.train.skill_workers = 1;
+    cfg.train.windows_rule = rule;
+    cfg.train.windows_per_epoch = per_epoch;
+    cfg.train.skill_floor = skill_floor;
+    TrainOptions o;
+    o.seed = 7;
+    int64_t n = 0;
+    o.after_skill_step = [&](int64_t) { ++n; };
+    lotus::test::TempDir out;
+    train_skills(t.store, t.segments, 3, out.path(), cfg, o);
+    return n;
+  };
+  auto cfg = test::tiny_config();
+  const int stage = static_cast<int>(demo_windows(t.store, cfg.policy.history, 1).size());
+  const int64_t floored = steps("at_least", 3 * stage, 0);
+  EXPECT_EQ(steps("fixed", 0, 3 * stage), floored);
+  EXPECT_EQ(steps("fixed", 32, 3 * stage), floored);  // the skills' floor replaces a fixed epoch
+  EXPECT_GT(floored, 2 * steps("fixed", 0, 0));
+}
+
+// train.skill_selection = last: no held-out demos for the skills (more training windows), no validation,
+// the last epoch kept; loss keeps the epoch of the lowest validation loss.
+TEST(TrainSkills, SkillSelectionLastTrainsOnEveryDemoAndKeepsTheLastEpoch) {
+  auto& t = trained();
+  auto run = [&](const std::string& selection) {
+    auto cfg = test::tiny_config();
+    cfg.train.skill_epochs = 4;
+    cfg.train.eval_every = 1;
+    cfg.train.val_fraction = 0.5;
+    cfg.train.skill_selection = selection;
+    TrainOptions o;
+    o.seed = 7;
+    lotus::test::TempDir out;
+    return train_skills(t.store, t.segments, 3, out.path(), cfg, o);
+  };
+  const auto by_loss = run("loss"), last = run("last");
+  ASSERT_EQ(by_loss.size(), last.size());
+  for (size_t k = 0; k < last.size(); ++k) {
+    EXPECT_EQ(by_loss[k].selection, "loss") << k;
+    EXPECT_TRUE(std::isfinite(by_loss[k].val_loss)) << k;
+    EXPECT_EQ(last[k].selection, "last") << k;
+    EXPECT_EQ(last[k].best_epoch, 4) << k;
+    EXPECT_GT(last[k].train_windows, by_loss[k].train_windows) << k;
+  }
+}
+
 // train.finetune_lr: a unit fine-tuned from the previous stage restarts its cosine schedule at
 // finetune_lr (the paper's 1e-4) instead of lr, and ends at lr_min scaled alike.
 TEST(RunUnit, FineTunedUnitsUseTheFineTuneLearningRate) {

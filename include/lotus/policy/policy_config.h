@@ -212,6 +212,8 @@ struct TrainConfig : config::Section {
   int windows_per_epoch = 0;
   std::string windows_rule = "fixed";
   double new_share = 0.0;
+  int skill_floor = 0;
+  std::string skill_selection = "loss";
   int batch_size = 32;
   double lr = 1e-4;
   double lr_min = 1e-5;
@@ -274,6 +276,17 @@ struct TrainConfig : config::Section {
       "and 32 replayed windows in a batch of 64); an epoch keeps its length (windows_per_epoch, windows_rule); "
       "0 = every window alike, so the new task's share is its share of the stage's windows (the reference LOTUS)",
       0.0, 1.0);
+    v("skill_floor", skill_floor,
+      "the skill policies only: windows_per_epoch with windows_rule = at_least (a floor on the stage's windows, "
+      "so a lifelong stage's small skills repeat their windows by floor / stage windows and the base stage stays "
+      "one pass when its windows are more), whatever the other networks use; 0 = the skills as the others",
+      0, 100000000);
+    v("skill_selection", skill_selection,
+      "model selection of the skill policies: loss = the epoch of the lowest validation loss (every eval_every "
+      "epochs, on the held-out demos, val_fraction); last = every demo trains the skills and their last epoch is "
+      "kept (the NLL of the GMM head is dominated by the always-zero action axes, so the lowest validation loss "
+      "picks early epochs that have not learned short phases such as a release; docs/results.md)",
+      config::Choices{"loss", "last"});
     v("batch_size", batch_size, "windows per batch", 1, 65536);
     v("lr", lr, "AdamW learning rate (start of the cosine schedule)", 0.0, 10.0);
     v("lr_min", lr_min, "learning rate at the end of the cosine schedule", 0.0, 10.0);
@@ -301,7 +314,7 @@ struct TrainConfig : config::Section {
       "model selection of the flat policy and the meta-controller: loss = the lowest validation loss (every "
       "eval_every epochs); rollout = the highest mean success of rollouts every select_every epochs and at the last "
       "(LIBERO's and the reference's rule, here from held-out initial states the evaluation never uses; a tie keeps "
-      "the later epoch); skill policies are always selected by their validation loss",
+      "the later epoch); the skill policies: skill_selection",
       config::Choices{"loss", "rollout"});
     v("select_every", select_every, "selection = rollout: epochs between selection rollouts", 1, 100000);
     v("select_episodes", select_episodes, "selection = rollout: episodes per task at every selection point", 1, 1000);
