@@ -427,30 +427,38 @@ TEST(TrainSkills, NewShareMixesOnlyNetworksWithNewAndReplayedWindows) {
   }
 }
 
+// The steps of one epoch of train_skills on the trained() fixture's 3 skills, all in one stack (so
+// after_skill_step sees every step), with the given windows_per_epoch / windows_rule / skill_floor.
+int64_t one_epoch_skill_steps(const std::string& rule, int per_epoch, int skill_floor,
+                              std::vector<UnitReport>* reports = nullptr) {
+  auto& t = trained();
+  auto cfg = test::tiny_config();
+  cfg.train.skill_epochs = 1;
+  cfg.train.skill_workers = 1;
+  cfg.train.windows_rule = rule;
+  cfg.train.windows_per_epoch = per_epoch;
+  cfg.train.skill_floor = skill_floor;
+  TrainOptions o;
+  o.seed = 7;
+  int64_t n = 0;
+  o.after_skill_step = [&](int64_t) { ++n; };
+  lotus::test::TempDir out;
+  auto rs = train_skills(t.store, t.segments, 3, out.path(), cfg, o);
+  if (reports) *reports = rs;
+  return n;
+}
+
 // train_skills gives every skill the stage's factor: the batched stack runs as many steps as its
 // largest skill needs at windows_per_epoch / (the stage's windows) repeats.
 TEST(TrainSkills, AtLeastFloorRepeatsEverySkillByTheStagesFactor) {
   auto& t = trained();
-  auto steps = [&](int floor, std::vector<UnitReport>* reports) {
-    auto cfg = test::tiny_config();
-    cfg.train.skill_epochs = 1;
-    cfg.train.skill_workers = 1;  // one stack: after_skill_step sees every step
-    cfg.train.windows_rule = "at_least";
-    cfg.train.windows_per_epoch = floor;
-    TrainOptions o;
-    o.seed = 7;
-    int64_t n = 0;
-    o.after_skill_step = [&](int64_t) { ++n; };
-    lotus::test::TempDir out;
-    *reports = train_skills(t.store, t.segments, 3, out.path(), cfg, o);
-    return n;
-  };
   auto cfg = test::tiny_config();
   ASSERT_EQ(cfg.train.val_fraction, 0.0);
   const int64_t stage = demo_windows(t.store, cfg.policy.history, 1).size();
   const int64_t bs = cfg.train.batch_size;
-  std::vector<UnitReport> one_pass, floored;
-  const int64_t base = steps(0, &one_pass), more = steps(static_cast<int>(3 * stage), &floored);
+  std::vector<UnitReport> floored;
+  const int64_t base = one_epoch_skill_steps("at_least", 0, 0);
+  const int64_t more = one_epoch_skill_steps("at_least", static_cast<int>(3 * stage), 0, &floored);
   int64_t want_base = 0, want_more = 0;
   for (const auto& r : floored) {
     want_base = std::max<int64_t>(want_base, (r.train_windows + bs - 1) / bs);
@@ -460,35 +468,19 @@ TEST(TrainSkills, AtLeastFloorRepeatsEverySkillByTheStagesFactor) {
   EXPECT_EQ(more, want_more);
   EXPECT_GT(more, 2 * base);
   // A floor below the stage's windows leaves every skill at one pass.
-  std::vector<UnitReport> below;
-  EXPECT_EQ(steps(static_cast<int>(stage / 2), &below), base);
+  EXPECT_EQ(one_epoch_skill_steps("at_least", static_cast<int>(stage / 2), 0), base);
 }
 
 // train.skill_floor: the at_least floor on the skill policies alone, whatever windows_rule the other
 // networks use: the same steps as windows_rule = at_least with that floor.
 TEST(TrainSkills, SkillFloorIsTheAtLeastFloorOnTheSkillsOnly) {
   auto& t = trained();
-  auto steps = [&](const std::string& rule, int per_epoch, int skill_floor) {
-    auto cfg = test::tiny_config();
-    cfg.train.skill_epochs = 1;
-    cfg.train.skill_workers = 1;
-    cfg.train.windows_rule = rule;
-    cfg.train.windows_per_epoch = per_epoch;
-    cfg.train.skill_floor = skill_floor;
-    TrainOptions o;
-    o.seed = 7;
-    int64_t n = 0;
-    o.after_skill_step = [&](int64_t) { ++n; };
-    lotus::test::TempDir out;
-    train_skills(t.store, t.segments, 3, out.path(), cfg, o);
-    return n;
-  };
   auto cfg = test::tiny_config();
   const int stage = static_cast<int>(demo_windows(t.store, cfg.policy.history, 1).size());
-  const int64_t floored = steps("at_least", 3 * stage, 0);
-  EXPECT_EQ(steps("fixed", 0, 3 * stage), floored);
-  EXPECT_EQ(steps("fixed", 32, 3 * stage), floored);  // the skills' floor replaces a fixed epoch
-  EXPECT_GT(floored, 2 * steps("fixed", 0, 0));
+  const int64_t floored = one_epoch_skill_steps("at_least", 3 * stage, 0);
+  EXPECT_EQ(one_epoch_skill_steps("fixed", 0, 3 * stage), floored);
+  EXPECT_EQ(one_epoch_skill_steps("fixed", 32, 3 * stage), floored);  // the skills' floor replaces a fixed epoch
+  EXPECT_GT(floored, 2 * one_epoch_skill_steps("fixed", 0, 0));
 }
 
 // train.skill_selection = last: no held-out demos for the skills (more training windows), no validation,
