@@ -182,7 +182,8 @@ class HierarchicalAlgorithm : public Algorithm {
     auto ex = features::make_extractor(cfg_.features);
     std::vector<skills::TaskDemos> tasks;
     for (const auto& t : in.tasks) tasks.push_back(task_features(t.name, t.dataset, t.demos, *ex));
-    skills::DiscoveryOptions opt{cfg_.segmentation, cfg_.clustering, derive_seed(cfg_.seed, unit)};
+    const skills::SegmentationConfig seg = skills::segmentation_for_stage(cfg_.segmentation, in.stage);
+    skills::DiscoveryOptions opt{seg, cfg_.clustering, derive_seed(cfg_.seed, unit)};
     skills::StageReport report;
     skills::SkillLibrary lib;
     std::vector<skills::TaskDemos> scored = tasks;
@@ -200,7 +201,7 @@ class HierarchicalAlgorithm : public Algorithm {
       lib.check_compatible(in.suite, ex->id(), (in.previous / "library.h5").string());
       skills::discover_lifelong(lib, tasks, in.stage, opt, &report);
     }
-    skills::DiscoveryQuality q = skills::discovery_quality(lib, scored, cfg_.segmentation.window);
+    skills::DiscoveryQuality q = skills::discovery_quality(lib, scored, seg.window);
     lib.save(in.dir / "library.h5");
     config::Json j = {{"stage", in.stage},
                       {"algorithm", name_},

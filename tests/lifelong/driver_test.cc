@@ -12,6 +12,7 @@
 
 #include "lotus/core/files.h"
 #include "lotus/lifelong/algorithm_info.h"
+#include "lotus/skills/skill_library.h"
 #include "support/test_support.h"
 
 namespace lotus::lifelong {
@@ -241,6 +242,39 @@ TEST(Run, RolloutSelectionScoresTheStagesTasks) {
       EXPECT_EQ(selected, 1);
     }
   }
+}
+
+// segmentation.lifelong_window: the base stage segments on `window`-frame leaves, a lifelong stage's
+// new task on its own (every boundary a multiple of it), and the base tasks keep their segments.
+TEST(Run, LifelongStagesSegmentOnTheirOwnLeaves) {
+  test::TempDir d;
+  auto args = tiny_args("lotus", d / "run");
+  args.insert(args.end(),
+              {"--set", "segmentation.window=10", "--set", "segmentation.lifelong_window=3", "--no-report"});
+  auto r = test::run_lotus(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string new_task = read_json(d / "run/plan.json")["tasks"][2]["name"];
+  auto base = skills::SkillLibrary::load(d / "run/stage_0/library.h5");
+  auto after = skills::SkillLibrary::load(d / "run/stage_1/library.h5");
+  ASSERT_FALSE(base.segments().empty());
+  for (const auto& s : base.segments()) EXPECT_EQ(s.start % 10, 0) << s.task << " demo " << s.demo;
+  int off_ten = 0, of_new_task = 0;
+  for (const auto& s : after.segments()) {
+    if (s.task != new_task) continue;
+    ++of_new_task;
+    EXPECT_EQ(s.start % 3, 0) << "demo " << s.demo << " start " << s.start;
+    if (s.start % 10 != 0) ++off_ten;
+  }
+  EXPECT_GT(of_new_task, 0);
+  EXPECT_GT(off_ten, 0) << "every boundary of the new task also falls on a 10-frame leaf";
+  ASSERT_EQ(base.tasks().size(), 2u);
+  for (const auto& t : base.tasks()) {
+    auto before = base.segments_of_task(t.name), kept = after.segments_of_task(t.name);
+    ASSERT_EQ(before.size(), kept.size()) << t.name;
+    for (size_t i = 0; i < before.size(); ++i) EXPECT_EQ(before[i].start, kept[i].start) << t.name;
+  }
+  // 0 (the default) keeps `window` in every stage.
+  EXPECT_EQ(skills::segmentation_for_stage(skills::SegmentationConfig{}, 3).window, 10);
 }
 
 // lotus rollout: one episode of a finished run's policy as a per-step CSV trace.

@@ -55,7 +55,8 @@ E parse_name(const config::Names<E>& names, const std::string& what, const std::
 // BUDS-style bottom-up agglomeration of one demonstration into a binary tree of temporally
 // adjacent segments, then a cut of the tree into disjoint segments.
 struct SegmentationConfig : config::Section {
-  int window = 10;  // frames per initial leaf (reference 10); the last leaf takes the rest
+  int window = 10;          // frames per initial leaf (reference 10); the last leaf takes the rest
+  int lifelong_window = 0;  // the same for the discovery of a lifelong stage (stage >= 1); 0 = window
   Footprint footprint = Footprint::global_pooling;     // segment summary: mean of all its frames (paper) | mean3
                                                        // (reference default: mean of first, middle and last frame)
   SegmentDistance distance = SegmentDistance::cosine;  // between adjacent footprints: cosine (paper) | l2 (reference)
@@ -74,6 +75,10 @@ struct SegmentationConfig : config::Section {
   template <class V>
   void visit(V& v) {
     v("window", window, "frames per initial window (leaf) of the agglomerative segmentation", 1, 100000);
+    v("lifelong_window", lifelong_window,
+      "frames per initial window in the discovery of a lifelong stage (stage >= 1; for BUDS, its whole "
+      "re-discovery there); 0 = window",
+      0, 100000);
     v("footprint", footprint,
       "segment footprint for merging: global_pooling = mean of all frames (paper); "
       "mean3 = mean of first/middle/last frame (reference default)",
@@ -103,6 +108,14 @@ struct SegmentationConfig : config::Section {
       "clustering (not in the paper or the reference; removes the static scene)");
   }
 };
+
+// The segmentation a stage's discovery uses: `window` in the base stage, `lifelong_window` (when set)
+// in every later stage.
+inline SegmentationConfig segmentation_for_stage(const SegmentationConfig& cfg, int stage) {
+  SegmentationConfig out = cfg;
+  if (stage > 0 && cfg.lifelong_window > 0) out.window = cfg.lifelong_window;
+  return out;
+}
 
 // Clustering of segments into skills: the base stage (spectral + silhouette sweep) and the
 // lifelong stages (serial silhouette assignment to existing or new partitions).
