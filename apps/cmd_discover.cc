@@ -36,7 +36,8 @@ void setup(CLI::App& sub) {
       ->check(CLI::IsMember({"base", "lifelong"}));
   sub.add_option("--library", o->library, "skill library file (written; read first for --stage lifelong)")->required();
   sub.add_option("--demos", o->demos, "use the first N demos of each dataset (default: all)");
-  sub.add_option("--tolerance", o->tolerance, "boundary match tolerance in frames (default: segmentation.window)");
+  sub.add_option("--tolerance", o->tolerance,
+                 "boundary match tolerance in frames (default: the stage's segmentation window)");
   sub.add_flag("--json", o->json, "print the result as JSON instead of tables");
   sub.callback([=] {
     Context ctx = prepare(*common);
@@ -48,20 +49,23 @@ void setup(CLI::App& sub) {
     for (auto& t : loaded) tasks.push_back(std::move(t.demos));
     const std::string suite = loaded.front().suite;
 
-    skills::DiscoveryOptions opt{cfg.segmentation, cfg.clustering, derive_seed(cfg.seed, "discover")};
     skills::StageReport report;
     skills::SkillLibrary lib;
-    if (o->stage == "base") {
-      lib = skills::discover_base(tasks, {suite, extractor->id(), extractor->dim(), cfg.clustering.segment_feature},
-                                  opt, &report);
-    } else {
+    if (o->stage != "base") {
       lib = skills::SkillLibrary::load(o->library);
       lib.check_compatible(suite, extractor->id(), o->library);
-      skills::discover_lifelong(lib, tasks, lib.num_stages(), opt, &report);
     }
+    const int stage = o->stage == "base" ? 0 : lib.num_stages();
+    const skills::SegmentationConfig seg = skills::segmentation_for_stage(cfg.segmentation, stage);
+    skills::DiscoveryOptions opt{seg, cfg.clustering, derive_seed(cfg.seed, "discover")};
+    if (o->stage == "base")
+      lib = skills::discover_base(tasks, {suite, extractor->id(), extractor->dim(), cfg.clustering.segment_feature},
+                                  opt, &report);
+    else
+      skills::discover_lifelong(lib, tasks, stage, opt, &report);
     lib.save(o->library);
 
-    const int tol = o->tolerance >= 0 ? o->tolerance : cfg.segmentation.window;
+    const int tol = o->tolerance >= 0 ? o->tolerance : seg.window;
     const skills::DiscoveryQuality q = skills::discovery_quality(lib, tasks, tol);
     config::Json j = {{"library", o->library},          {"suite", suite},
                       {"extractor", extractor->id()},   {"stage", report.stage},

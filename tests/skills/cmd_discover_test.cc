@@ -7,6 +7,7 @@
 #include "lotus/core/config.h"
 #include "lotus/core/rng.h"
 #include "lotus/skills/discovery_metrics.h"
+#include "lotus/skills/skill_library.h"
 #include "support/test_support.h"
 
 namespace lotus {
@@ -147,6 +148,46 @@ TEST_F(CmdDiscover, LifelongAddsSkillsForNewPrimitivesOnly) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("task put_the_bowl_on_the_stove"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("quality vs ground-truth primitives"), std::string::npos) << r.out;
+}
+
+// segmentation.lifelong_window reaches `lotus discover --stage lifelong` as it reaches `lotus run`:
+// the base library on 10-frame leaves, the added task's boundaries on multiples of 3.
+TEST_F(CmdDiscover, LifelongStageSegmentsOnTheLifelongWindow) {
+  const std::string lib = (*dir_ / "lw.h5").string();
+  const std::vector<std::string> leaves = {"--set", "segmentation.window=10", "--set",
+                                           "segmentation.lifelong_window=3"};
+  std::vector<std::string> args = {"discover",
+                                   "--preset",
+                                   "cpu",
+                                   "--stage",
+                                   "base",
+                                   "--library",
+                                   lib,
+                                   "-q",
+                                   "--data",
+                                   file("put_the_bowl_on_the_stove"),
+                                   file("put_the_bowl_on_top_of_the_cabinet")};
+  args.insert(args.end(), leaves.begin(), leaves.end());
+  auto r = test::run_lotus(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  args = {"discover",  "--preset", "cpu", "--stage", "lifelong",
+          "--library", lib,        "-q",  "--data",  file("put_the_cream_cheese_in_the_bowl")};
+  args.insert(args.end(), leaves.begin(), leaves.end());
+  r = test::run_lotus(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto library = skills::SkillLibrary::load(lib);
+  int added = 0, off_ten = 0;
+  for (const auto& s : library.segments()) {
+    if (s.task != "put_the_cream_cheese_in_the_bowl") {
+      EXPECT_EQ(s.start % 10, 0) << s.task << " demo " << s.demo;
+      continue;
+    }
+    ++added;
+    EXPECT_EQ(s.start % 3, 0) << "demo " << s.demo << " start " << s.start;
+    if (s.start % 10 != 0) ++off_ten;
+  }
+  EXPECT_GT(added, 0);
+  EXPECT_GT(off_ten, 0) << "every boundary of the added task also falls on a 10-frame leaf";
 }
 
 TEST_F(CmdDiscover, WrongSuiteWrongFeaturesAndCorruptLibrariesAreRejected) {
