@@ -30,6 +30,7 @@ void setup(CLI::App& sub) {
     policy::TrainOptions o;
     o.seed = ctx.cfg.seed;
     o.previous = *previous;
+    o.base_stage = previous->empty();  // train.base_meta_epochs
     LOTUS_LOG(info) << "training the meta-controller over " << in.num_skills << " skills on " << in.store.demos.size()
                     << " demos";
     std::cout << policy::format_reports(

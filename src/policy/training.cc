@@ -389,7 +389,7 @@ UnitReport train_meta(const DemoStore& data, const std::vector<skills::Segment>&
   u.name = "meta";
   u.dir = out;
   u.module = net.ptr().get();
-  u.epochs = cfg.train.meta_epochs;
+  u.epochs = cfg.train.meta_epochs_of(options.base_stage);
   u.train_windows = tw.size();
   u.val_windows = vw.size();
   u.seed = derive_seed(options.seed, "meta");

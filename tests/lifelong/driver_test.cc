@@ -12,6 +12,7 @@
 
 #include "lotus/core/files.h"
 #include "lotus/lifelong/algorithm_info.h"
+#include "lotus/policy/policy_config.h"
 #include "lotus/skills/skill_library.h"
 #include "support/test_support.h"
 
@@ -275,6 +276,39 @@ TEST(Run, LifelongStagesSegmentOnTheirOwnLeaves) {
   }
   // 0 (the default) keeps `window` in every stage.
   EXPECT_EQ(skills::segmentation_for_stage(skills::SegmentationConfig{}, 3).window, 10);
+}
+
+// train.base_meta_epochs: the base stage's meta-controller trains that many epochs, a lifelong stage's
+// meta_epochs; the skills keep skill_epochs in both.
+TEST(Run, BaseStageMetaControllerHasItsOwnEpochs) {
+  test::TempDir d;
+  auto args = tiny_args("lotus", d / "run");
+  args.insert(args.end(), {"--set", "train.meta_epochs=3", "--set", "train.base_meta_epochs=1", "--no-report"});
+  auto r = test::run_lotus(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int c = 0; c < 2; ++c) {
+    SCOPED_TRACE(c);
+    config::Json training = read_json(d / ("run/stage_" + std::to_string(c)) / "training.json");
+    int metas = 0;
+    for (const auto& u : training["units"]) {
+      if (u["action"] == "copied") continue;
+      if (u["unit"] == "meta") {
+        ++metas;
+        EXPECT_EQ(u["epochs"], c == 0 ? 1 : 3);
+        EXPECT_EQ(u["action"], c == 0 ? "trained" : "fine-tuned");
+      } else {
+        EXPECT_EQ(u["epochs"], 2) << u["unit"];  // tiny's skill_epochs
+      }
+    }
+    EXPECT_EQ(metas, 1);
+  }
+  // 0 (the default) is meta_epochs in every stage.
+  policy::TrainConfig t;
+  t.meta_epochs = 7;
+  EXPECT_EQ(t.meta_epochs_of(true), 7);
+  t.base_meta_epochs = 2;
+  EXPECT_EQ(t.meta_epochs_of(true), 2);
+  EXPECT_EQ(t.meta_epochs_of(false), 7);
 }
 
 // lotus rollout: one episode of a finished run's policy as a per-step CSV trace.

@@ -74,6 +74,31 @@ TEST(TrainCommands, SkillsThenMetaForStateAndRgb) {
   }
 }
 
+// train.base_meta_epochs: train-meta without --previous is a base stage (that many epochs), with it a
+// lifelong one (meta_epochs).
+TEST(TrainCommands, TrainMetaWithoutPreviousIsTheBaseStage) {
+  Fixture f;
+  const fs::path base = f.dir / "base", next = f.dir / "next";
+  auto with_base_epochs = [&](std::vector<std::string> a) {
+    a.insert(a.end(), {"--set", "train.base_meta_epochs=1", "--quiet"});
+    return a;
+  };
+  ASSERT_EQ(lotus::test::run_lotus(f.args("train-skills", "state", base)).exit_code, 0);
+  auto meta = lotus::test::run_lotus(with_base_epochs(f.args("train-meta", "state", base)));
+  ASSERT_EQ(meta.exit_code, 0) << meta.err;
+  auto done = config::read_json_file(base / "meta" / "done.json");
+  EXPECT_EQ(done["epochs"], 1);
+  EXPECT_EQ(done["action"], "trained");
+  ASSERT_EQ(lotus::test::run_lotus(f.args("train-skills", "state", next)).exit_code, 0);
+  auto ft = f.args("train-meta", "state", next);
+  ft.insert(ft.end(), {"--previous", base.string()});
+  auto tuned = lotus::test::run_lotus(with_base_epochs(ft));
+  ASSERT_EQ(tuned.exit_code, 0) << tuned.err;
+  done = config::read_json_file(next / "meta" / "done.json");
+  EXPECT_EQ(done["epochs"], 2);  // kSmallNets' meta_epochs
+  EXPECT_EQ(done["action"], "fine-tuned");
+}
+
 TEST(TrainCommands, ErrorsNameTheProblem) {
   Fixture f;
   auto meta_first = lotus::test::run_lotus(f.args("train-meta", "state", f.dir / "empty"));

@@ -208,6 +208,7 @@ struct MetaConfig : config::Section {
 struct TrainConfig : config::Section {
   int skill_epochs = 50;
   int meta_epochs = 50;
+  int base_meta_epochs = 0;
   int flat_epochs = 50;
   int windows_per_epoch = 0;
   std::string windows_rule = "fixed";
@@ -238,6 +239,11 @@ struct TrainConfig : config::Section {
   std::string skill_training = "batched";
   int skill_workers = 0;
 
+  // Epochs of the meta-controller of the base stage (base_meta_epochs, 0 = meta_epochs) or of another.
+  int meta_epochs_of(bool base_stage) const {
+    return base_stage && base_meta_epochs > 0 ? base_meta_epochs : meta_epochs;
+  }
+
   // Windows one epoch of a unit with this many training windows draws (windows_per_epoch, windows_rule).
   // stage_windows: every training window of the unit's stage once (one per frame of its training demos);
   // the at_least floor is on the stage, so every unit of a small stage (a skill, the meta-controller, the
@@ -258,6 +264,11 @@ struct TrainConfig : config::Section {
   void visit(V& v) {
     v("skill_epochs", skill_epochs, "epochs of each skill policy per stage", 0, 100000);
     v("meta_epochs", meta_epochs, "epochs of the meta-controller per stage", 0, 100000);
+    v("base_meta_epochs", base_meta_epochs,
+      "epochs of the meta-controller in the base stage (lotus run's stage 0; lotus train-meta without --previous), "
+      "whose many windows make an epoch long and whose rollout selection stops improving early (docs/results.md); "
+      "0 = meta_epochs",
+      0, 100000);
     v("flat_epochs", flat_epochs, "epochs of the flat (ResNet-T) policy per stage", 0, 100000);
     v("windows_per_epoch", windows_per_epoch, "windows drawn per epoch; 0 = every window once", 0, 100000000);
     v("windows_rule", windows_rule,

@@ -93,6 +93,8 @@ struct TrainOptions {
   // train.selection = rollout: scores the flat policy (train_flat) or the hierarchical policy with
   // the meta-controller being trained (train_meta); required there with that setting.
   RolloutScorer scorer;
+  // The base stage (train.base_meta_epochs applies to its meta-controller).
+  bool base_stage = false;
 };
 
 // Trains (or fine-tunes from options.previous) the skill policies 0..num_skills-1 on their
