@@ -13,6 +13,10 @@ of the tests.
 
   bench/fork_run.py runs/grid2/tabletop-goal/er/seed1 runs/forks/ft1e-4 --stage 1 \\
       --set train.finetune_lr=0.0001 --set lifelong.num_tasks=7
+
+--stage 0 --keep-skills branches inside the base stage: its discovery and skill policies are kept
+(their done.json makes the resumed run load them) and its meta-controller, evaluation and everything
+after are run again, for settings that only the meta-controller reads (train.meta_epochs, ...).
 """
 import argparse
 import json
@@ -62,19 +66,23 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("source", help="run folder to branch from")
     p.add_argument("out", help="new run folder (must not exist)")
-    p.add_argument("--stage", type=int, required=True, help="first stage run again (1 or more)")
+    p.add_argument("--stage", type=int, required=True, help="first stage run again (1 or more; 0 with --keep-skills)")
+    p.add_argument("--keep-skills", action="store_true",
+                   help="with --stage 0: keep the base stage's discovery and skill policies, train its meta-controller again")
     p.add_argument("--set", action="append", default=[], help="key=value for stages --stage.. (repeatable)")
     p.add_argument("--lotus", default="", help="binary (default: the source run's)")
     p.add_argument("--dry-run", action="store_true", help="prepare the folder, print the command, run nothing")
     a = p.parse_args()
-    if a.stage < 1:
-        sys.exit("fork_run: --stage must be 1 or more (stage 0 is the whole run)")
+    if a.keep_skills and a.stage != 0:
+        sys.exit("fork_run: --keep-skills goes with --stage 0")
+    if a.stage < 1 and not a.keep_skills:
+        sys.exit("fork_run: --stage must be 1 or more (stage 0 is the whole run; --stage 0 --keep-skills keeps its skills)")
     if os.path.exists(a.out):
         sys.exit(f"fork_run: {a.out} exists; choose a new folder")
     info = json.load(open(os.path.join(a.source, "run_info.json")))
     cfg = json.load(open(os.path.join(a.source, "config.json")))
     state = json.load(open(os.path.join(a.source, "state.json")))
-    for c in range(a.stage):
+    for c in range(max(a.stage, 1)):
         if f"stage{c}/train" not in state["units"]:
             sys.exit(f"fork_run: {a.source} has not finished stage {c}")
     for s in a.set:
@@ -90,6 +98,17 @@ def main():
         shutil.copytree(os.path.join(a.source, f"stage_{c}"), os.path.join(tmp, f"stage_{c}"))
     keep = {k: v for k, v in state["units"].items()
             if not k.startswith("stage") or int(k[5:].split("/")[0]) < a.stage}
+    if a.keep_skills:
+        # Stage 0's discovery and trained skills stay; its meta-controller, evaluation and replay go.
+        base = os.path.join(a.source, "stage_0")
+        dst = os.path.join(tmp, "stage_0")
+        os.makedirs(os.path.join(dst, "policy"))
+        for f in ("discovery.json", "library.h5"):
+            shutil.copy(os.path.join(base, f), os.path.join(dst, f))
+        for d in sorted(os.listdir(os.path.join(base, "policy"))):
+            if d.startswith("skill_"):
+                shutil.copytree(os.path.join(base, "policy", d), os.path.join(dst, "policy", d))
+        keep.update({k: v for k, v in state["units"].items() if k == "stage0/discovery"})
     json.dump({"units": keep}, open(os.path.join(tmp, "state.json"), "w"), indent=1)
     json.dump(cfg, open(os.path.join(tmp, "config.json"), "w"), indent=2)
     shutil.copy(os.path.join(a.source, "run_info.json"), os.path.join(tmp, "run_info.json"))
