@@ -1,5 +1,6 @@
 #include "lotus/lotus_config.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <utility>
 
@@ -55,23 +56,37 @@ LotusConfig resolve_config(const ConfigLayers& layers, config::Json* resolved) {
     std::string text = is_file ? files::read_text(layers.preset) : preset_text(layers.preset);
     std::string source = is_file ? layers.preset : "preset '" + layers.preset + "'";
     config::Json preset = config::parse_text(text, source);
-    // "per_suite": {"<suite>": {...}}: what the preset sets for one suite only (the kitchen's larger
-    // skill head), applied over the rest of the preset when the run's suite (lifelong.suite, as the
-    // later layers leave it) is that suite, and under those later layers.
-    config::Json per_suite;
-    if (preset.is_object() && preset.contains("per_suite")) {
-      per_suite = preset["per_suite"];
-      preset.erase("per_suite");
-      if (!per_suite.is_object())
-        throw ConfigError(source + ": per_suite must be an object of {\"<suite>\": {...}}, not " +
-                          std::string(per_suite.type_name()));
+    // "per_suite": {"<suite>": {...}} and "per_algo": {"<algo>": {...}}: what the preset sets for one
+    // suite (the kitchen's larger skill head) or one algorithm (its training budget) only, applied over
+    // the rest of the preset, in that order, when the run's suite or algorithm (lifelong.suite /
+    // lifelong.algo, as the later layers leave them) is that one, and under those later layers.
+    const std::pair<const char*, const char*> blocks[] = {{"per_suite", "suite"}, {"per_algo", "algo"}};
+    config::Json per[2];
+    for (int b = 0; b < 2; ++b) {
+      const std::string name = blocks[b].first;
+      if (!preset.is_object() || !preset.contains(name)) continue;
+      per[b] = preset[name];
+      preset.erase(name);
+      if (!per[b].is_object())
+        throw ConfigError(source + ": " + name + " must be an object of {\"<" + blocks[b].second + ">\": {...}}, not " +
+                          std::string(per[b].type_name()));
+    }
+    // A misspelt algorithm would never apply; suites are checked where the run opens them.
+    const auto algos = lifelong::algorithm_names();
+    for (const auto& item : per[1].items()) {
+      const std::string& algo = item.key();
+      if (std::find(algos.begin(), algos.end(), algo) == algos.end())
+        throw ConfigError(source + ": per_algo." + algo + ": no such algorithm (one of " + strings::join(algos, ", ") +
+                          ")");
     }
     apply_layer(merged, preset, source);
-    if (!per_suite.empty()) {
+    for (int b = 0; b < 2; ++b) {
+      if (per[b].empty()) continue;
       config::Json probe = merged;
       apply_rest(probe);
-      const std::string suite = probe["lifelong"]["suite"].get<std::string>();
-      if (per_suite.contains(suite)) apply_layer(merged, per_suite[suite], source + " (per_suite." + suite + ")");
+      const std::string which = probe["lifelong"][blocks[b].second].get<std::string>();
+      if (per[b].contains(which))
+        apply_layer(merged, per[b][which], source + " (" + blocks[b].first + "." + which + ")");
     }
   }
   apply_rest(merged);

@@ -322,6 +322,46 @@ TEST(LotusConfig, PerSuitePresetValuesApplyToTheirSuiteOnly) {
   }
 }
 
+// A preset's per_algo block applies to its algorithm only, over the preset and its per_suite block and
+// under --config / --set; a block for an algorithm that does not exist is an error naming it.
+TEST(LotusConfig, PerAlgoPresetValuesApplyToTheirAlgorithmOnly) {
+  const std::string path = testing::TempDir() + "/per_algo.json";
+  {
+    std::ofstream(path) << R"({"train": {"flat_epochs": 7},
+      "per_suite": {"tabletop-object": {"train": {"flat_epochs": 8, "meta_epochs": 8}}},
+      "per_algo": {"er": {"train": {"flat_epochs": 9}}, "sequential": {"train": {"new_share": 0.5}}}})";
+  }
+  auto resolve = [&](std::vector<std::string> sets) {
+    ConfigLayers layers;
+    layers.preset = path;
+    layers.sets = std::move(sets);
+    return resolve_config(layers).train;
+  };
+  EXPECT_EQ(resolve({}).flat_epochs, 7);  // lotus (the default algorithm)
+  EXPECT_EQ(resolve({"lifelong.algo=\"er\""}).flat_epochs, 9);
+  EXPECT_EQ(resolve({"lifelong.algo=\"er\""}).new_share, 0.0);
+  EXPECT_EQ(resolve({"lifelong.algo=\"sequential\""}).new_share, 0.5);
+  EXPECT_EQ(resolve({"lifelong.algo=\"sequential\""}).flat_epochs, 7);
+  auto er_object = resolve({"lifelong.algo=\"er\"", "lifelong.suite=\"tabletop-object\""});
+  EXPECT_EQ(er_object.flat_epochs, 9);  // per_algo over per_suite
+  EXPECT_EQ(er_object.meta_epochs, 8);
+  EXPECT_EQ(resolve({"lifelong.algo=\"er\"", "train.flat_epochs=3"}).flat_epochs, 3);  // --set wins
+  for (const char* text : {R"({"per_algo": []})", R"({"per_algo": {"err": {"train": {"flat_epochs": 9}}}})",
+                           R"({"per_algo": {"er": {"train": {"flat_epoch": 9}}}})"}) {
+    { std::ofstream(path) << text; }
+    try {
+      resolve({"lifelong.algo=\"er\""});
+      ADD_FAILURE() << text;
+    } catch (const ConfigError& e) {
+      const std::string m = e.what();
+      EXPECT_TRUE(m.find("per_algo must be an object") != std::string::npos ||
+                  m.find("per_algo.err: no such algorithm") != std::string::npos ||
+                  m.find("(per_algo.er)") != std::string::npos)
+          << m;
+    }
+  }
+}
+
 TEST(LotusConfig, EveryPresetResolves) {
   for (const auto& p : preset_names()) {
     ConfigLayers layers;
