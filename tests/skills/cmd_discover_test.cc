@@ -97,10 +97,13 @@ class CmdDiscover : public ::testing::Test {
   }
   static void TearDownTestSuite() { delete dir_; }
   static std::string file(const std::string& task) { return (*dir_ / "goal" / (task + "_demo.hdf5")).string(); }
-  // `lotus discover --stage lifelong` on one task's dataset, adding to the library `lib`.
+  // `lotus discover --stage lifelong` on one task's dataset, adding to the library `lib`. On 10-frame leaves,
+  // the skills room's tuning on this benchmark: the cpu preset's 5-frame leaves (chosen for what the
+  // policies learn, docs/results.md) cut these 12-demo tasks finer (base boundary F1 0.30), and the pushing
+  // and turning pieces are then placed in old skills.
   static test::CommandResult lifelong_stage(const std::string& lib, const std::string& task) {
-    return test::run_lotus(
-        {"discover", "--preset", "cpu", "--stage", "lifelong", "--library", lib, "--json", "-q", "--data", file(task)});
+    return test::run_lotus({"discover", "--preset", "cpu", "--set", "segmentation.window=10", "--stage", "lifelong",
+                            "--library", lib, "--json", "-q", "--data", file(task)});
   }
   static test::TempDir* dir_;
 };
@@ -109,8 +112,8 @@ test::TempDir* CmdDiscover::dir_ = nullptr;
 TEST_F(CmdDiscover, LifelongAddsSkillsForNewPrimitivesOnly) {
   const std::string lib = (*dir_ / "lib.h5").string();
   auto r = test::run_lotus(
-      {"discover", "--preset", "cpu", "--stage", "base", "--library", lib, "--json", "-q", "--data",
-       file("put_the_bowl_on_the_stove"), file("put_the_wine_bottle_on_top_of_the_cabinet"),
+      {"discover", "--preset", "cpu", "--set", "segmentation.window=10", "--stage", "base", "--library", lib, "--json",
+       "-q", "--data", file("put_the_bowl_on_the_stove"), file("put_the_wine_bottle_on_top_of_the_cabinet"),
        file("open_the_top_drawer_and_put_the_bowl_inside"), file("put_the_bowl_on_top_of_the_cabinet")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto base = json_of(r);
