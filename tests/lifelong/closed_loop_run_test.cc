@@ -21,39 +21,16 @@ namespace fs = std::filesystem;
 TEST(ClosedLoopRun, HierarchicalLotusTurnsOnTheStoveFromHeldOutStates) {
   test::TempDir d;
   const fs::path out = d / "run";
-  auto r = test::run_lotus({"run",
-                            "--preset",
-                            "demo",
-                            "--suite",
-                            "tabletop-goal",
-                            "--algo",
-                            "lotus",
-                            "--seed",
-                            "1",
-                            "--out",
-                            out.string(),
-                            "--threads",
-                            "1",
-                            "--quiet",
-                            "--no-report",
-                            "--set",
-                            "lifelong.tasks=[\"turn_on_the_stove\"]",
-                            "--set",
-                            "lifelong.base_tasks=1",
-                            "--set",
-                            "lifelong.base_demos=20",
-                            "--set",
-                            "data.dir=" + std::string(LOTUS_TEST_DATA_DIR),
-                            "--set",
-                            "sim.image_size=64",
-                            "--set",
-                            "policy.modality=state",
-                            "--set",
-                            "eval.episodes=20",
-                            "--set",
-                            "eval.record=0",
-                            "--set",
-                            "train.val_fraction=0"});
+  auto r = test::run_lotus(
+      {"run", "--preset", "demo", "--suite", "tabletop-goal", "--algo", "lotus", "--seed", "1", "--out", out.string(),
+       "--threads", "1", "--quiet", "--no-report", "--set", "lifelong.tasks=[\"turn_on_the_stove\"]", "--set",
+       "lifelong.base_tasks=1", "--set", "lifelong.base_demos=20", "--set",
+       "data.dir=" + std::string(LOTUS_TEST_DATA_DIR), "--set", "sim.image_size=64", "--set", "policy.modality=state",
+       "--set", "eval.episodes=20", "--set", "eval.record=0", "--set", "train.val_fraction=0",
+       // The demo preset's training as it was when the seeds above were measured
+       // (its skills' floor would repeat this one-task run's windows 7x).
+       "--set", "segmentation.window=10", "--set", "train.skill_floor=0", "--set", "train.skill_selection=\"loss\"",
+       "--set", "train.meta_epochs=50", "--set", "train.base_meta_epochs=0"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto results = config::Json::parse(files::read_text(out / "results.json"));
   const auto discovery = config::Json::parse(files::read_text(out / "stage_0" / "discovery.json"));
