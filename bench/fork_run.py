@@ -108,7 +108,7 @@ def main():
         for d in sorted(os.listdir(os.path.join(base, "policy"))):
             if d.startswith("skill_"):
                 shutil.copytree(os.path.join(base, "policy", d), os.path.join(dst, "policy", d))
-        keep.update({k: v for k, v in state["units"].items() if k == "stage0/discovery"})
+        keep["stage0/discovery"] = state["units"]["stage0/discovery"]
     json.dump({"units": keep}, open(os.path.join(tmp, "state.json"), "w"), indent=1)
     json.dump(cfg, open(os.path.join(tmp, "config.json"), "w"), indent=2)
     shutil.copy(os.path.join(a.source, "run_info.json"), os.path.join(tmp, "run_info.json"))

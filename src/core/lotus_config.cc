@@ -1,6 +1,5 @@
 #include "lotus/lotus_config.h"
 
-#include <algorithm>
 #include <filesystem>
 #include <utility>
 
@@ -60,33 +59,38 @@ LotusConfig resolve_config(const ConfigLayers& layers, config::Json* resolved) {
     // suite (the kitchen's larger skill head) or one algorithm (its training budget) only, applied over
     // the rest of the preset, in that order, when the run's suite or algorithm (lifelong.suite /
     // lifelong.algo, as the later layers leave them) is that one, and under those later layers.
-    const std::pair<const char*, const char*> blocks[] = {{"per_suite", "suite"}, {"per_algo", "algo"}};
-    config::Json per[2];
-    for (int b = 0; b < 2; ++b) {
-      const std::string name = blocks[b].first;
-      if (!preset.is_object() || !preset.contains(name)) continue;
-      per[b] = preset[name];
-      preset.erase(name);
-      if (!per[b].is_object())
-        throw ConfigError(source + ": " + name + " must be an object of {\"<" + blocks[b].second + ">\": {...}}, not " +
-                          std::string(per[b].type_name()));
+    struct Block {
+      const char* name;  // the preset's key
+      const char* key;   // the lifelong key it is chosen by
+      config::Json values;
+    };
+    Block blocks[] = {{"per_suite", "suite", {}}, {"per_algo", "algo", {}}};
+    for (auto& b : blocks) {
+      if (!preset.is_object() || !preset.contains(b.name)) continue;
+      b.values = preset[b.name];
+      preset.erase(b.name);
+      if (!b.values.is_object())
+        throw ConfigError(source + ": " + b.name + " must be an object of {\"<" + b.key + ">\": {...}}, not " +
+                          std::string(b.values.type_name()));
     }
     // A misspelt algorithm would never apply; suites are checked where the run opens them.
-    const auto algos = lifelong::algorithm_names();
-    for (const auto& item : per[1].items()) {
-      const std::string& algo = item.key();
-      if (std::find(algos.begin(), algos.end(), algo) == algos.end())
-        throw ConfigError(source + ": per_algo." + algo + ": no such algorithm (one of " + strings::join(algos, ", ") +
-                          ")");
-    }
+    for (const auto& item : blocks[1].values.items())
+      if (!lifelong::find_algorithm_info(item.key()))
+        throw ConfigError(source + ": per_algo." + item.key() + ": no such algorithm (one of " +
+                          strings::join(lifelong::algorithm_names(), ", ") + ")");
     apply_layer(merged, preset, source);
-    for (int b = 0; b < 2; ++b) {
-      if (per[b].empty()) continue;
-      config::Json probe = merged;
-      apply_rest(probe);
-      const std::string which = probe["lifelong"][blocks[b].second].get<std::string>();
-      if (per[b].contains(which))
-        apply_layer(merged, per[b][which], source + " (" + blocks[b].first + "." + which + ")");
+    // The later layers are read again only when a block changed what they apply over.
+    config::Json probe;
+    for (const auto& b : blocks) {
+      if (b.values.empty()) continue;
+      if (probe.is_null()) {
+        probe = merged;
+        apply_rest(probe);
+      }
+      const std::string which = probe["lifelong"][b.key].get<std::string>();
+      if (!b.values.contains(which)) continue;
+      apply_layer(merged, b.values[which], source + " (" + b.name + "." + which + ")");
+      probe = nullptr;
     }
   }
   apply_rest(merged);
