@@ -162,12 +162,14 @@ std::string format_table(const std::vector<Aggregate>& rows) {
         }
         double m = metric[0] == 'F' ? a->fwt_mean : metric[0] == 'N' ? a->nbt_mean : a->auc_mean;
         double e = metric[0] == 'F' ? a->fwt_se : metric[0] == 'N' ? a->nbt_se : a->auc_se;
-        row.push_back(strings::format("%.1f +- %.1f (n=%d)", 100 * m, 100 * e, a->runs));
+        // One run has no spread to show: "+- 0.0" would read as seeds that agree.
+        row.push_back(a->runs > 1 ? strings::format("%.1f +- %.1f (n=%d)", 100 * m, 100 * e, a->runs)
+                                  : strings::format("%.1f (n=1)", 100 * m));
       }
       t.add_row(row);
     }
   }
-  return t.str() + "Success rates in percent; mean +- standard error over seeds (n runs).\n";
+  return t.str() + "Success rates in percent; mean +- standard error over seeds (n runs; none for a single run).\n";
 }
 
 config::Json to_json(const std::vector<Aggregate>& rows, const std::vector<RunResult>& runs) {

@@ -105,7 +105,8 @@ TEST(Compare, CommandPrintsTable) {
   write_run(d / "x", "tabletop-object", "lotus", 4, 0.8, 0.1, 0.7);
   auto r = test::run_lotus({"compare", (d / "x").string(), "--out", (d / "cmp").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("80.0 +- 0.0 (n=1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("80.0 (n=1)"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("+- 0.0"), std::string::npos) << r.out;  // one run: no standard error shown
   EXPECT_TRUE(std::filesystem::exists(d / "cmp/compare.json"));
   auto bad = test::run_lotus({"compare", (d / "nothing").string()});
   EXPECT_EQ(bad.exit_code, 1);
