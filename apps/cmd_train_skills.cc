@@ -33,6 +33,7 @@ void setup(CLI::App& sub) {
     o.seed = ctx.cfg.seed;
     o.previous = *previous;
     o.train_only = *only;
+    o.base_stage = previous->empty();  // train.base_skill_epochs
     LOTUS_LOG(info) << "training " << in.num_skills << " skills on " << in.store.demos.size() << " demos ("
                     << in.store.frames << " frames, " << policy::to_string(ctx.cfg.policy.modality) << ")";
     std::cout << policy::format_reports(

@@ -250,10 +250,10 @@ class HierarchicalAlgorithm : public Algorithm {
     if (fine_tune) opt.previous = in.previous / "policy";
     // Skills whose partition received data are (fine-)tuned; the others are copied unchanged.
     if (fine_tune) opt.train_only.assign(new_data_skills.begin(), new_data_skills.end());
+    opt.base_stage = in.stage == 0;
     auto reports = policy::train_skills(store, segments, lib.num_skills(), in.dir / "policy", cfg_, opt);
     // The meta-controller's selection rolls it out with the skills just trained.
     opt.scorer = make_scorer(*this, in, cfg_, unit);
-    opt.base_stage = in.stage == 0;
     reports.push_back(policy::train_meta(store, segments, lib.num_skills(), in.dir / "policy", cfg_, opt));
     files::write_text_atomic(in.dir / "training.json", config::Json({{"units", reports_json(reports)}}).dump(2) + "\n");
     write_replay(in, cfg_, true);

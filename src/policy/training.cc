@@ -264,7 +264,7 @@ std::vector<UnitReport> train_skills(const DemoStore& data, const std::vector<sk
     job.action = have_prev ? "fine-tuned" : "trained";
     job.dir = out;
     job.net = net;
-    job.epochs = cfg.train.skill_epochs;
+    job.epochs = cfg.train.skill_epochs_of(options.base_stage);
     job.history = T;
     job.stage_windows = stage_windows;
     job.seed = derive_seed(options.seed, name);

@@ -278,12 +278,13 @@ TEST(Run, LifelongStagesSegmentOnTheirOwnLeaves) {
   EXPECT_EQ(skills::segmentation_for_stage(skills::SegmentationConfig{}, 3).window, 10);
 }
 
-// train.base_meta_epochs: the base stage's meta-controller trains that many epochs, a lifelong stage's
-// meta_epochs; the skills keep skill_epochs in both.
+// train.base_meta_epochs / base_skill_epochs: the base stage's meta-controller and skills train that many
+// epochs, a lifelong stage's meta_epochs and skill_epochs.
 TEST(Run, BaseStageMetaControllerHasItsOwnEpochs) {
   test::TempDir d;
   auto args = tiny_args("lotus", d / "run");
-  args.insert(args.end(), {"--set", "train.meta_epochs=3", "--set", "train.base_meta_epochs=1", "--no-report"});
+  args.insert(args.end(), {"--set", "train.meta_epochs=3", "--set", "train.base_meta_epochs=1", "--set",
+                           "train.base_skill_epochs=3", "--no-report"});
   auto r = test::run_lotus(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (int c = 0; c < 2; ++c) {
@@ -297,7 +298,7 @@ TEST(Run, BaseStageMetaControllerHasItsOwnEpochs) {
         EXPECT_EQ(u["epochs"], c == 0 ? 1 : 3);
         EXPECT_EQ(u["action"], c == 0 ? "trained" : "fine-tuned");
       } else {
-        EXPECT_EQ(u["epochs"], 2) << u["unit"];  // tiny's skill_epochs
+        EXPECT_EQ(u["epochs"], c == 0 ? 3 : 2) << u["unit"];  // base_skill_epochs, then tiny's skill_epochs
       }
     }
     EXPECT_EQ(metas, 1);
@@ -309,6 +310,11 @@ TEST(Run, BaseStageMetaControllerHasItsOwnEpochs) {
   t.base_meta_epochs = 2;
   EXPECT_EQ(t.meta_epochs_of(true), 2);
   EXPECT_EQ(t.meta_epochs_of(false), 7);
+  t.skill_epochs = 5;
+  EXPECT_EQ(t.skill_epochs_of(true), 5);
+  t.base_skill_epochs = 9;
+  EXPECT_EQ(t.skill_epochs_of(true), 9);
+  EXPECT_EQ(t.skill_epochs_of(false), 5);
 }
 
 // lotus rollout: one episode of a finished run's policy as a per-step CSV trace.

@@ -74,22 +74,28 @@ TEST(TrainCommands, SkillsThenMetaForStateAndRgb) {
   }
 }
 
-// train.base_meta_epochs: train-meta without --previous is a base stage (that many epochs), with it a
-// lifelong one (meta_epochs).
+// train.base_meta_epochs / base_skill_epochs: train-meta and train-skills without --previous are a base
+// stage (that many epochs), with it a lifelong one (meta_epochs, skill_epochs).
 TEST(TrainCommands, TrainMetaWithoutPreviousIsTheBaseStage) {
   Fixture f;
   const fs::path base = f.dir / "base", next = f.dir / "next";
   auto with_base_epochs = [&](std::vector<std::string> a) {
-    a.insert(a.end(), {"--set", "train.base_meta_epochs=1", "--quiet"});
+    a.insert(a.end(), {"--set", "train.base_meta_epochs=1", "--set", "train.base_skill_epochs=3", "--quiet"});
     return a;
   };
-  ASSERT_EQ(lotus::test::run_lotus(f.args("train-skills", "state", base)).exit_code, 0);
+  ASSERT_EQ(lotus::test::run_lotus(with_base_epochs(f.args("train-skills", "state", base))).exit_code, 0);
+  EXPECT_EQ(config::read_json_file(base / "skill_0" / "done.json")["epochs"], 3);
   auto meta = lotus::test::run_lotus(with_base_epochs(f.args("train-meta", "state", base)));
   ASSERT_EQ(meta.exit_code, 0) << meta.err;
   auto done = config::read_json_file(base / "meta" / "done.json");
   EXPECT_EQ(done["epochs"], 1);
   EXPECT_EQ(done["action"], "trained");
-  ASSERT_EQ(lotus::test::run_lotus(f.args("train-skills", "state", next)).exit_code, 0);
+  auto skills_ft = f.args("train-skills", "state", next);
+  skills_ft.insert(skills_ft.end(), {"--previous", base.string()});
+  ASSERT_EQ(lotus::test::run_lotus(with_base_epochs(skills_ft)).exit_code, 0);
+  done = config::read_json_file(next / "skill_0" / "done.json");
+  EXPECT_EQ(done["epochs"], 2);  // kSmallNets' skill_epochs
+  EXPECT_EQ(done["action"], "fine-tuned");
   auto ft = f.args("train-meta", "state", next);
   ft.insert(ft.end(), {"--previous", base.string()});
   auto tuned = lotus::test::run_lotus(with_base_epochs(ft));

@@ -207,6 +207,7 @@ struct MetaConfig : config::Section {
 
 struct TrainConfig : config::Section {
   int skill_epochs = 50;
+  int base_skill_epochs = 0;
   int meta_epochs = 50;
   int base_meta_epochs = 0;
   int flat_epochs = 50;
@@ -239,6 +240,10 @@ struct TrainConfig : config::Section {
   std::string skill_training = "batched";
   int skill_workers = 0;
 
+  // Epochs of each skill policy of the base stage (base_skill_epochs, 0 = skill_epochs) or of another.
+  int skill_epochs_of(bool base_stage) const {
+    return base_stage && base_skill_epochs > 0 ? base_skill_epochs : skill_epochs;
+  }
   // Epochs of the meta-controller of the base stage (base_meta_epochs, 0 = meta_epochs) or of another.
   int meta_epochs_of(bool base_stage) const {
     return base_stage && base_meta_epochs > 0 ? base_meta_epochs : meta_epochs;
@@ -263,6 +268,11 @@ struct TrainConfig : config::Section {
   template <class V>
   void visit(V& v) {
     v("skill_epochs", skill_epochs, "epochs of each skill policy per stage", 0, 100000);
+    v("base_skill_epochs", base_skill_epochs,
+      "epochs of each skill policy in the base stage (lotus run's stage 0, BUDS's too; lotus train-skills without "
+      "--previous), whose 50-demo tasks keep gaining past the lifelong stages' budget (docs/results.md, the LOTUS "
+      "learning curve); 0 = skill_epochs",
+      0, 100000);
     v("meta_epochs", meta_epochs, "epochs of the meta-controller per stage", 0, 100000);
     v("base_meta_epochs", base_meta_epochs,
       "epochs of the meta-controller in the base stage (lotus run's stage 0; lotus train-meta without --previous), "

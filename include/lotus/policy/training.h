@@ -93,7 +93,7 @@ struct TrainOptions {
   // train.selection = rollout: scores the flat policy (train_flat) or the hierarchical policy with
   // the meta-controller being trained (train_meta); required there with that setting.
   RolloutScorer scorer;
-  // The base stage (train.base_meta_epochs applies to its meta-controller).
+  // The base stage (train.base_skill_epochs applies to its skills, train.base_meta_epochs to its meta-controller).
   bool base_stage = false;
 };
 
