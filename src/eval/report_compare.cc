@@ -33,6 +33,11 @@ double se_of(const Aggregate& a, const std::string& k) {
   return k == "fwt" ? a.fwt_se : k == "nbt" ? a.nbt_se : a.auc_se;
 }
 
+// "60.0 \u00b1 5.8" over seeds; one run has no spread to show, so its mean alone (as lotus compare's table).
+std::string mean_pm(double mean, double se, int runs) {
+  return runs > 1 ? html::percent(mean) + " \u00b1 " + html::percent(se) : html::percent(mean);
+}
+
 // A link from the page folder to a run's report.html, when the report exists.
 std::string report_link(const fs::path& run_dir, const fs::path& page_dir) {
   fs::path report = run_dir / "report.html";
@@ -91,15 +96,15 @@ std::string render_compare_page(const std::vector<Aggregate>& rows, const std::v
         bool is_best = algos.size() > 1 && std::abs(mean - best) < 1e-12;
         s += format(
             "<td class=\"num%s\" data-suite=\"%s\" data-algo=\"%s\" data-metric=\"%s\" data-mean=\"%s\" data-se=\"%s\" "
-            "data-runs=\"%d\">%s \u00b1 %s <span class=\"note\">(n=%d)</span></td>",
+            "data-runs=\"%d\">%s <span class=\"note\">(n=%d)</span></td>",
             is_best ? " best" : "", escape(suite).c_str(), escape(algo).c_str(), m.key, html::exact(mean).c_str(),
-            html::exact(se).c_str(), a->runs, html::percent(mean).c_str(), html::percent(se).c_str(), a->runs);
+            html::exact(se).c_str(), a->runs, mean_pm(mean, se, a->runs).c_str(), a->runs);
       }
       s += "</tr>\n";
     }
   s += "</table>\n<p class=\"note\">Success rates in percent; the best mean per row is bold (lowest for NBT). Standard "
        "error = "
-       "sample standard deviation / \u221an over the n seeds (0 for a single seed).</p></section>\n";
+       "sample standard deviation / \u221an over the n seeds (none shown for a single seed).</p></section>\n";
 
   s += "<section id=\"charts\"><h2>Charts</h2>\n";
   for (const auto& suite : suites) {
@@ -111,8 +116,7 @@ std::string render_compare_page(const std::vector<Aggregate>& rows, const std::v
         if (const Aggregate* a = find(suite, algo)) {
           double mean = mean_of(*a, m.key), se = se_of(*a, m.key);
           bars.push_back({algo, html::series_color(algo_color[algo]), mean, se,
-                          format("%s: %s \u00b1 %s%% (n=%d)", algo.c_str(), html::percent(mean).c_str(),
-                                 html::percent(se).c_str(), a->runs)});
+                          format("%s: %s%% (n=%d)", algo.c_str(), mean_pm(mean, se, a->runs).c_str(), a->runs)});
           top = std::max(top, mean + se);
         }
       s += "<figure class=\"metric-chart\" data-suite=\"" + escape(suite) + "\" data-metric=\"" + m.key + "\">" +

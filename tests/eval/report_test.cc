@@ -413,6 +413,10 @@ TEST(ComparePage, TableAndBarsWithWhiskers) {
   EXPECT_NEAR(std::stod(cell[0][1]), 0.6, 1e-12);
   EXPECT_NEAR(std::stod(cell[0][2]), 0.1 / std::sqrt(3.0), 1e-12);
   EXPECT_EQ(cell[0][3].str(), "60.0 \u00b1 5.8 ");
+  // One run (er): its mean alone, no standard error.
+  auto single = matches(page, "data-algo=\"er\" data-metric=\"fwt\" [^>]*data-runs=\"1\">([^<]+)<");
+  ASSERT_EQ(single.size(), 1u);
+  EXPECT_EQ(single[0][1].str(), "40.0 ");
   // Best per row in bold: lotus for FWT and AUC, er for NBT (lower is better).
   EXPECT_NE(page.find("class=\"num best\" data-suite=\"goal\" data-algo=\"lotus\" data-metric=\"fwt\""),
             std::string::npos);
